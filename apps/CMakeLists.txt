@@ -1,0 +1,10 @@
+add_executable(vloc
+  vloc.cc
+  command_table.cc
+  dataset_command.cc
+  eval_command.cc)
+target_link_libraries(vloc PRIVATE
+  vloc::util vloc::geometry vloc::camera vloc::dataset vloc::eval
+  CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
+vloc_set_warnings(vloc)
+set_target_properties(vloc PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")

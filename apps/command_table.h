@@ -1,0 +1,35 @@
+#pragma once
+
+// The table of vloc subcommands. Each command file registers its subcommands with an action that
+// runs after the whole command line has parsed; main() runs the selected action and turns its
+// Status into one line on stderr and a documented exit code.
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <string>
+
+#include "vloc/util/status.h"
+
+namespace vloc::apps {
+
+class CommandTable {
+ public:
+  using Action = std::function<Status()>;
+
+  // Adds `name` under `parent`; `action` runs when it is the command given.
+  CLI::App* Add(CLI::App& parent, const std::string& name, const std::string& description,
+                Action action);
+
+  bool has_selection() const { return static_cast<bool>(selected_); }
+  Status RunSelected() const { return selected_(); }
+
+ private:
+  Action selected_;
+};
+
+// One registration function per command file.
+void RegisterEvalCommands(CLI::App& root, CommandTable& table);
+void RegisterDatasetCommands(CLI::App& root, CommandTable& table);
+
+}  // namespace vloc::apps

@@ -1,0 +1,7 @@
+vloc_add_library(geometry
+  SOURCES rigid3d.cc
+  PUBLIC_DEPS vloc::util Eigen3::Eigen)
+
+vloc_add_test(NAME vloc_geometry_test
+  SOURCES rigid3d_test.cc
+  DEPS vloc::geometry)

@@ -1,0 +1,23 @@
+set(vloc_default_data_dir "")
+set(vloc_default_model_dir "")
+if(VLOC_DATA_DIR)
+  set(vloc_default_data_dir "${VLOC_DATA_DIR}")
+elseif(EXISTS "${PROJECT_SOURCE_DIR}/../shared/data")
+  get_filename_component(vloc_default_data_dir "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
+endif()
+if(VLOC_MODEL_DIR)
+  set(vloc_default_model_dir "${VLOC_MODEL_DIR}")
+elseif(EXISTS "${PROJECT_SOURCE_DIR}/../shared/models")
+  get_filename_component(vloc_default_model_dir "${PROJECT_SOURCE_DIR}/../shared/models" ABSOLUTE)
+endif()
+
+vloc_add_library(util
+  SOURCES check.cc status.cc file.cc resources.cc timer.cc progress.cc
+  PUBLIC_DEPS spdlog::spdlog)
+target_compile_definitions(vloc_util PRIVATE
+  VLOC_DEFAULT_DATA_DIR="${vloc_default_data_dir}"
+  VLOC_DEFAULT_MODEL_DIR="${vloc_default_model_dir}")
+
+vloc_add_test(NAME vloc_util_test
+  SOURCES status_test.cc file_test.cc timer_test.cc
+  DEPS vloc::util)

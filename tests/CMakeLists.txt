@@ -1,0 +1,1 @@
+# Cross-module integration tests and tests of the vloc binary.
