@@ -1,0 +1,20 @@
+#pragma once
+
+// A trajectory: timestamped camera poses. Poses are world_from_cam (camera-to-world), the
+// convention of the TUM, EuRoC and KITTI files; "world" is whatever frame the source uses
+// (the motion-capture frame, the map, or the first camera of an odometry run).
+
+#include <vector>
+
+#include "vloc/geometry/rigid3d.h"
+
+namespace vloc {
+
+struct StampedPose {
+  double timestamp_s = 0.0;
+  Rigid3d world_from_cam;
+};
+
+using Trajectory = std::vector<StampedPose>;
+
+}  // namespace vloc
