@@ -1,0 +1,9 @@
+#!/usr/bin/env bash
+# Sets up and builds vloc (scripts/setup.sh), then runs the whole test suite with ctest.
+# Tests that need ../shared/data or ../shared/models skip with a message when those are absent;
+# point VLOC_DATA_DIR and VLOC_MODEL_DIR elsewhere to use other copies.
+set -euo pipefail
+repo=$(cd "$(dirname "$0")/.." && pwd)
+"$repo/scripts/setup.sh"
+build_dir=${VLOC_BUILD_DIR:-$repo/build}
+ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)" --timeout 600
