@@ -3,5 +3,5 @@ vloc_add_library(geometry
   PUBLIC_DEPS vloc::util Eigen3::Eigen)
 
 vloc_add_test(NAME vloc_geometry_test
-  SOURCES rigid3d_test.cc
+  SOURCES rigid3d_test.cc sim3d_test.cc
   DEPS vloc::geometry)
