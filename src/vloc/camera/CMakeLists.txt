@@ -1,3 +1,4 @@
+# Camera models (templated, header-only) and the runtime-selectable Camera. Eigen only.
 vloc_add_library(camera
-  SOURCES placeholder.cc
-  PUBLIC_DEPS vloc::geometry)
+  SOURCES camera.cc
+  PUBLIC_DEPS vloc::geometry vloc::util Eigen3::Eigen)
