@@ -1,0 +1,122 @@
+#include "vloc/viz/trajectory_plots.h"
+
+#include <algorithm>
+#include <array>
+#include <cstdio>
+
+#include "vloc/viz/plot.h"
+
+namespace vloc::viz {
+namespace {
+
+// Colour-blind-safe pair (Okabe-Ito) plus neutral tones.
+constexpr Color kGroundTruthColor{90, 90, 90};
+constexpr Color kEstimateColor{0, 114, 178};
+constexpr Color kErrorColor{213, 94, 0};
+constexpr Color kRmseColor{0, 158, 115};
+constexpr Color kMeanColor{204, 121, 167};
+constexpr Color kMedianColor{86, 180, 233};
+
+Series TopViewSeries(const Trajectory& trajectory, int axis_a, int axis_b, const std::string& label,
+                     const Color& color) {
+  Series series;
+  series.label = label;
+  series.color = color;
+  series.mark_start = true;
+  series.points.reserve(trajectory.size());
+  for (const StampedPose& pose : trajectory) {
+    const Eigen::Vector3d& p = pose.world_from_cam.translation;
+    series.points.emplace_back(p(axis_a), p(axis_b));
+  }
+  return series;
+}
+
+Series HorizontalLine(double y, double x0, double x1, const std::string& label, const Color& color) {
+  Series series;
+  series.label = label;
+  series.color = color;
+  series.style = LineStyle::kDashed;
+  series.thickness_px = 2;
+  series.points = {Eigen::Vector2d(x0, y), Eigen::Vector2d(x1, y)};
+  return series;
+}
+
+std::string WithValue(const char* name, double value) {
+  char text[64];
+  std::snprintf(text, sizeof(text), "%s %.4g", name, value);
+  return text;
+}
+
+}  // namespace
+
+std::pair<int, int> LargestExtentAxes(const Trajectory& trajectory) {
+  if (trajectory.empty()) return {0, 1};
+  Eigen::Vector3d low = trajectory.front().world_from_cam.translation;
+  Eigen::Vector3d high = low;
+  for (const StampedPose& pose : trajectory) {
+    low = low.cwiseMin(pose.world_from_cam.translation);
+    high = high.cwiseMax(pose.world_from_cam.translation);
+  }
+  const Eigen::Vector3d extent = high - low;
+  // Drop the axis of least extent (the earliest one on ties keeps x-y for planar paths).
+  int smallest = 2;
+  for (int axis = 1; axis >= 0; --axis) {
+    if (extent(axis) < extent(smallest)) smallest = axis;
+  }
+  if (smallest == 0) return {1, 2};
+  if (smallest == 1) return {0, 2};
+  return {0, 1};
+}
+
+Status WriteTrajectoryTopViewPng(const std::string& path, const Trajectory& gt,
+                                 const Trajectory& est_aligned, const std::string& title) {
+  const auto [axis_a, axis_b] = LargestExtentAxes(gt.empty() ? est_aligned : gt);
+  static constexpr std::array<const char*, 3> kAxisNames = {"x", "y", "z"};
+  PlotOptions options;
+  options.title = title;
+  options.x_label = std::string(kAxisNames[axis_a]) + " [m]";
+  options.y_label = std::string(kAxisNames[axis_b]) + " [m]";
+  options.equal_aspect = true;
+  options.width_px = 1100;
+  options.height_px = 1000;
+  return WriteLinePlotPng(path,
+                          {TopViewSeries(gt, axis_a, axis_b, "ground truth", kGroundTruthColor),
+                           TopViewSeries(est_aligned, axis_a, axis_b, "estimate (aligned)",
+                                         kEstimateColor)},
+                          options);
+}
+
+Status WriteErrorOverTimePng(const std::string& path, const std::vector<double>& timestamps_s,
+                             const std::vector<double>& errors, const ErrorStatistics& stats,
+                             const std::string& title, const std::string& y_label) {
+  VLOC_CHECK(timestamps_s.size() == errors.size() && !errors.empty())
+      << "error plot needs one timestamp per error";
+  Series error_series;
+  error_series.label = "error";
+  error_series.color = kErrorColor;
+  error_series.thickness_px = 2;
+  error_series.points.reserve(errors.size());
+  for (size_t k = 0; k < errors.size(); ++k) {
+    error_series.points.emplace_back(timestamps_s[k] - timestamps_s.front(), errors[k]);
+  }
+  const auto [t_min, t_max] = std::minmax_element(
+      error_series.points.begin(), error_series.points.end(),
+      [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() < b.x(); });
+  const double t0 = t_min->x();
+  const double t1 = t_max->x();
+  PlotOptions options;
+  options.title = title;
+  options.x_label = "time since the first pair [s]";
+  options.y_label = y_label;
+  options.y_from_zero = true;
+  options.width_px = 1400;
+  options.height_px = 700;
+  return WriteLinePlotPng(path,
+                          {error_series, HorizontalLine(stats.rmse, t0, t1, WithValue("rmse", stats.rmse), kRmseColor),
+                           HorizontalLine(stats.mean, t0, t1, WithValue("mean", stats.mean), kMeanColor),
+                           HorizontalLine(stats.median, t0, t1, WithValue("median", stats.median),
+                                          kMedianColor)},
+                          options);
+}
+
+}  // namespace vloc::viz
