@@ -11,6 +11,8 @@
 #include <Eigen/Core>
 #include <cmath>
 
+#include "vloc/camera/model_types.h"
+
 namespace vloc {
 
 struct KannalaBrandtModel {
@@ -37,8 +39,8 @@ struct KannalaBrandtModel {
   template <typename T>
   static bool Project(const T* params, const Eigen::Matrix<T, 3, 1>& point_in_cam,
                       Eigen::Matrix<T, 2, 1>* pixel,
-                      Eigen::Matrix<T, 2, 3>* d_pixel_d_point = nullptr,
-                      Eigen::Matrix<T, 2, kNumParams>* d_pixel_d_params = nullptr) {
+                      NonDeduced<Eigen::Matrix<T, 2, 3>>* d_pixel_d_point = nullptr,
+                      NonDeduced<Eigen::Matrix<T, 2, kNumParams>>* d_pixel_d_params = nullptr) {
     using std::atan2;
     using std::sqrt;
     const T& fx = params[0];
