@@ -2,9 +2,17 @@ add_executable(vloc
   vloc.cc
   command_table.cc
   dataset_command.cc
-  eval_command.cc)
+  eval_command.cc
+  features_command.cc
+  features_bench_command.cc
+  features_eval_command.cc
+  features_match_command.cc)
 target_link_libraries(vloc PRIVATE
-  vloc::util vloc::geometry vloc::camera vloc::dataset vloc::eval
+  vloc::util vloc::geometry vloc::camera vloc::dataset vloc::eval vloc::features
   CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
 vloc_set_warnings(vloc)
 set_target_properties(vloc PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
+if(VLOC_ONNXRUNTIME_LIB_DIR)
+  # The vloc binary finds libonnxruntime.so where the build found it.
+  set_target_properties(vloc PROPERTIES BUILD_RPATH "${VLOC_ONNXRUNTIME_LIB_DIR}")
+endif()

@@ -31,5 +31,9 @@ class CommandTable {
 // One registration function per command file.
 void RegisterEvalCommands(CLI::App& root, CommandTable& table);
 void RegisterDatasetCommands(CLI::App& root, CommandTable& table);
+// `vloc features ...` (features_command.cc); it calls RegisterFeaturesMatchCommand
+// (features_match_command.cc) to add `vloc features match` to the group.
+void RegisterFeaturesCommands(CLI::App& root, CommandTable& table);
+void RegisterFeaturesMatchCommand(CLI::App& features_group, CommandTable& table);
 
 }  // namespace vloc::apps

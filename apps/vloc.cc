@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   vloc::apps::CommandTable table;
   vloc::apps::RegisterDatasetCommands(root, table);
   vloc::apps::RegisterEvalCommands(root, table);
+  vloc::apps::RegisterFeaturesCommands(root, table);
 
   try {
     root.parse(argc, argv);
