@@ -60,8 +60,7 @@ Sim3d Sim3d::Inverse() const {
   return {inverse_scale, inverse_rotation, -inverse_scale * (inverse_rotation * translation)};
 }
 
-Eigen::Matrix3d Sim3dTranslationJacobian(const Eigen::Vector3d& rotation_vector,
-                                         double log_scale) {
+Eigen::Matrix3d Sim3dTranslationJacobian(const Eigen::Vector3d& rotation_vector, double log_scale) {
   const double sigma = log_scale;
   const double theta = rotation_vector.norm();
   const Eigen::Matrix3d phi_hat = Skew(rotation_vector);
@@ -69,7 +68,8 @@ Eigen::Matrix3d Sim3dTranslationJacobian(const Eigen::Vector3d& rotation_vector,
   double b = 0.0;
   double c = 0.0;
   if (theta < kSmallAngle) {
-    // sin(theta u) / theta = u - theta^2 u^3 / 6, (1 - cos(theta u)) / theta^2 = u^2/2 - theta^2 u^4/24.
+    // sin(theta u) / theta = u - theta^2 u^3 / 6, (1 - cos(theta u)) / theta^2 = u^2/2 - theta^2
+    // u^4/24.
     const double theta2 = theta * theta;
     b = PowerExpIntegral(1, sigma) - theta2 / 6.0 * PowerExpIntegral(3, sigma);
     c = 0.5 * PowerExpIntegral(2, sigma) - theta2 / 24.0 * PowerExpIntegral(4, sigma);

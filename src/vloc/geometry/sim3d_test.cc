@@ -4,7 +4,6 @@
 
 #include <cmath>
 #include <random>
-
 #include <unsupported/Eigen/MatrixFunctions>
 
 namespace vloc {
@@ -32,8 +31,7 @@ double AngleBetween(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
 // The 4x4 matrix of the Lie algebra element [rho; phi; sigma]: [[sigma I + phi^, rho], [0, 0]].
 Eigen::Matrix4d Generator(const Vector7d& tangent) {
   Eigen::Matrix4d g = Eigen::Matrix4d::Zero();
-  g.topLeftCorner<3, 3>() =
-      tangent(6) * Eigen::Matrix3d::Identity() + Skew(tangent.segment<3>(3));
+  g.topLeftCorner<3, 3>() = tangent(6) * Eigen::Matrix3d::Identity() + Skew(tangent.segment<3>(3));
   g.topRightCorner<3, 1>() = tangent.head<3>();
   return g;
 }
@@ -110,7 +108,8 @@ TEST(Sim3d, LogExpRoundTripOnTangents) {
   for (int i = 0; i < 1000; ++i) {
     Vector7d tangent;
     tangent.head<3>() = Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
-    const Eigen::Vector3d axis = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+    const Eigen::Vector3d axis =
+        Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
     const double theta = (i % 2 == 0) ? angle(rng) : std::pow(10.0, log10_magnitude(rng));
     tangent.segment<3>(3) = theta * axis;
     tangent(6) = (i % 3 == 0) ? std::pow(10.0, log10_magnitude(rng)) : 2.0 * normal(rng);
@@ -125,9 +124,9 @@ TEST(Sim3d, ExpMatchesMatrixExponential) {
   for (int i = 0; i < 300; ++i) {
     Vector7d tangent;
     for (int k = 0; k < 7; ++k) tangent(k) = normal(rng);
-    if (i % 4 == 1) tangent(6) = 1e-7 * normal(rng);            // near-zero log scale
-    if (i % 4 == 2) tangent.segment<3>(3) *= 1e-6;              // near-zero rotation
-    if (i % 4 == 3) tangent.tail<4>() *= 1e-9;                  // both near zero
+    if (i % 4 == 1) tangent(6) = 1e-7 * normal(rng);  // near-zero log scale
+    if (i % 4 == 2) tangent.segment<3>(3) *= 1e-6;    // near-zero rotation
+    if (i % 4 == 3) tangent.tail<4>() *= 1e-9;        // both near zero
     const Eigen::Matrix4d expected = Generator(tangent).exp();
     EXPECT_LT((Sim3d::Exp(tangent).ToMatrix4() - expected).norm(), 1e-10 * expected.norm())
         << tangent.transpose();
@@ -138,7 +137,8 @@ TEST(Sim3d, ExpIsContinuousAcrossSmallAngleBranch) {
   std::mt19937 rng(43);
   std::normal_distribution<double> normal(0.0, 1.0);
   for (int i = 0; i < 200; ++i) {
-    const Eigen::Vector3d axis = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+    const Eigen::Vector3d axis =
+        Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
     const double sigma = (i % 2 == 0) ? normal(rng) : 1e-3 * normal(rng);
     for (double theta : {1e-4 * (1.0 - 1e-9), 1e-4 * (1.0 + 1e-9), 1e-10, 0.0}) {
       const Eigen::Matrix3d w = Sim3dTranslationJacobian(theta * axis, sigma);
@@ -172,7 +172,8 @@ TEST(Sim3d, LogNearPi) {
   std::mt19937 rng(53);
   std::normal_distribution<double> normal(0.0, 1.0);
   for (int i = 0; i < 300; ++i) {
-    const Eigen::Vector3d axis = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+    const Eigen::Vector3d axis =
+        Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
     const double theta = kPi - std::pow(10.0, -1.0 - 8.0 * (i % 10) / 10.0);
     const Sim3d b_from_a(std::exp(normal(rng)), Eigen::Quaterniond(Eigen::AngleAxisd(theta, axis)),
                          Eigen::Vector3d(normal(rng), normal(rng), normal(rng)));
@@ -192,8 +193,8 @@ TEST(Sim3d, InterpolateEndsAndMiddle) {
     EXPECT_LT((Interpolate(a, b, 1.0).ToMatrix4() - b.ToMatrix4()).norm(), 1e-9);
     const Sim3d middle = Interpolate(a, b, 0.5);
     EXPECT_NEAR(middle.scale, std::sqrt(a.scale * b.scale), 1e-12 * middle.scale);
-    EXPECT_NEAR(AngleBetween(a.rotation, middle.rotation), AngleBetween(middle.rotation, b.rotation),
-                1e-9);
+    EXPECT_NEAR(AngleBetween(a.rotation, middle.rotation),
+                AngleBetween(middle.rotation, b.rotation), 1e-9);
     EXPECT_LT((middle.translation - 0.5 * (a.translation + b.translation)).norm(), 1e-12);
   }
 }

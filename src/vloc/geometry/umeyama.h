@@ -10,10 +10,9 @@
 //   R = U S V^T,  scale = trace(D S) / sigma_src^2 (1 when not estimated),
 //   t = mu_dst - scale R mu_src.
 
+#include <Eigen/Core>
 #include <optional>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "vloc/geometry/sim3d.h"
 
