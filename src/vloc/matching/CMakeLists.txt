@@ -1,0 +1,11 @@
+# vloc_matching: descriptor matching (mutual nearest neighbour and ratio test; float descriptors
+# by matrix product, binary ones by Hamming distance) and projection search over a keypoint grid.
+
+vloc_add_library(matching
+  SOURCES descriptor_matcher.cc keypoint_grid.cc projection_matcher.cc
+  PUBLIC_DEPS vloc::util vloc::features opencv_core
+  PRIVATE_DEPS Eigen3::Eigen)
+
+vloc_add_test(NAME vloc_matching_test
+  SOURCES descriptor_matcher_test.cc keypoint_grid_test.cc projection_matcher_test.cc
+  DEPS vloc::matching vloc::testing)
