@@ -62,7 +62,10 @@ Eigen::Matrix3d LeftJacobianSO3(const Eigen::Vector3d& phi) {
   const Eigen::Matrix3d phi_hat = Skew(phi);
   if (angle < 1e-5) return Eigen::Matrix3d::Identity() + 0.5 * phi_hat + phi_hat * phi_hat / 6.0;
   const double a2 = angle * angle;
-  return Eigen::Matrix3d::Identity() + (1.0 - std::cos(angle)) / a2 * phi_hat +
+  // 1 - cos(angle) = 2 sin^2(angle / 2) without cancellation: at angle 1e-5 the former loses
+  // 6 digits (2e-12 error in Exp's translation, found by the matrix-exponential test).
+  const double sin_half = std::sin(0.5 * angle);
+  return Eigen::Matrix3d::Identity() + 2.0 * sin_half * sin_half / a2 * phi_hat +
          (angle - std::sin(angle)) / (a2 * angle) * phi_hat * phi_hat;
 }
 
