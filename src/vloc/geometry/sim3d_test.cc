@@ -128,7 +128,7 @@ TEST(Sim3d, ExpMatchesMatrixExponential) {
     if (i % 4 == 2) tangent.segment<3>(3) *= 1e-6;    // near-zero rotation
     if (i % 4 == 3) tangent.tail<4>() *= 1e-9;        // both near zero
     const Eigen::Matrix4d expected = Generator(tangent).exp();
-    EXPECT_LT((Sim3d::Exp(tangent).ToMatrix4() - expected).norm(), 1e-10 * expected.norm())
+    EXPECT_LT((Sim3d::Exp(tangent).ToMatrix4() - expected).norm(), 1e-14 * expected.norm())
         << tangent.transpose();
   }
 }
@@ -147,7 +147,7 @@ TEST(Sim3d, ExpIsContinuousAcrossSmallAngleBranch) {
       tangent(6) = sigma;
       tangent.head<3>() = Eigen::Vector3d::UnitX();
       const Eigen::Matrix4d expected = Generator(tangent).exp();
-      EXPECT_LT((w.col(0) - expected.block<3, 1>(0, 3)).norm(), 1e-12 * w.norm())
+      EXPECT_LT((w.col(0) - expected.block<3, 1>(0, 3)).norm(), 1e-14 * w.norm())
           << theta << " " << sigma;
     }
   }
