@@ -110,6 +110,9 @@ struct BadCase {
   int line;
 };
 
+// Printed by name (the default prints the struct's bytes, padding included).
+void PrintTo(const BadCase& c, std::ostream* os) { *os << c.name; }
+
 class TrajectoryIoBadInput : public ::testing::TestWithParam<BadCase> {};
 
 TEST_P(TrajectoryIoBadInput, OneLineErrorNamingFileAndLine) {

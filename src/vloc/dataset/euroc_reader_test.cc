@@ -1,0 +1,130 @@
+#include "vloc/dataset/euroc_reader.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "vloc/dataset/open_sequence.h"
+#include "vloc/dataset/trajectory_io.h"
+#include "vloc/testing/test_data.h"
+
+namespace vloc {
+namespace {
+
+using ::testing::HasSubstr;
+
+TEST(EurocReader, MicroSequenceIsRectifiedStereoWithGroundTruth) {
+  VLOC_DATA_OR_SKIP(dir, "euroc_v1_01_micro");
+  EXPECT_EQ(DetectSequenceFormat(dir).value(), SequenceFormat::kEuroc);
+  const auto sequence = OpenSequence(dir);
+  ASSERT_TRUE(sequence.ok()) << sequence.status().ToString();
+  EXPECT_EQ(sequence->sensor(), SensorType::kStereo);
+  ASSERT_EQ(sequence->size(), 40u);
+  // data.csv: first 1403715273262142976 ns, 20 Hz.
+  EXPECT_NEAR(sequence->timestamp_s(0) - 1403715273.0, 0.262142976, 1e-6);
+  EXPECT_NEAR(sequence->median_fps(), 20.0, 0.01);
+  EXPECT_NEAR(sequence->duration_s(), 39 * 0.05, 1e-3);
+
+  const SequenceCalibration& calibration = sequence->calibration();
+  EXPECT_EQ(calibration.camera.model(), CameraModelId::kPinhole);
+  EXPECT_EQ(calibration.camera.width(), 752);
+  EXPECT_EQ(calibration.camera.height(), 480);
+  // EuRoC's cam0-cam1 baseline is about 11 cm.
+  EXPECT_NEAR(calibration.baseline_m, 0.110, 0.002);
+  ASSERT_TRUE(calibration.raw_rig.has_value());
+  EXPECT_EQ(calibration.raw_rig->left.model(), CameraModelId::kRadTan);
+  EXPECT_DOUBLE_EQ(calibration.raw_rig->left.fx(), 458.654);
+
+  // Ground truth: 2871 left-camera poses at 200 Hz, covering frames 21..39.
+  EXPECT_EQ(sequence->reference_poses().size(), 2871u);
+  EXPECT_EQ(sequence->NumFramesWithReferencePose(0.01), 19u);
+  EXPECT_FALSE(sequence->ReferencePoseAt(20).has_value());
+  ASSERT_TRUE(sequence->ReferencePoseAt(21).has_value());
+
+  // The reference poses are of the rectified camera: world_from_rect = world_from_raw * raw_from_rect.
+  const Trajectory raw = ReadTrajectory(dir + "/groundtruth_left_cam_V101.csv").value();
+  const Rigid3d expected = raw.front().world_from_cam * calibration.cam_from_raw_left.Inverse();
+  const Rigid3d& got = sequence->reference_poses().front().world_from_cam;
+  EXPECT_LT((got.translation - expected.translation).norm(), 1e-12);
+  EXPECT_LT(got.rotation.angularDistance(expected.rotation), 1e-12);
+  EXPECT_GT(calibration.cam_from_raw_left.RotationAngle(), 1e-4);  // rectification rotates
+
+  const auto frame = sequence->LoadFrame(21);
+  ASSERT_TRUE(frame.ok()) << frame.status().ToString();
+  EXPECT_EQ(frame->left.type(), CV_8UC1);
+  EXPECT_EQ(frame->left.cols, 752);
+  EXPECT_EQ(frame->left.rows, 480);
+  EXPECT_EQ(frame->right.size(), frame->left.size());
+  EXPECT_TRUE(frame->depth.empty());
+  EXPECT_GT(cv::mean(frame->left)[0], 10.0);
+}
+
+// Copies the micro sequence's cam0 metadata into a temporary folder for corruption tests.
+std::string CopyCam0(const std::string& source, const std::string& name) {
+  const std::string dir = testing::MakeTempDir(name);
+  std::filesystem::create_directories(dir + "/mav0/cam0");
+  std::filesystem::copy_file(source + "/mav0/cam0/sensor.yaml", dir + "/mav0/cam0/sensor.yaml");
+  std::filesystem::copy_file(source + "/mav0/cam0/data.csv", dir + "/mav0/cam0/data.csv");
+  std::filesystem::create_directory_symlink(source + "/mav0/cam0/data", dir + "/mav0/cam0/data");
+  return dir;
+}
+
+TEST(EurocReader, MonoWithoutCam1KeepsTheRawModel) {
+  VLOC_DATA_OR_SKIP(source, "euroc_v1_01_micro");
+  const std::string dir = CopyCam0(source, "euroc_mono");
+  const auto sequence = ReadEurocSequence(dir);
+  ASSERT_TRUE(sequence.ok()) << sequence.status().ToString();
+  EXPECT_EQ(sequence->sensor(), SensorType::kMono);
+  EXPECT_EQ(sequence->calibration().camera.model(), CameraModelId::kRadTan);
+  EXPECT_EQ(sequence->size(), 40u);
+  EXPECT_TRUE(sequence->reference_poses().empty());
+  EXPECT_TRUE(sequence->LoadFrame(0).ok());
+}
+
+TEST(EurocReader, MissingCam0IsNotFound) {
+  const std::string dir = testing::MakeTempDir("euroc_missing");
+  std::filesystem::create_directories(dir + "/mav0");
+  const auto sequence = ReadEurocSequence(dir);
+  EXPECT_EQ(sequence.status().code(), StatusCode::kNotFound);
+  EXPECT_THAT(sequence.status().message(), HasSubstr("cam0"));
+}
+
+TEST(EurocReader, MalformedDataCsvLine) {
+  VLOC_DATA_OR_SKIP(source, "euroc_v1_01_micro");
+  const std::string dir = CopyCam0(source, "euroc_bad_csv");
+  std::filesystem::remove(dir + "/mav0/cam0/data.csv");
+  testing::WriteTextFile(dir, "mav0/cam0/data.csv",
+                         "#timestamp [ns],filename\n1403715273262142976,a.png\nabc,b.png\n");
+  const auto sequence = ReadEurocSequence(dir);
+  EXPECT_EQ(sequence.status().code(), StatusCode::kParseError);
+  EXPECT_THAT(sequence.status().message(), HasSubstr("cam0/data.csv:3: 'abc'"));
+}
+
+TEST(EurocReader, NonMonotonicDataCsv) {
+  VLOC_DATA_OR_SKIP(source, "euroc_v1_01_micro");
+  const std::string dir = CopyCam0(source, "euroc_order");
+  std::filesystem::remove(dir + "/mav0/cam0/data.csv");
+  testing::WriteTextFile(dir, "mav0/cam0/data.csv", "20,a.png\n10,b.png\n");
+  EXPECT_THAT(ReadEurocSequence(dir).status().message(),
+              HasSubstr("cam0/data.csv:2: timestamp is not after the previous one"));
+}
+
+TEST(EurocReader, InvalidCalibration) {
+  VLOC_DATA_OR_SKIP(source, "euroc_v1_01_micro");
+  const std::string dir = CopyCam0(source, "euroc_bad_yaml");
+  std::filesystem::remove(dir + "/mav0/cam0/sensor.yaml");
+  testing::WriteTextFile(dir, "mav0/cam0/sensor.yaml",
+                         "%YAML:1.0\nT_BS:\n  cols: 4\n  rows: 4\n"
+                         "  data: [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]\n"
+                         "resolution: [752, 480]\nintrinsics: [-458.6, 457.3, 367.2, 248.4]\n"
+                         "distortion_model: radial-tangential\n"
+                         "distortion_coefficients: [-0.28, 0.07, 0.0002, 0.00002]\n");
+  const auto sequence = ReadEurocSequence(dir);
+  EXPECT_EQ(sequence.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(sequence.status().message(), HasSubstr("cam0/sensor.yaml"));
+  EXPECT_THAT(sequence.status().message(), HasSubstr("fx"));
+}
+
+}  // namespace
+}  // namespace vloc
