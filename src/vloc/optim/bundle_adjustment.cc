@@ -1,0 +1,162 @@
+#include "vloc/optim/bundle_adjustment.h"
+
+#include <ceres/ceres.h>
+
+#include <cmath>
+
+namespace vloc::optim {
+namespace {
+
+struct Parameters {
+  std::vector<PoseBlock> poses;
+  std::vector<Eigen::Vector3d> points;
+  PoseBlock odom_from_map{};
+};
+
+double Threshold(const BundleOptions& options, const PixelObservation& observation) {
+  return observation.is_stereo() ? options.chi2_stereo : options.chi2_mono;
+}
+
+// Builds and solves one pass over the observations flagged as inliers.
+ceres::Solver::Summary SolvePass(const BundleProblem& input, const BundleOptions& options,
+                                 bool robust, int iterations,
+                                 const std::vector<char>& observation_inliers,
+                                 const std::vector<char>& map_inliers, Parameters* parameters) {
+  ceres::Problem problem;
+  const bool with_map = !input.map_observations.empty();
+  for (size_t k = 0; k < input.keyframes.size(); ++k) {
+    problem.AddParameterBlock(parameters->poses[k].data(), kPoseSize, new Se3LeftManifold);
+    if (input.keyframes[k].fixed) problem.SetParameterBlockConstant(parameters->poses[k].data());
+  }
+  for (size_t i = 0; i < input.observations.size(); ++i) {
+    if (!observation_inliers[i]) continue;
+    const BundleObservation& o = input.observations[i];
+    ceres::LossFunction* loss =
+        robust ? new ceres::HuberLoss(std::sqrt(Threshold(options, o.observation))) : nullptr;
+    double* point = parameters->points[static_cast<size_t>(o.point)].data();
+    problem.AddResidualBlock(ReprojectionCost::Create(input.intrinsics, o.observation), loss,
+                             parameters->poses[static_cast<size_t>(o.keyframe)].data(), point);
+    if (input.points[static_cast<size_t>(o.point)].fixed) problem.SetParameterBlockConstant(point);
+  }
+  if (with_map) {
+    double* map_block = parameters->odom_from_map.data();
+    problem.AddParameterBlock(map_block, kPoseSize, new Se3LeftManifold);
+    for (size_t i = 0; i < input.map_observations.size(); ++i) {
+      if (!map_inliers[i]) continue;
+      const MapObservation& o = input.map_observations[i];
+      ceres::LossFunction* loss =
+          robust ? new ceres::HuberLoss(std::sqrt(Threshold(options, o.observation))) : nullptr;
+      problem.AddResidualBlock(
+          MapReprojectionCost::Create(input.intrinsics, o.observation, o.point_in_map), loss,
+          parameters->poses[static_cast<size_t>(o.keyframe)].data(), map_block);
+    }
+    if (options.refine_odom_from_map) {
+      Eigen::Matrix<double, 6, 6> sqrt_information = Eigen::Matrix<double, 6, 6>::Zero();
+      sqrt_information.diagonal().head<3>().setConstant(1.0 / options.prior_sigma_translation_m);
+      sqrt_information.diagonal().tail<3>().setConstant(1.0 / options.prior_sigma_rotation_rad);
+      problem.AddResidualBlock(PosePriorCost::Create(*input.odom_from_map, sqrt_information),
+                               nullptr, map_block);
+    } else {
+      problem.SetParameterBlockConstant(map_block);
+    }
+  }
+  ceres::Solver::Options solver_options;
+  solver_options.linear_solver_type = ceres::SPARSE_SCHUR;
+  solver_options.max_num_iterations = iterations;
+  solver_options.logging_type = ceres::SILENT;
+  solver_options.num_threads = options.num_threads;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver_options, &problem, &summary);
+  return summary;
+}
+
+}  // namespace
+
+Status BundleOptions::Validate() const {
+  if (robust_iterations < 0 || inlier_iterations < 0 || robust_iterations + inlier_iterations < 1) {
+    return InvalidArgument("bundle adjustment: iteration counts must be >= 0 and not both 0");
+  }
+  if (!(chi2_mono > 0) || !(chi2_stereo > 0)) {
+    return InvalidArgument("bundle adjustment: chi-square thresholds must be > 0");
+  }
+  if (!(prior_sigma_rotation_rad > 0) || !(prior_sigma_translation_m > 0)) {
+    return InvalidArgument("bundle adjustment: prior standard deviations must be > 0");
+  }
+  if (num_threads < 1) return InvalidArgument("bundle adjustment: num_threads must be >= 1");
+  return Status::Ok();
+}
+
+BundleResult SolveBundle(const BundleProblem& input, const BundleOptions& options) {
+  VLOC_CHECK(options.Validate().ok()) << options.Validate().ToString();
+  const int num_keyframes = static_cast<int>(input.keyframes.size());
+  const int num_points = static_cast<int>(input.points.size());
+  for (const BundleObservation& o : input.observations) {
+    VLOC_CHECK(o.keyframe >= 0 && o.keyframe < num_keyframes) << "bad keyframe index";
+    VLOC_CHECK(o.point >= 0 && o.point < num_points) << "bad point index";
+  }
+  for (const MapObservation& o : input.map_observations) {
+    VLOC_CHECK(o.keyframe >= 0 && o.keyframe < num_keyframes) << "bad keyframe index";
+  }
+  VLOC_CHECK(input.map_observations.empty() || input.odom_from_map.has_value())
+      << "map observations need a starting odom_from_map";
+
+  Parameters parameters;
+  for (const BundleKeyframe& k : input.keyframes) {
+    parameters.poses.push_back(ToPoseBlock(k.cam_from_odom));
+  }
+  for (const BundlePoint& p : input.points) parameters.points.push_back(p.point_in_odom);
+  if (input.odom_from_map) parameters.odom_from_map = ToPoseBlock(*input.odom_from_map);
+
+  BundleResult result;
+  result.observation_inliers.assign(input.observations.size(), 1);
+  result.map_observation_inliers.assign(input.map_observations.size(), 1);
+
+  if (!input.observations.empty() || !input.map_observations.empty()) {
+    bool converged_or_usable = true;
+    if (options.robust_iterations > 0) {
+      const ceres::Solver::Summary summary =
+          SolvePass(input, options, /*robust=*/true, options.robust_iterations,
+                    result.observation_inliers, result.map_observation_inliers, &parameters);
+      result.initial_cost = summary.initial_cost;
+      converged_or_usable = summary.IsSolutionUsable();
+    }
+    // Classify every observation at the robust solution.
+    auto cam_from_odom = [&](int k) { return FromPoseBlock(parameters.poses[static_cast<size_t>(k)].data()); };
+    const Rigid3d odom_from_map = FromPoseBlock(parameters.odom_from_map.data());
+    for (size_t i = 0; i < input.observations.size(); ++i) {
+      const BundleObservation& o = input.observations[i];
+      const double chi2 = ChiSquare(input.intrinsics, o.observation,
+                                    cam_from_odom(o.keyframe) *
+                                        parameters.points[static_cast<size_t>(o.point)]);
+      result.observation_inliers[i] = chi2 <= Threshold(options, o.observation) ? 1 : 0;
+    }
+    for (size_t i = 0; i < input.map_observations.size(); ++i) {
+      const MapObservation& o = input.map_observations[i];
+      const double chi2 = ChiSquare(input.intrinsics, o.observation,
+                                    cam_from_odom(o.keyframe) * (odom_from_map * o.point_in_map));
+      result.map_observation_inliers[i] = chi2 <= Threshold(options, o.observation) ? 1 : 0;
+    }
+    if (options.inlier_iterations > 0) {
+      const ceres::Solver::Summary summary =
+          SolvePass(input, options, /*robust=*/false, options.inlier_iterations,
+                    result.observation_inliers, result.map_observation_inliers, &parameters);
+      if (options.robust_iterations == 0) result.initial_cost = summary.initial_cost;
+      result.final_cost = summary.final_cost;
+      converged_or_usable = converged_or_usable && summary.IsSolutionUsable();
+    }
+    result.success = converged_or_usable;
+  } else {
+    result.success = true;
+  }
+
+  for (const PoseBlock& pose : parameters.poses) {
+    result.cam_from_odom.push_back(FromPoseBlock(pose.data()));
+  }
+  result.points_in_odom = parameters.points;
+  if (input.odom_from_map) result.odom_from_map = FromPoseBlock(parameters.odom_from_map.data());
+  for (char inlier : result.observation_inliers) result.num_outliers += inlier ? 0 : 1;
+  for (char inlier : result.map_observation_inliers) result.num_outliers += inlier ? 0 : 1;
+  return result;
+}
+
+}  // namespace vloc::optim

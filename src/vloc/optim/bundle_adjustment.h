@@ -1,0 +1,93 @@
+#pragma once
+
+// Local bundle adjustment with an optional prior-map term: the hierarchical local BA of the paper
+// (Sec. III-E) in DESIGN.md's frames. It minimises over the free keyframe poses cam_j_from_odom,
+// the free points point_i_in_odom and, when there are prior-map observations, one shared
+// odom_from_map:
+//
+//   sum_ij rho(|z_ij - pi(cam_j_from_odom * point_i_in_odom)|^2)
+// + sum_lj rho(|z_lj - pi(cam_j_from_odom * odom_from_map * point_l_in_map)|^2)
+// + |prior(odom_from_map)|^2
+//
+// Both terms reach the keyframe poses. Fixed keyframes (older ones in the window) and fixed
+// points constrain the gauge; the caller must fix at least one keyframe, or give map
+// observations, or the solution is defined only up to a rigid motion.
+//
+// As ORB-SLAM's LocalBundleAdjustment it runs in two passes: a robust pass, then, after dropping
+// observations whose chi-square exceeds the 95 % threshold, a second pass on the inliers. With every
+// keyframe fixed it refines points only (paper eq. 4, multi-view depth refinement).
+
+#include <optional>
+#include <vector>
+
+#include "vloc/geometry/rigid3d.h"
+#include "vloc/optim/reprojection_costs.h"
+#include "vloc/util/status.h"
+
+namespace vloc::optim {
+
+struct BundleKeyframe {
+  Rigid3d cam_from_odom;
+  bool fixed = false;
+};
+
+struct BundlePoint {
+  Eigen::Vector3d point_in_odom = Eigen::Vector3d::Zero();
+  bool fixed = false;
+};
+
+// keyframe and point are indices into BundleProblem::keyframes and ::points.
+struct BundleObservation {
+  int keyframe = -1;
+  int point = -1;
+  PixelObservation observation;
+};
+
+// An observation of a fixed prior-map point by a keyframe of the window.
+struct MapObservation {
+  int keyframe = -1;
+  Eigen::Vector3d point_in_map = Eigen::Vector3d::Zero();
+  PixelObservation observation;
+};
+
+struct BundleProblem {
+  PinholeIntrinsics intrinsics;
+  std::vector<BundleKeyframe> keyframes;
+  std::vector<BundlePoint> points;
+  std::vector<BundleObservation> observations;
+  std::vector<MapObservation> map_observations;
+  // Required when map_observations is not empty: the starting estimate, also the centre of the
+  // weak prior that keeps one bad association from making the trajectory jump.
+  std::optional<Rigid3d> odom_from_map;
+};
+
+struct BundleOptions {
+  int robust_iterations = 5;
+  int inlier_iterations = 10;
+  double chi2_mono = 5.991;
+  double chi2_stereo = 7.815;
+  bool refine_odom_from_map = true;
+  // Standard deviations of the prior on odom_from_map around its starting estimate.
+  double prior_sigma_rotation_rad = 0.05;
+  double prior_sigma_translation_m = 0.25;
+  int num_threads = 1;
+
+  Status Validate() const;
+};
+
+struct BundleResult {
+  bool success = false;  // Ceres converged or ran out of iterations with a usable solution
+  std::vector<Rigid3d> cam_from_odom;
+  std::vector<Eigen::Vector3d> points_in_odom;
+  std::optional<Rigid3d> odom_from_map;
+  std::vector<char> observation_inliers;
+  std::vector<char> map_observation_inliers;
+  int num_outliers = 0;
+  double initial_cost = 0.0;
+  double final_cost = 0.0;
+};
+
+// Precondition: indices in observations are valid (checked; a broken index aborts).
+BundleResult SolveBundle(const BundleProblem& problem, const BundleOptions& options = {});
+
+}  // namespace vloc::optim

@@ -1,0 +1,178 @@
+#include "vloc/optim/bundle_adjustment.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "vloc/optim/optim_test_util.h"
+
+namespace vloc::optim {
+namespace {
+
+// Five keyframes 0.4 m apart, moving sideways (good parallax), points 3..14 m ahead.
+struct World {
+  std::vector<Rigid3d> cam_from_odom;
+  std::vector<Eigen::Vector3d> points_in_odom;
+};
+
+World MakeWorld(std::mt19937& rng, int num_points) {
+  World world;
+  for (int k = 0; k < 5; ++k) {
+    const Rigid3d odom_from_cam(ExpSO3(Eigen::Vector3d(0, 0.02 * k, 0)),
+                                Eigen::Vector3d(0.4 * k, 0, 0.1 * k));
+    world.cam_from_odom.push_back(odom_from_cam.Inverse());
+  }
+  for (Eigen::Vector3d p : test::PointsInFront(num_points, rng)) {
+    p.z() += 1.0;
+    world.points_in_odom.push_back(p);
+  }
+  return world;
+}
+
+double TranslationError(const Rigid3d& a, const Rigid3d& b) {
+  return (a.Inverse().translation - b.Inverse().translation).norm();
+}
+
+TEST(SolveBundle, RecoversFreeKeyframesAndPoints) {
+  std::mt19937 rng(5);
+  const World world = MakeWorld(rng, 300);
+  const PinholeIntrinsics k = test::TestIntrinsics();
+  BundleProblem problem;
+  problem.intrinsics = k;
+  for (size_t i = 0; i < world.cam_from_odom.size(); ++i) {
+    const bool fixed = i < 2;
+    problem.keyframes.push_back(
+        {fixed ? world.cam_from_odom[i] : test::Perturb(world.cam_from_odom[i], 0.03, 0.01, rng),
+         fixed});
+  }
+  std::normal_distribution<double> n(0.0, 0.05);
+  for (const Eigen::Vector3d& p : world.points_in_odom) {
+    problem.points.push_back({p + Eigen::Vector3d(n(rng), n(rng), n(rng)), false});
+  }
+  for (size_t kf = 0; kf < world.cam_from_odom.size(); ++kf) {
+    for (size_t i = 0; i < world.points_in_odom.size(); ++i) {
+      const Eigen::Vector3d p = world.cam_from_odom[kf] * world.points_in_odom[i];
+      const PixelObservation o = test::Observe(k, p, 0.5, /*stereo=*/i % 2 == 0, rng);
+      if (!test::InImage(o)) continue;
+      problem.observations.push_back({static_cast<int>(kf), static_cast<int>(i), o});
+    }
+  }
+  // A few gross outliers that the two-pass scheme must drop.
+  for (int i = 0; i < 10; ++i) {
+    BundleObservation bad = problem.observations[static_cast<size_t>(i * 37)];
+    bad.observation.pixel += Eigen::Vector2d(40, -30);
+    problem.observations.push_back(bad);
+  }
+
+  const BundleResult result = SolveBundle(problem);
+  ASSERT_TRUE(result.success);
+  EXPECT_LT(result.final_cost, result.initial_cost);
+  for (size_t kf = 2; kf < world.cam_from_odom.size(); ++kf) {
+    EXPECT_LT(TranslationError(result.cam_from_odom[kf], world.cam_from_odom[kf]), 0.005);
+    EXPECT_LT((result.cam_from_odom[kf] * world.cam_from_odom[kf].Inverse()).RotationAngle(),
+              0.001);
+  }
+  // The median point error must shrink well below the starting one.
+  std::vector<double> before;
+  std::vector<double> after;
+  for (size_t i = 0; i < world.points_in_odom.size(); ++i) {
+    before.push_back((problem.points[i].point_in_odom - world.points_in_odom[i]).norm());
+    after.push_back((result.points_in_odom[i] - world.points_in_odom[i]).norm());
+  }
+  std::nth_element(before.begin(), before.begin() + 150, before.end());
+  std::nth_element(after.begin(), after.begin() + 150, after.end());
+  EXPECT_LT(after[150], 0.5 * before[150]);
+  // At the optimum the inlier residuals are at the noise level (0.5 px per coordinate).
+  int residuals = 0;
+  for (size_t i = 0; i < problem.observations.size(); ++i) {
+    if (result.observation_inliers[i]) residuals += problem.observations[i].observation.residual_size();
+  }
+  EXPECT_LT(std::sqrt(2.0 * result.final_cost / residuals), 0.55);
+  const size_t n_obs = result.observation_inliers.size();
+  for (size_t i = n_obs - 10; i < n_obs; ++i) EXPECT_FALSE(result.observation_inliers[i]);
+  EXPECT_GE(result.num_outliers, 10);
+}
+
+TEST(SolveBundle, AllKeyframesFixedRefinesPointsOnly) {
+  std::mt19937 rng(6);
+  const World world = MakeWorld(rng, 50);
+  const PinholeIntrinsics k = test::TestIntrinsics();
+  BundleProblem problem;
+  problem.intrinsics = k;
+  for (const Rigid3d& pose : world.cam_from_odom) problem.keyframes.push_back({pose, true});
+  for (const Eigen::Vector3d& p : world.points_in_odom) {
+    problem.points.push_back({p + Eigen::Vector3d(0.2, -0.1, 0.3), false});
+  }
+  for (size_t kf = 0; kf < world.cam_from_odom.size(); ++kf) {
+    for (size_t i = 0; i < world.points_in_odom.size(); ++i) {
+      const PixelObservation o =
+          test::Observe(k, world.cam_from_odom[kf] * world.points_in_odom[i], 0.0, false, rng);
+      problem.observations.push_back({static_cast<int>(kf), static_cast<int>(i), o});
+    }
+  }
+  BundleOptions options;
+  options.robust_iterations = 10;
+  const BundleResult result = SolveBundle(problem, options);
+  ASSERT_TRUE(result.success);
+  for (size_t kf = 0; kf < world.cam_from_odom.size(); ++kf) {
+    EXPECT_LT(TranslationError(result.cam_from_odom[kf], world.cam_from_odom[kf]), 1e-12);
+  }
+  for (size_t i = 0; i < world.points_in_odom.size(); ++i) {
+    EXPECT_LT((result.points_in_odom[i] - world.points_in_odom[i]).norm(), 1e-4) << i;
+  }
+}
+
+// The prior-map term: keyframes that drifted in odom, map points observed from them. The BA must
+// recover odom_from_map and correct the free keyframes too.
+TEST(SolveBundle, PriorMapTermRecoversDriftTransform) {
+  std::mt19937 rng(7);
+  const World world = MakeWorld(rng, 200);
+  const PinholeIntrinsics k = test::TestIntrinsics();
+  const Rigid3d odom_from_map(ExpSO3(Eigen::Vector3d(0.01, 0.05, -0.02)),
+                              Eigen::Vector3d(0.4, -0.1, 0.25));
+  const Rigid3d map_from_odom = odom_from_map.Inverse();
+
+  BundleProblem problem;
+  problem.intrinsics = k;
+  for (size_t i = 0; i < world.cam_from_odom.size(); ++i) {
+    const bool fixed = i == 0;
+    problem.keyframes.push_back(
+        {fixed ? world.cam_from_odom[i] : test::Perturb(world.cam_from_odom[i], 0.05, 0.01, rng),
+         fixed});
+  }
+  for (const Eigen::Vector3d& p : world.points_in_odom) problem.points.push_back({p, false});
+  for (size_t kf = 0; kf < world.cam_from_odom.size(); ++kf) {
+    for (size_t i = 0; i < world.points_in_odom.size(); ++i) {
+      const Eigen::Vector3d p = world.cam_from_odom[kf] * world.points_in_odom[i];
+      const PixelObservation o = test::Observe(k, p, 0.5, true, rng);
+      if (!test::InImage(o)) continue;
+      problem.observations.push_back({static_cast<int>(kf), static_cast<int>(i), o});
+      // The same physical point also exists in the prior map, seen with a learned feature.
+      if (i % 3 == 0) {
+        MapObservation m;
+        m.keyframe = static_cast<int>(kf);
+        m.point_in_map = map_from_odom * world.points_in_odom[i];
+        m.observation = test::Observe(k, p, 1.0, false, rng);
+        problem.map_observations.push_back(m);
+      }
+    }
+  }
+  problem.odom_from_map = test::Perturb(odom_from_map, 0.1, 0.03, rng);
+
+  BundleOptions options;
+  options.prior_sigma_translation_m = 1.0;  // weak: the data decide
+  options.prior_sigma_rotation_rad = 0.5;
+  const BundleResult result = SolveBundle(problem, options);
+  ASSERT_TRUE(result.success);
+  ASSERT_TRUE(result.odom_from_map.has_value());
+  const Rigid3d error = *result.odom_from_map * odom_from_map.Inverse();
+  EXPECT_LT(error.translation.norm(), 0.01);
+  EXPECT_LT(error.RotationAngle(), 0.002);
+  for (size_t kf = 1; kf < world.cam_from_odom.size(); ++kf) {
+    EXPECT_LT(TranslationError(result.cam_from_odom[kf], world.cam_from_odom[kf]), 0.01);
+  }
+}
+
+}  // namespace
+}  // namespace vloc::optim

@@ -1,0 +1,47 @@
+#pragma once
+
+// Pose-only optimisation (paper eq. 1, 2): the camera pose that minimises the robust reprojection
+// error of known 3D points, with rounds of outlier rejection as ORB-SLAM's PoseOptimization:
+// each round solves with a Huber kernel, then re-classifies every correspondence (outliers of an
+// earlier round may come back) by its chi-square against the 95 % threshold; the last round runs
+// without the kernel on the inliers only.
+
+#include <vector>
+
+#include "vloc/geometry/rigid3d.h"
+#include "vloc/optim/reprojection_costs.h"
+#include "vloc/util/status.h"
+
+namespace vloc::optim {
+
+struct PoseRefinementOptions {
+  int num_rounds = 4;
+  int iterations_per_round = 10;
+  double chi2_mono = 5.991;    // chi-square 95 %, 2 degrees of freedom
+  double chi2_stereo = 7.815;  // chi-square 95 %, 3 degrees of freedom
+  int min_inliers = 10;        // below this the result is not a success
+
+  Status Validate() const;
+};
+
+struct PoseCorrespondence {
+  Eigen::Vector3d point_in_world = Eigen::Vector3d::Zero();
+  PixelObservation observation;
+};
+
+struct PoseRefinementResult {
+  bool success = false;  // at least min_inliers inliers after the last round
+  Rigid3d cam_from_world;
+  std::vector<char> inliers;  // one flag per correspondence
+  int num_inliers = 0;
+  double inlier_rms_px = 0.0;  // RMS of the inliers' whitened residual coordinates
+};
+
+// `initial_cam_from_world` must be near the answer (a motion model or the last pose); points behind
+// the initial camera start as outliers.
+PoseRefinementResult RefinePose(const PinholeIntrinsics& intrinsics,
+                                const std::vector<PoseCorrespondence>& correspondences,
+                                const Rigid3d& initial_cam_from_world,
+                                const PoseRefinementOptions& options = {});
+
+}  // namespace vloc::optim

@@ -1,0 +1,90 @@
+#include "vloc/optim/pose_refinement.h"
+
+#include <gtest/gtest.h>
+
+#include "vloc/optim/optim_test_util.h"
+
+namespace vloc::optim {
+namespace {
+
+struct Scene {
+  Rigid3d cam_from_world;
+  std::vector<PoseCorrespondence> correspondences;
+  std::vector<char> is_outlier;
+};
+
+Scene MakeScene(int seed, int num_points, double outlier_fraction, bool stereo) {
+  std::mt19937 rng(static_cast<unsigned>(seed));
+  Scene scene;
+  scene.cam_from_world = test::Perturb(Rigid3d::Identity(), 0.5, 0.1, rng);
+  const PinholeIntrinsics k = test::TestIntrinsics();
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  // Points are generated in front of the camera, then expressed in the world.
+  const Rigid3d world_from_cam = scene.cam_from_world.Inverse();
+  for (const Eigen::Vector3d& point_in_cam : test::PointsInFront(num_points, rng)) {
+    PoseCorrespondence c;
+    c.point_in_world = world_from_cam * point_in_cam;
+    c.observation = test::Observe(k, point_in_cam, 1.0, stereo, rng);
+    const bool outlier = unit(rng) < outlier_fraction;
+    if (outlier) {
+      c.observation.pixel = Eigen::Vector2d(640 * unit(rng), 480 * unit(rng));
+      if (stereo) c.observation.right_u = c.observation.pixel.x() - 20 * unit(rng);
+    }
+    scene.correspondences.push_back(c);
+    scene.is_outlier.push_back(outlier ? 1 : 0);
+  }
+  return scene;
+}
+
+class PoseRefinementTest : public ::testing::TestWithParam<bool> {};
+
+TEST_P(PoseRefinementTest, RecoversPoseAndRejectsOutliers) {
+  const bool stereo = GetParam();
+  for (int seed = 0; seed < 10; ++seed) {
+    const Scene scene = MakeScene(seed, 300, 0.3, stereo);
+    std::mt19937 rng(static_cast<unsigned>(100 + seed));
+    const Rigid3d initial = test::Perturb(scene.cam_from_world, 0.05, 0.03, rng);
+    const PoseRefinementResult result =
+        RefinePose(test::TestIntrinsics(), scene.correspondences, initial);
+    ASSERT_TRUE(result.success);
+    const Rigid3d error = result.cam_from_world * scene.cam_from_world.Inverse();
+    EXPECT_LT(error.translation.norm(), 0.02) << "seed " << seed;
+    EXPECT_LT(error.RotationAngle(), 0.2 * M_PI / 180) << "seed " << seed;
+    int missed_outliers = 0;
+    int rejected_inliers = 0;
+    int inliers = 0;
+    for (size_t i = 0; i < scene.is_outlier.size(); ++i) {
+      if (scene.is_outlier[i]) {
+        missed_outliers += result.inliers[i];
+      } else {
+        ++inliers;
+        rejected_inliers += 1 - result.inliers[i];
+      }
+    }
+    // A random pixel can land within 2.4 px of the truth by chance: allow a few.
+    EXPECT_LE(missed_outliers, 3) << "seed " << seed;
+    EXPECT_LT(rejected_inliers, 0.1 * inliers) << "seed " << seed;
+    EXPECT_LT(result.inlier_rms_px, 1.05);  // unit noise per coordinate
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(MonoAndStereo, PoseRefinementTest, ::testing::Values(false, true));
+
+TEST(PoseRefinement, TooFewCorrespondencesIsNotASuccess) {
+  const Scene scene = MakeScene(3, 5, 0.0, false);
+  const PoseRefinementResult result =
+      RefinePose(test::TestIntrinsics(), scene.correspondences, scene.cam_from_world);
+  EXPECT_FALSE(result.success);
+  EXPECT_EQ(result.num_inliers, 5);
+  EXPECT_FALSE(RefinePose(test::TestIntrinsics(), {}, Rigid3d()).success);
+}
+
+TEST(PoseRefinementOptions, Validate) {
+  PoseRefinementOptions options;
+  EXPECT_TRUE(options.Validate().ok());
+  options.num_rounds = 0;
+  EXPECT_FALSE(options.Validate().ok());
+}
+
+}  // namespace
+}  // namespace vloc::optim
