@@ -26,8 +26,9 @@ struct StereoRig {
 
 class StereoRectifier {
  public:
-  // InvalidArgument when a camera fails Validate(), the image sizes differ or the baseline is
-  // ~0; Unimplemented for unsupported models.
+  // InvalidArgument when a camera fails Validate(), the image sizes differ, the baseline is ~0,
+  // or the right camera is not to the right of the left one (rectification would be vertical or
+  // mirrored); Unimplemented for unsupported models.
   static Result<StereoRectifier> Create(const StereoRig& rig);
 
   // Pinhole, no distortion, the size of the raw images; the same for left and right.
@@ -40,8 +41,9 @@ class StereoRectifier {
   // The same for the right camera into the rectified right frame.
   Rigid3d rectified_from_right() const { return rectified_from_right_; }
 
-  // Remaps raw images (any type cv::remap supports, e.g. CV_8UC1, of the raw size) into rectified
-  // images of the rectified size. Output Mats are (re)allocated; they may not alias the inputs.
+  // Remaps raw images (any type cv::remap supports, e.g. CV_8UC1) into rectified images of the
+  // same size, bilinear. Precondition (VLOC_CHECK): both inputs have the raw size of the rig.
+  // Output Mats are (re)allocated; they may not alias the inputs.
   void Rectify(const cv::Mat& left_raw, const cv::Mat& right_raw, cv::Mat* left,
                cv::Mat* right) const;
 
@@ -52,6 +54,7 @@ class StereoRectifier {
   double baseline_m_ = 0;
   Rigid3d rectified_from_left_;
   Rigid3d rectified_from_right_;
+  cv::Size raw_size_;
   // Fixed-point maps (CV_16SC2 + CV_16UC1) for fast remapping.
   cv::Mat left_map1_, left_map2_, right_map1_, right_map2_;
 };
