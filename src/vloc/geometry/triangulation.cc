@@ -16,6 +16,8 @@ constexpr double kRadToDeg = 57.295779513082320876798;
 constexpr double kMinRelativeBaseline = 1e-12;
 // |homogeneous w| below this (of a unit solution vector) is a point at infinity.
 constexpr double kMinHomogeneousW = 1e-12;
+// Rays closer to parallel than this angle (radians) have no closest point.
+constexpr double kMinRayAngle = 1e-12;
 
 double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return kRadToDeg * std::atan2(a.cross(b).norm(), a.dot(b));
@@ -185,7 +187,7 @@ TriangulationResult TriangulateMidpoint(const Rigid3d& cam1_from_world,
   const Eigen::Vector3d d1 = cam1_from_world.rotation.conjugate() * ray_in_cam1.normalized();
   const Eigen::Vector3d d2 = cam2_from_world.rotation.conjugate() * ray_in_cam2.normalized();
   const double sin2 = d1.cross(d2).squaredNorm();
-  if (sin2 < kMinHomogeneousW * kMinHomogeneousW) return Degenerate();
+  if (sin2 < kMinRayAngle * kMinRayAngle) return Degenerate();
   const Eigen::Vector3d offset = c1 - c2;
   const double cos12 = d1.dot(d2);
   const double depth1 = (cos12 * d2.dot(offset) - d1.dot(offset)) / sin2;

@@ -9,6 +9,9 @@
 //   S = I, or diag(1, 1, -1) when det(U) det(V) < 0   (no reflections),
 //   R = U S V^T,  scale = trace(D S) / sigma_src^2 (1 when not estimated),
 //   t = mu_dst - scale R mu_src.
+// Degeneracy: evo raises when fewer than 2 singular values of Sigma exceed machine epsilon
+// (absolute); here the second must exceed 1e-10 times the first (relative, so independent of the
+// units). Inputs that both accept give the same result up to rounding.
 
 #include <Eigen/Core>
 #include <optional>

@@ -233,6 +233,15 @@ TEST(Umeyama, DegenerateInputGivesNullopt) {
     EXPECT_FALSE(
         EstimateSim3dUmeyama(coincident, Transform(dst_from_src, coincident), estimate_scale)
             .has_value());
+    // Nearly collinear (1e-3 off the line) is still well-posed and accepted.
+    std::vector<Eigen::Vector3d> nearly_collinear = collinear;
+    for (Eigen::Vector3d& point : nearly_collinear) {
+      point += 1e-3 * Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
+    }
+    const std::optional<Sim3d> nearly = EstimateSim3dUmeyama(
+        nearly_collinear, Transform(dst_from_src, nearly_collinear), estimate_scale);
+    ASSERT_TRUE(nearly.has_value());
+    EXPECT_LT(nearly->rotation.angularDistance(dst_from_src.rotation), 1e-6);
     // Degenerate destination: well-spread src mapped onto a line or a single point.
     EXPECT_FALSE(EstimateSim3dUmeyama(good, collinear, estimate_scale).has_value());
     EXPECT_FALSE(EstimateSim3dUmeyama(good, coincident, estimate_scale).has_value());
