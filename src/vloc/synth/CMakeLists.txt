@@ -1,0 +1,24 @@
+# The synthetic test world (issue #3): a garage level rendered with OpenGL through Mesa's
+# llvmpipe, headless (EGL surfaceless). Debian packages: libegl-dev libopengl-dev libgl1-mesa-dri.
+find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
+
+vloc_add_library(synth
+  SOURCES
+    texture.cc
+    texture_library.cc
+    world.cc
+    gl_renderer.cc
+    sensor.cc
+    session.cc
+    session_renderer.cc
+    synth.cc
+    check.cc
+  PUBLIC_DEPS vloc::geometry vloc::util Eigen3::Eigen
+  PRIVATE_DEPS vloc::dataset vloc::camera opencv_core opencv_imgproc opencv_features2d
+               OpenGL::OpenGL OpenGL::EGL)
+
+vloc_add_test(NAME vloc_synth_test
+  SOURCES
+    world_test.cc
+    synth_test.cc
+  DEPS vloc::synth vloc::dataset vloc::testing opencv_core)

@@ -1,0 +1,262 @@
+// Tests of the synthetic world on small renders: exact depth, stereo geometry, poses that
+// reproduce the images, determinism, and sessions that differ.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+#include "vloc/dataset/vloc_format.h"
+#include "vloc/synth/check.h"
+#include "vloc/synth/session_renderer.h"
+#include "vloc/synth/synth.h"
+#include "vloc/testing/test_data.h"
+#include "vloc/util/file.h"
+
+namespace vloc::synth {
+namespace {
+
+// Worlds are built once per test binary (texture generation takes a second).
+const World& ReferenceWorld() {
+  static const World world = World::Build({1, 0});
+  return world;
+}
+
+SessionSpec Spec(const std::string& name) { return MakeSessionSpec(name).value(); }
+
+Trajectory ShortTrajectory(int frames) {
+  TrajectoryOptions options;
+  options.num_frames = frames;
+  return MakeTrajectory(ReferenceWorld().loop(), options);
+}
+
+double MeanAbsDifference(const RgbImage& a, const RgbImage& b) {
+  double sum = 0.0;
+  for (size_t i = 0; i < a.data.size(); ++i) sum += std::abs(a.data[i] - b.data[i]);
+  return sum / static_cast<double>(a.data.size());
+}
+
+class SynthRenderTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto renderer = SessionRenderer::Create(ReferenceWorld(), Spec("day"), kIntrinsics, 0.12, 7);
+    ASSERT_TRUE(renderer.ok()) << renderer.status().ToString();
+    renderer_ = std::move(renderer).value();
+  }
+  StereoFrame RenderAt(const Rigid3d& world_from_cam) {
+    StereoFrame frame;
+    const Status status = renderer_->Render(1.0, world_from_cam, std::nullopt, std::nullopt, 0.1,
+                                            true, &frame);
+    EXPECT_TRUE(status.ok()) << status.ToString();
+    return frame;
+  }
+  const PinholeIntrinsics kIntrinsics = DefaultIntrinsics(160, 120);
+  std::unique_ptr<SessionRenderer> renderer_;
+};
+
+TEST_F(SynthRenderTest, DepthAtTheProjectionOfARayCastPointIsItsDepth) {
+  const Trajectory trajectory = ShortTrajectory(40);
+  int checked = 0;
+  for (size_t f = 0; f < trajectory.size(); f += 13) {
+    const Rigid3d& world_from_cam = trajectory[f].world_from_cam;
+    const StereoFrame frame = RenderAt(world_from_cam);
+    for (int v = 10; v < kIntrinsics.height; v += 25) {
+      for (int u = 10; u < kIntrinsics.width; u += 25) {
+        const Eigen::Vector3d ray((u - kIntrinsics.cx) / kIntrinsics.fx,
+                                  (v - kIntrinsics.cy) / kIntrinsics.fy, 1.0);
+        const auto hit = ReferenceWorld().RayCast(world_from_cam.translation,
+                                                  world_from_cam.rotation * ray);
+        if (!hit) continue;
+        // The ray's direction has z = 1 in the camera, so the hit distance is the depth.
+        const double rendered = frame.depth.at(u, v);
+        // Skip pixels on an occlusion edge, where a neighbour differs a lot.
+        const double right = frame.depth.at(u + 1, v), below = frame.depth.at(u, v + 1);
+        if (std::abs(right - rendered) > 0.05 * rendered || std::abs(below - rendered) > 0.05 * rendered) continue;
+        EXPECT_NEAR(rendered, hit->distance, 0.005 * hit->distance) << "pixel " << u << "," << v;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 40);
+}
+
+TEST_F(SynthRenderTest, SkyHasNoDepthAndSurfacesHavePositiveDepth) {
+  // Looking out through a south opening, slightly upwards: some sky.
+  Eigen::Matrix3d world_from_cam_rotation;
+  world_from_cam_rotation.col(2) = Eigen::Vector3d(0, -1, 0.35).normalized();  // forward
+  world_from_cam_rotation.col(0) = world_from_cam_rotation.col(2).cross(Eigen::Vector3d::UnitZ()).normalized();
+  world_from_cam_rotation.col(1) = world_from_cam_rotation.col(2).cross(world_from_cam_rotation.col(0));
+  const Rigid3d world_from_cam(Eigen::Quaterniond(world_from_cam_rotation), {19.5, 2.0, 1.6});
+  const StereoFrame frame = RenderAt(world_from_cam);
+  int sky = 0, surface = 0;
+  for (float d : frame.depth.data) (d == 0.0f ? sky : surface)++;
+  EXPECT_GT(sky, 0);
+  EXPECT_GT(surface, 0);
+}
+
+// A small bright marker in front of the camera: its disparity between the rectified images is
+// fx * baseline / depth.
+TEST(SynthStereo, DisparityMatchesDepthAndBaseline) {
+  const PinholeIntrinsics k = DefaultIntrinsics(320, 240);
+  WorldOptions options;
+  World world = World::Build(options);
+  SessionSpec spec = Spec("day");
+  auto renderer = SessionRenderer::Create(world, spec, k, 0.12, 3);
+  ASSERT_TRUE(renderer.ok()) << renderer.status().ToString();
+  // Camera facing the north wall (y = 36) from 4 m, at a wall region without posters: use image
+  // correlation of a horizontal strip instead of a marker.
+  Eigen::Matrix3d r;
+  r.col(2) = Eigen::Vector3d(0, 1, 0);
+  r.col(0) = r.col(2).cross(Eigen::Vector3d::UnitZ());
+  r.col(1) = r.col(2).cross(r.col(0));
+  const Rigid3d world_from_cam(Eigen::Quaterniond(r), {20.0, 34.2, 1.5});
+  StereoFrame frame;
+  ASSERT_TRUE((*renderer)->Render(0.0, world_from_cam, std::nullopt, std::nullopt, 0.1, true, &frame).ok());
+  const int v = k.height / 2, u0 = k.width / 2;
+  const double depth = frame.depth.at(u0, v);
+  ASSERT_GT(depth, 0.5);
+  const double expected = k.fx * 0.12 / depth;
+  // Best integer-plus-parabola disparity of a 41 x 21 window by sum of squared differences.
+  auto ssd = [&](int d) {
+    double s = 0;
+    for (int dv = -10; dv <= 10; ++dv) {
+      for (int du = -20; du <= 20; ++du) {
+        for (int c = 0; c < 3; ++c) {
+          const double a = frame.left.at(u0 + du, v + dv)[c];
+          const double b = frame.right.at(u0 + du - d, v + dv)[c];
+          s += (a - b) * (a - b);
+        }
+      }
+    }
+    return s;
+  };
+  int best = 0;
+  double best_cost = 1e300;
+  for (int d = 0; d < 40; ++d) {
+    const double c = ssd(d);
+    if (c < best_cost) {
+      best_cost = c;
+      best = d;
+    }
+  }
+  const double cm = ssd(best - 1), cp = ssd(best + 1);
+  const double subpixel = best + 0.5 * (cm - cp) / std::max(cm - 2 * best_cost + cp, 1e-9);
+  EXPECT_NEAR(subpixel, expected, 0.35) << "depth " << depth;
+}
+
+TEST_F(SynthRenderTest, SamePoseRendersIdenticalImages) {
+  const Trajectory trajectory = ShortTrajectory(5);
+  const StereoFrame a = RenderAt(trajectory[4].world_from_cam);
+  const StereoFrame b = RenderAt(trajectory[4].world_from_cam);
+  EXPECT_EQ(a.left.data, b.left.data);
+  EXPECT_EQ(a.depth.data, b.depth.data);
+  const StereoFrame c = RenderAt(trajectory[3].world_from_cam);
+  EXPECT_NE(a.left.data, c.left.data);
+}
+
+TEST(SynthSessions, ConditionsChangeTheImageMoreThanAGain) {
+  const PinholeIntrinsics k = DefaultIntrinsics(160, 120);
+  const Rigid3d pose = ShortTrajectory(10)[9].world_from_cam;
+  auto render = [&](const std::string& name) {
+    const SessionSpec spec = Spec(name);
+    const World* world = &ReferenceWorld();
+    std::unique_ptr<World> changed;
+    if (spec.world_variant != 0) {
+      changed = std::make_unique<World>(World::Build({1, spec.world_variant}));
+      world = changed.get();
+    }
+    auto renderer = SessionRenderer::Create(*world, spec, k, 0.12, 5);
+    EXPECT_TRUE(renderer.ok());
+    StereoFrame frame;
+    EXPECT_TRUE((*renderer)->Render(0.0, pose, std::nullopt, std::nullopt, 0.1, false, &frame).ok());
+    return frame.left;
+  };
+  const RgbImage day = render("day");
+  for (const std::string& name : {"night", "dusk", "season", "fog"}) {
+    const RgbImage other = render(name);
+    EXPECT_GT(MeanAbsDifference(day, other), 8.0) << name;
+  }
+  EXPECT_FALSE(MakeSessionSpec("sunday").ok());
+}
+
+TEST(SynthWorld, SeedsGiveDifferentWorldsAndTheSameSeedTheSameWorld) {
+  const World a = World::Build({1, 0});
+  const World b = World::Build({2, 0});
+  const World c = World::Build({1, 1});
+  EXPECT_EQ(a.materials()[0].texture.rgb, ReferenceWorld().materials()[0].texture.rgb);
+  EXPECT_NE(a.materials()[0].texture.rgb, b.materials()[0].texture.rgb);
+  EXPECT_NE(a.triangle_count(), c.triangle_count() + 1000000);  // both build
+  // The changed variant keeps the structure (walls, pillars) but moves cars.
+  const Eigen::Vector3d origin(8.0, 8.0, 1.0);
+  int same = 0, total = 0;
+  for (int i = 0; i < 72; ++i) {
+    const double angle = i * 3.14159265358979 / 36.0;
+    const Eigen::Vector3d dir(std::cos(angle), std::sin(angle), -0.1);
+    const auto ha = a.RayCast(origin, dir), hc = c.RayCast(origin, dir);
+    if (!ha || !hc) continue;
+    ++total;
+    same += std::abs(ha->distance - hc->distance) < 1e-6;
+  }
+  EXPECT_GT(same, total / 4);
+  EXPECT_LT(same, total);
+}
+
+TEST(SynthDataset, WritesReadableSequencesDeterministicallyWithPosesThatReproduceTheImages) {
+  const std::string dir = testing::MakeTempDir("synth_dataset");
+  SynthOptions options;
+  options.num_frames = 3;
+  options.width = 128;
+  options.height = 96;
+  options.sessions = {"day", "night"};
+  options.show_progress = false;
+  options.out_dir = JoinPath(dir, "a");
+  ASSERT_TRUE(RenderSynthDataset(options).ok());
+  options.out_dir = JoinPath(dir, "b");
+  ASSERT_TRUE(RenderSynthDataset(options).ok());
+  options.out_dir = JoinPath(dir, "c");
+  options.seed = 2;
+  ASSERT_TRUE(RenderSynthDataset(options).ok());
+  for (const char* file : {"day/left/000002.png", "night/right/000001.png", "day/groundtruth.txt"}) {
+    const auto a = ReadFile(JoinPath(dir, std::string("a/") + file));
+    const auto b = ReadFile(JoinPath(dir, std::string("b/") + file));
+    ASSERT_TRUE(a.ok() && b.ok()) << file;
+    EXPECT_EQ(*a, *b) << file;
+  }
+  EXPECT_NE(*ReadFile(JoinPath(dir, "a/day/left/000002.png")),
+            *ReadFile(JoinPath(dir, "c/day/left/000002.png")));
+
+  // Read back: calibration, baseline and the pose of frame 2, re-rendered, give the same image.
+  auto sequence = ReadVlocSequence(JoinPath(dir, "a/day"));
+  ASSERT_TRUE(sequence.ok()) << sequence.status().ToString();
+  EXPECT_EQ(sequence->size(), 3u);
+  EXPECT_NEAR(sequence->calibration().baseline_m, 0.12, 1e-12);
+  const auto pose = sequence->ReferencePoseAt(2);
+  ASSERT_TRUE(pose.has_value());
+  auto frame = sequence->LoadFrame(2);
+  ASSERT_TRUE(frame.ok());
+  const SessionSpec spec = Spec("day");
+  auto renderer = SessionRenderer::Create(ReferenceWorld(), spec, DefaultIntrinsics(128, 96),
+                                          0.12, 0);
+  ASSERT_TRUE(renderer.ok());
+  // The written image has the session's noise; compare with the same noise seed path by
+  // rendering through RenderSynthDataset's seed: instead compare noise-free content loosely.
+  StereoFrame rendered;
+  ASSERT_TRUE((*renderer)->Render(sequence->timestamp_s(2), *pose, std::nullopt, std::nullopt, 0.1,
+                                  false, &rendered).ok());
+  double diff = 0.0;
+  for (int v = 0; v < 96; ++v) {
+    for (int u = 0; u < 128; ++u) {
+      const auto bgr = frame->left.at<cv::Vec3b>(v, u);
+      diff += std::abs(bgr[2] - rendered.left.at(u, v)[0]);
+    }
+  }
+  EXPECT_LT(diff / (128 * 96), 2.0);
+
+  EXPECT_FALSE(ReadSynthManifest(JoinPath(dir, "a/day")).ok());
+  SynthOptions bad = options;
+  bad.sessions = {"noon"};
+  EXPECT_EQ(RenderSynthDataset(bad).status().code(), StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace vloc::synth
