@@ -125,6 +125,14 @@ void DrawSegment(cv::Mat& image, cv::Point a, cv::Point b, const Series& series,
   *dash_phase_px += length;
 }
 
+// A filled circle with a dark rim, visible on top of its own line.
+void DrawStartMarker(cv::Mat& image, cv::Point centre_fixed, const Color& color) {
+  cv::circle(image, centre_fixed, static_cast<int>(7 * kSubpixel), kBlack, cv::FILLED, cv::LINE_AA,
+             kShift);
+  cv::circle(image, centre_fixed, static_cast<int>(5 * kSubpixel), ToScalar(color), cv::FILLED,
+             cv::LINE_AA, kShift);
+}
+
 void DrawSeries(cv::Mat& image, const Frame& frame, const Series& series) {
   double dash_phase = 0.0;
   const Eigen::Vector2d* previous = nullptr;
@@ -139,8 +147,7 @@ void DrawSeries(cv::Mat& image, const Frame& frame, const Series& series) {
   if (series.mark_start) {
     for (const Eigen::Vector2d& p : series.points) {
       if (!p.allFinite()) continue;
-      cv::circle(image, frame.Fixed(p), static_cast<int>(5 * kSubpixel), ToScalar(series.color),
-                 cv::FILLED, cv::LINE_AA, kShift);
+      DrawStartMarker(image, frame.Fixed(p), series.color);
       break;
     }
   }
@@ -197,6 +204,7 @@ void DrawLegend(cv::Mat& image, const Frame& frame, const std::vector<Series>& s
     double phase = 0.0;
     DrawSegment(image, cv::Point((r.x + 10) << kShift, y << kShift),
                 cv::Point((r.x + 50) << kShift, y << kShift), sample, &phase);
+    if (sample.mark_start) DrawStartMarker(image, cv::Point((r.x + 30) << kShift, y << kShift), sample.color);
     PutText(image, entries[k]->label, cv::Point(r.x + 60, y), kLabelFontScale, 0.0, 0.5);
   }
 }

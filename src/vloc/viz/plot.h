@@ -32,7 +32,7 @@ struct Series {
   Color color;
   int thickness_px = 2;
   LineStyle style = LineStyle::kSolid;
-  bool mark_start = false;  // a filled circle at the first point
+  bool mark_start = false;  // a filled, dark-rimmed circle at the first point (and in the legend)
 };
 
 struct PlotOptions {

@@ -122,7 +122,7 @@ TEST(TrajectoryPlots, WritesBothPictures) {
   stats.rmse = 0.012;
   stats.mean = 0.011;
   stats.median = 0.0105;
-  ASSERT_TRUE(WriteErrorOverTimePng(dir + "/err.png", stamps, errors, stats, "error", "m").ok());
+  ASSERT_TRUE(WriteErrorOverTimePng(dir + "/err.png", stamps, errors, stats, "error", "error [m]", "m").ok());
   EXPECT_FALSE(cv::imread(dir + "/top.png").empty());
   EXPECT_FALSE(cv::imread(dir + "/err.png").empty());
 }

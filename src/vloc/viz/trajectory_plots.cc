@@ -41,9 +41,9 @@ Series HorizontalLine(double y, double x0, double x1, const std::string& label, 
   return series;
 }
 
-std::string WithValue(const char* name, double value) {
-  char text[64];
-  std::snprintf(text, sizeof(text), "%s %.4g", name, value);
+std::string WithValue(const char* name, double value, const std::string& unit) {
+  char text[96];
+  std::snprintf(text, sizeof(text), "%s %.4g %s", name, value, unit.c_str());
   return text;
 }
 
@@ -88,13 +88,14 @@ Status WriteTrajectoryTopViewPng(const std::string& path, const Trajectory& gt,
 
 Status WriteErrorOverTimePng(const std::string& path, const std::vector<double>& timestamps_s,
                              const std::vector<double>& errors, const ErrorStatistics& stats,
-                             const std::string& title, const std::string& y_label) {
+                             const std::string& title, const std::string& y_label,
+                             const std::string& unit) {
   VLOC_CHECK(timestamps_s.size() == errors.size() && !errors.empty())
       << "error plot needs one timestamp per error";
   Series error_series;
   error_series.label = "error";
   error_series.color = kErrorColor;
-  error_series.thickness_px = 2;
+  error_series.thickness_px = 1;
   error_series.points.reserve(errors.size());
   for (size_t k = 0; k < errors.size(); ++k) {
     error_series.points.emplace_back(timestamps_s[k] - timestamps_s.front(), errors[k]);
@@ -111,12 +112,13 @@ Status WriteErrorOverTimePng(const std::string& path, const std::vector<double>&
   options.y_from_zero = true;
   options.width_px = 1400;
   options.height_px = 700;
-  return WriteLinePlotPng(path,
-                          {error_series, HorizontalLine(stats.rmse, t0, t1, WithValue("rmse", stats.rmse), kRmseColor),
-                           HorizontalLine(stats.mean, t0, t1, WithValue("mean", stats.mean), kMeanColor),
-                           HorizontalLine(stats.median, t0, t1, WithValue("median", stats.median),
-                                          kMedianColor)},
-                          options);
+  return WriteLinePlotPng(
+      path,
+      {error_series,
+       HorizontalLine(stats.rmse, t0, t1, WithValue("rmse", stats.rmse, unit), kRmseColor),
+       HorizontalLine(stats.mean, t0, t1, WithValue("mean", stats.mean, unit), kMeanColor),
+       HorizontalLine(stats.median, t0, t1, WithValue("median", stats.median, unit), kMedianColor)},
+      options);
 }
 
 }  // namespace vloc::viz

@@ -25,9 +25,11 @@ Status WriteTrajectoryTopViewPng(const std::string& path, const Trajectory& gt,
                                  const Trajectory& est_aligned, const std::string& title);
 
 // Errors against seconds since `timestamps_s[0]`. Precondition: equally long, non-empty lists
-// (checked); `stats` their statistics. `y_label` names the error and its unit.
+// (checked); `stats` their statistics. `y_label` names the error and its unit, `unit` follows the
+// statistics in the legend ("m", "deg").
 Status WriteErrorOverTimePng(const std::string& path, const std::vector<double>& timestamps_s,
                              const std::vector<double>& errors, const ErrorStatistics& stats,
-                             const std::string& title, const std::string& y_label);
+                             const std::string& title, const std::string& y_label,
+                             const std::string& unit);
 
 }  // namespace vloc::viz
