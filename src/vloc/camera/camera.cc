@@ -75,8 +75,8 @@ double MaxCornerRadius(const std::vector<double>& params, int width, int height)
   double max_radius = 0;
   for (const double u : {-0.5, width - 0.5}) {
     for (const double v : {-0.5, height - 0.5}) {
-      max_radius = std::max(max_radius, std::hypot((u - params[2]) / params[0],
-                                                   (v - params[3]) / params[1]));
+      max_radius = std::max(max_radius,
+                            std::hypot((u - params[2]) / params[0], (v - params[3]) / params[1]));
     }
   }
   return max_radius;
@@ -173,7 +173,8 @@ Status Camera::Validate() const {
                 std::to_string(height_));
   }
   for (size_t i = 0; i < params_.size(); ++i) {
-    if (!std::isfinite(params_[i])) return fail("parameter " + std::to_string(i) + " is not finite");
+    if (!std::isfinite(params_[i]))
+      return fail("parameter " + std::to_string(i) + " is not finite");
   }
   std::ostringstream message;
   if (fx() <= 0 || fy() <= 0) {
@@ -182,8 +183,8 @@ Status Camera::Validate() const {
   }
   if (cx() < -0.5 * width_ || cx() > 1.5 * width_ || cy() < -0.5 * height_ ||
       cy() > 1.5 * height_) {
-    message << "principal point (" << cx() << ", " << cy() << ") is far outside the "
-            << width_ << "x" << height_ << " image";
+    message << "principal point (" << cx() << ", " << cy() << ") is far outside the " << width_
+            << "x" << height_ << " image";
     return fail(message.str());
   }
   if (model_ == CameraModelId::kPinhole || !std::isfinite(max_valid_radius_)) return Status::Ok();

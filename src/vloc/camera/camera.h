@@ -6,7 +6,8 @@
 // Conventions:
 //  - point_in_cam is in the camera frame: x right, y down, z forward (optical axis), metres.
 //  - Pixel coordinates follow OpenCV: (0, 0) is the CENTRE of the top-left pixel, u along the
-//    columns (x), v along the rows (y). The image covers [-0.5, width - 0.5] x [-0.5, height - 0.5].
+//    columns (x), v along the rows (y). The image covers
+//    [-0.5, width - 0.5] x [-0.5, height - 0.5].
 //  - Parameter order per model (also the order of d_pixel_d_params in the templated models):
 //      kPinhole       {fx, fy, cx, cy}
 //      kRadTan        {fx, fy, cx, cy, k1, k2, p1, p2}   (OpenCV / Kalibr "radial-tangential")

@@ -31,13 +31,15 @@ TestCalibration CalibrationFor<PinholeModel>() {
 }
 template <>
 TestCalibration CalibrationFor<RadTanModel>() {
-  return {752, 480, {458.654, 457.296, 367.215, 248.375, -0.28340811, 0.07395907, 0.00019359,
-                     1.76187114e-05}};
+  return {
+      752,
+      480,
+      {458.654, 457.296, 367.215, 248.375, -0.28340811, 0.07395907, 0.00019359, 1.76187114e-05}};
 }
 template <>
 TestCalibration CalibrationFor<KannalaBrandtModel>() {
-  return {512, 512, {190.978, 190.973, 254.932, 256.897, 0.0034823, 0.000715, -0.0020532,
-                     0.00020293}};
+  return {
+      512, 512, {190.978, 190.973, 254.932, 256.897, 0.0034823, 0.000715, -0.0020532, 0.00020293}};
 }
 
 template <typename ModelT, typename ScalarT>
@@ -87,10 +89,11 @@ class CameraModelTest : public ::testing::Test {
   std::vector<T> params_;
 };
 
-using ModelTypes = ::testing::Types<
-    ModelAndScalar<PinholeModel, double>, ModelAndScalar<PinholeModel, float>,
-    ModelAndScalar<RadTanModel, double>, ModelAndScalar<RadTanModel, float>,
-    ModelAndScalar<KannalaBrandtModel, double>, ModelAndScalar<KannalaBrandtModel, float>>;
+using ModelTypes =
+    ::testing::Types<ModelAndScalar<PinholeModel, double>, ModelAndScalar<PinholeModel, float>,
+                     ModelAndScalar<RadTanModel, double>, ModelAndScalar<RadTanModel, float>,
+                     ModelAndScalar<KannalaBrandtModel, double>,
+                     ModelAndScalar<KannalaBrandtModel, float>>;
 TYPED_TEST_SUITE(CameraModelTest, ModelTypes);
 
 TYPED_TEST(CameraModelTest, UnprojectOfProjectIsTheDirection) {
@@ -199,10 +202,10 @@ TYPED_TEST(CameraModelTest, ParamJacobianMatchesCentralDifferences) {
 TYPED_TEST(CameraModelTest, PointsBehindAreNotProjected) {
   using Model = typename TestFixture::Model;
   typename TestFixture::Vec2 pixel(-7, -7);
-  EXPECT_FALSE(Model::Project(this->params_.data(), typename TestFixture::Vec3(0.1, 0.2, -1),
-                              &pixel));
-  EXPECT_FALSE(Model::Project(this->params_.data(), typename TestFixture::Vec3(0.1, 0.2, 0),
-                              &pixel));
+  EXPECT_FALSE(
+      Model::Project(this->params_.data(), typename TestFixture::Vec3(0.1, 0.2, -1), &pixel));
+  EXPECT_FALSE(
+      Model::Project(this->params_.data(), typename TestFixture::Vec3(0.1, 0.2, 0), &pixel));
   EXPECT_EQ(pixel.x(), -7);  // untouched
 }
 

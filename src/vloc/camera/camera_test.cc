@@ -71,7 +71,10 @@ TEST(CameraCreateTest, RejectsImpossibleCalibrations) {
       {CameraModelId::kPinhole, 752, 480, {458, 457, 367, -300}, "principal point"},
       // Strong barrel distortion: r (1 - 0.6 r^2) peaks at r = 0.745 before the corners.
       {CameraModelId::kRadTan, 752, 480, {458, 457, 367, 248, -0.6, 0, 0, 0}, "folds the image"},
-      {CameraModelId::kKannalaBrandt, 512, 512, {190, 190, 256, 256, -0.5, 0, 0, 0},
+      {CameraModelId::kKannalaBrandt,
+       512,
+       512,
+       {190, 190, 256, 256, -0.5, 0, 0, 0},
        "folds the image"},
   };
   for (const Case& c : cases) {
@@ -102,8 +105,8 @@ TEST(CameraProjectTest, ReportsBehindOutsideAndSuccessful) {
 // A fold-back would map a far off-axis point back into the image; Camera reports it as outside.
 TEST(CameraProjectTest, PointsBeyondTheMonotonicRadiusAreOutside) {
   // r (1 - 0.1 r^2) increases up to r = 1.83 (distorted radius 1.22), enough for this image.
-  const auto camera = Camera::Create(CameraModelId::kRadTan, 640, 480,
-                                     {500, 500, 320, 240, -0.1, 0, 0, 0});
+  const auto camera =
+      Camera::Create(CameraModelId::kRadTan, 640, 480, {500, 500, 320, 240, -0.1, 0, 0, 0});
   ASSERT_TRUE(camera.ok()) << camera.status().ToString();
   Eigen::Vector2d pixel;
   // r = 3.3: r_d = 3.3 (1 - 0.1 * 10.9) = -0.29, folded back into the image.
@@ -149,6 +152,28 @@ TEST(CameraProjectTest, DispatchesToTheModelsWithJacobians) {
         EXPECT_EQ(ray.z(), 1);
       }
     }
+  }
+}
+
+// Beyond the fold no undistorted point maps to the pixel: Newton stops at its cap and says so.
+TEST(CameraUnprojectTest, ReportsNonConvergenceBeyondTheFold) {
+  // r (1 - 0.6 r^2) reaches at most 0.497; a pixel at distorted radius 0.8 has no preimage.
+  const std::vector<double> params = {500, 500, 320, 240, -0.6, 0, 0, 0};
+  Eigen::Vector3d ray;
+  EXPECT_FALSE(RadTanModel::Unproject(params.data(), Eigen::Vector2d(320 + 400, 240), &ray));
+  EXPECT_TRUE(ray.allFinite());
+  EXPECT_TRUE(RadTanModel::Unproject(params.data(), Eigen::Vector2d(320 + 100, 240), &ray));
+  const std::vector<double> kb = {190, 190, 256, 256, -0.5, 0, 0, 0};
+  EXPECT_FALSE(KannalaBrandtModel::Unproject(kb.data(), Eigen::Vector2d(256 + 150, 256), &ray));
+  EXPECT_TRUE(KannalaBrandtModel::Unproject(kb.data(), Eigen::Vector2d(256 + 50, 256), &ray));
+}
+
+TEST(CameraUnprojectTest, PrincipalPointIsTheOpticalAxis) {
+  for (const Camera& camera :
+       {*Camera::Create(CameraModelId::kRadTan, 752, 480, EurocRadTan()),
+        *Camera::Create(CameraModelId::kKannalaBrandt, 512, 512, Fisheye())}) {
+    const Eigen::Vector3d ray = camera.Unproject({camera.cx(), camera.cy()});
+    EXPECT_LT((ray - Eigen::Vector3d::UnitZ()).norm(), 1e-15) << camera.ToString();
   }
 }
 

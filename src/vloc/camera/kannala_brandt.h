@@ -27,8 +27,8 @@ struct KannalaBrandtModel {
     const T poly = T(1) + t2 * (dist[0] + t2 * (dist[1] + t2 * (dist[2] + t2 * dist[3])));
     if (d_theta_d_d_theta != nullptr) {
       *d_theta_d_d_theta =
-          T(1) + t2 * (T(3) * dist[0] + t2 * (T(5) * dist[1] + t2 * (T(7) * dist[2] +
-                                                                    t2 * T(9) * dist[3])));
+          T(1) + t2 * (T(3) * dist[0] +
+                       t2 * (T(5) * dist[1] + t2 * (T(7) * dist[2] + t2 * T(9) * dist[3])));
     }
     return theta * poly;
   }
@@ -105,7 +105,8 @@ struct KannalaBrandtModel {
 
   // Unit-norm ray through the pixel. Newton on theta_d(theta) = |m| from theta = |m|, stopped
   // when the step is below a few machine epsilons or after kMaxUndistortIterations. Returns
-  // whether it converged; the ray holds the last iterate either way.
+  // whether it converged on the increasing branch of theta_d(theta); the ray holds the last
+  // iterate either way.
   template <typename T>
   static bool Unproject(const T* params, const Eigen::Matrix<T, 2, 1>& pixel,
                         Eigen::Matrix<T, 3, 1>* ray) {
@@ -135,8 +136,10 @@ struct KannalaBrandtModel {
     }
     const T sin_over_theta_d = sin(theta) / theta_d;
     *ray << mx * sin_over_theta_d, my * sin_over_theta_d, cos(theta);
-    const T residual = DistortAngle<T>(params + 4, theta, nullptr) - theta_d;
-    return abs(residual) <= T(64) * eps * (T(1) + theta_d);
+    T slope;
+    const T residual = DistortAngle<T>(params + 4, theta, &slope) - theta_d;
+    // A root with theta < 0 or a receding slope lies on a folded branch of theta_d(theta).
+    return abs(residual) <= T(64) * eps * (T(1) + theta_d) && theta > T(0) && slope > T(0);
   }
 };
 

@@ -43,8 +43,8 @@ struct RadTanModel {
       // d radial / dx = 2 x (k1 + 2 k2 r^2), likewise for y.
       const T g = T(2) * (k1 + T(2) * k2 * r2);
       const T cross = g * xy + T(2) * p1 * x + T(2) * p2 * y;
-      *d_distorted_d_undistorted << radial + g * xx + T(2) * p1 * y + T(6) * p2 * x, cross,
-          cross, radial + g * yy + T(6) * p1 * y + T(2) * p2 * x;
+      *d_distorted_d_undistorted << radial + g * xx + T(2) * p1 * y + T(6) * p2 * x, cross, cross,
+          radial + g * yy + T(6) * p1 * y + T(2) * p2 * x;
     }
     return distorted;
   }
@@ -94,7 +94,8 @@ struct RadTanModel {
 
   // Ray with z = 1 through the pixel. Newton iterations from the distorted point, stopped when
   // the step is below a few machine epsilons or after kMaxUndistortIterations. Returns whether
-  // the distortion residual converged; the ray holds the last iterate either way.
+  // the distortion residual converged on the unfolded branch of the radial mapping; the ray holds
+  // the last iterate either way.
   template <typename T>
   static bool Unproject(const T* params, const Eigen::Matrix<T, 2, 1>& pixel,
                         Eigen::Matrix<T, 3, 1>* ray) {
@@ -118,7 +119,13 @@ struct RadTanModel {
     }
     *ray << undistorted(0), undistorted(1), T(1);
     const Eigen::Matrix<T, 2, 1> residual = Distort<T>(params + 4, undistorted, nullptr) - target;
-    return abs(residual(0)) + abs(residual(1)) <= T(64) * eps * scale;
+    // A root on a folded branch (radial factor or radial slope <= 0: the mirrored or receding
+    // part of r (1 + k1 r^2 + k2 r^4)) is not the preimage inside the image.
+    const T r2 = undistorted.squaredNorm();
+    const T radial = T(1) + r2 * (params[4] + params[5] * r2);
+    const T radial_slope = T(1) + r2 * (T(3) * params[4] + T(5) * params[5] * r2);
+    return abs(residual(0)) + abs(residual(1)) <= T(64) * eps * scale && radial > T(0) &&
+           radial_slope > T(0);
   }
 };
 

@@ -10,8 +10,8 @@ namespace {
 
 // OpenCV's K and distortion vector (k1, k2, p1, p2) for a pinhole or radtan camera.
 void ToOpenCv(const Camera& camera, cv::Mat* k, cv::Mat* distortion) {
-  *k = (cv::Mat_<double>(3, 3) << camera.fx(), 0, camera.cx(), 0, camera.fy(), camera.cy(), 0, 0,
-        1);
+  *k =
+      (cv::Mat_<double>(3, 3) << camera.fx(), 0, camera.cx(), 0, camera.fy(), camera.cy(), 0, 0, 1);
   *distortion = cv::Mat::zeros(1, 4, CV_64F);
   if (camera.model() == CameraModelId::kRadTan) {
     for (int i = 0; i < 4; ++i) distortion->at<double>(0, i) = camera.params()[4 + i];
@@ -41,11 +41,10 @@ Result<StereoRectifier> StereoRectifier::Create(const StereoRig& rig) {
   VLOC_RETURN_IF_ERROR(CheckCamera(rig.left, "left"));
   VLOC_RETURN_IF_ERROR(CheckCamera(rig.right, "right"));
   if (rig.left.width() != rig.right.width() || rig.left.height() != rig.right.height()) {
-    return InvalidArgument("stereo rectification: image sizes differ (" +
-                           std::to_string(rig.left.width()) + "x" +
-                           std::to_string(rig.left.height()) + " vs " +
-                           std::to_string(rig.right.width()) + "x" +
-                           std::to_string(rig.right.height()) + ")");
+    return InvalidArgument(
+        "stereo rectification: image sizes differ (" + std::to_string(rig.left.width()) + "x" +
+        std::to_string(rig.left.height()) + " vs " + std::to_string(rig.right.width()) + "x" +
+        std::to_string(rig.right.height()) + ")");
   }
   const Eigen::Vector3d& t = rig.right_from_left.translation;
   if (!t.allFinite() || t.norm() < 1e-6) {
@@ -85,8 +84,8 @@ Result<StereoRectifier> StereoRectifier::Create(const StereoRig& rig) {
   rectifier.rectified_camera_ =
       Camera::Pinhole(rig.left.width(), rig.left.height(), fx, p_left.at<double>(1, 1),
                       p_left.at<double>(0, 2), p_left.at<double>(1, 2));
-  VLOC_RETURN_IF_ERROR(rectifier.rectified_camera_.Validate().WithContext(
-      "stereo rectification: rectified camera"));
+  VLOC_RETURN_IF_ERROR(
+      rectifier.rectified_camera_.Validate().WithContext("stereo rectification: rectified camera"));
   rectifier.rectified_from_left_ = RotationFromCv(r_left);
   rectifier.rectified_from_right_ = RotationFromCv(r_right);
 

@@ -23,14 +23,14 @@ namespace vloc {
 namespace {
 
 Camera EurocLeft() {
-  return *Camera::Create(CameraModelId::kRadTan, 752, 480,
-                         {458.654, 457.296, 367.215, 248.375, -0.28340811, 0.07395907, 0.00019359,
-                          1.76187114e-05});
+  return *Camera::Create(
+      CameraModelId::kRadTan, 752, 480,
+      {458.654, 457.296, 367.215, 248.375, -0.28340811, 0.07395907, 0.00019359, 1.76187114e-05});
 }
 Camera EurocRight() {
-  return *Camera::Create(CameraModelId::kRadTan, 752, 480,
-                         {457.587, 456.134, 379.999, 255.238, -0.28368365, 0.07451284,
-                          -0.00010473, -3.55590700e-05});
+  return *Camera::Create(
+      CameraModelId::kRadTan, 752, 480,
+      {457.587, 456.134, 379.999, 255.238, -0.28368365, 0.07451284, -0.00010473, -3.55590700e-05});
 }
 
 // A rig with a 0.11 m baseline and a small relative rotation, like EuRoC's.
@@ -61,10 +61,10 @@ TEST(StereoRectifierTest, SyntheticRigHasEqualRowsAndDisparityFromBaseline) {
                                             rig.right_from_left *
                                             rectifier->rectified_from_left().Inverse();
   EXPECT_LT(right_rect_from_left_rect.RotationAngle(), 1e-9);
-  EXPECT_LT((right_rect_from_left_rect.translation -
-             Eigen::Vector3d(-rectifier->baseline_m(), 0, 0))
-                .norm(),
-            1e-9);
+  EXPECT_LT(
+      (right_rect_from_left_rect.translation - Eigen::Vector3d(-rectifier->baseline_m(), 0, 0))
+          .norm(),
+      1e-9);
 
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> lateral(-1.5, 1.5);
@@ -98,8 +98,9 @@ TEST(StereoRectifierTest, RectifiedImageMovesPixelsWhereTheGeometrySays) {
   ASSERT_TRUE(rectifier.ok());
   for (const Eigen::Vector2d& raw_pixel : {Eigen::Vector2d(200, 150), Eigen::Vector2d(600, 400)}) {
     cv::Mat left_raw = cv::Mat::zeros(480, 752, CV_32F);
-    cv::circle(left_raw, cv::Point(static_cast<int>(raw_pixel.x()), static_cast<int>(raw_pixel.y())),
-               3, cv::Scalar(1.0), cv::FILLED);
+    cv::circle(left_raw,
+               cv::Point(static_cast<int>(raw_pixel.x()), static_cast<int>(raw_pixel.y())), 3,
+               cv::Scalar(1.0), cv::FILLED);
     cv::Mat left, right;
     rectifier->Rectify(left_raw, left_raw, &left, &right);
     ASSERT_EQ(left.size(), left_raw.size());
@@ -108,15 +109,15 @@ TEST(StereoRectifierTest, RectifiedImageMovesPixelsWhereTheGeometrySays) {
     const Eigen::Vector2d centroid(moments.m10 / moments.m00, moments.m01 / moments.m00);
     const Eigen::Vector2d expected = RectifiedPixel(rig.left, rectifier->rectified_from_left(),
                                                     rectifier->rectified_camera(), raw_pixel);
-    EXPECT_LT((centroid - expected).norm(), 0.5) << centroid.transpose() << " vs "
-                                                 << expected.transpose();
+    EXPECT_LT((centroid - expected).norm(), 0.5)
+        << centroid.transpose() << " vs " << expected.transpose();
   }
 }
 
 TEST(StereoRectifierTest, RejectsUnsupportedOrInconsistentRigs) {
   StereoRig fisheye = SyntheticRig();
-  fisheye.left = *Camera::Create(CameraModelId::kKannalaBrandt, 752, 480,
-                                 {300, 300, 376, 240, 0.01, 0, 0, 0});
+  fisheye.left =
+      *Camera::Create(CameraModelId::kKannalaBrandt, 752, 480, {300, 300, 376, 240, 0.01, 0, 0, 0});
   EXPECT_EQ(StereoRectifier::Create(fisheye).status().code(), StatusCode::kUnimplemented);
 
   StereoRig sizes = SyntheticRig();
@@ -240,15 +241,14 @@ TEST(StereoRectifierTest, EurocCornersLieOnTheSameRowAfterRectification) {
   const EurocCamera cam0 = ReadEurocCamera(dir + "/cam0/sensor.yaml");
   const EurocCamera cam1 = ReadEurocCamera(dir + "/cam1/sensor.yaml");
   ASSERT_FALSE(HasFailure());
-  const StereoRig rig{cam0.camera, cam1.camera,
-                      cam1.body_from_cam.Inverse() * cam0.body_from_cam};
+  const StereoRig rig{cam0.camera, cam1.camera, cam1.body_from_cam.Inverse() * cam0.body_from_cam};
   const auto rectifier = StereoRectifier::Create(rig);
   ASSERT_TRUE(rectifier.ok()) << rectifier.status().ToString();
   EXPECT_NEAR(rectifier->baseline_m(), 0.110, 0.005);
 
   std::vector<double> rectified_errors, raw_errors;
-  for (const char* name : {"1403715273262142976.png", "1403715274262142976.png",
-                           "1403715275212143104.png"}) {
+  for (const char* name :
+       {"1403715273262142976.png", "1403715274262142976.png", "1403715275212143104.png"}) {
     const cv::Mat left_raw = cv::imread(dir + "/cam0/data/" + name, cv::IMREAD_GRAYSCALE);
     const cv::Mat right_raw = cv::imread(dir + "/cam1/data/" + name, cv::IMREAD_GRAYSCALE);
     ASSERT_FALSE(left_raw.empty() || right_raw.empty()) << name;
@@ -268,11 +268,12 @@ TEST(StereoRectifierTest, EurocCornersLieOnTheSameRowAfterRectification) {
       rectified_errors.size();
   RecordProperty("median_abs_dy_px", std::to_string(median));
   RecordProperty("fraction_within_1px", std::to_string(within_1px));
-  std::printf("rectified: %zu matches, median |dy| %.3f px, max %.3f px, %.1f%% within 1 px; "
-              "raw: median |dy| %.3f px\n",
-              rectified_errors.size(), median,
-              *std::max_element(rectified_errors.begin(), rectified_errors.end()),
-              100 * within_1px, Median(raw_errors));
+  std::printf(
+      "rectified: %zu matches, median |dy| %.3f px, max %.3f px, %.1f%% within 1 px; "
+      "raw: median |dy| %.3f px\n",
+      rectified_errors.size(), median,
+      *std::max_element(rectified_errors.begin(), rectified_errors.end()), 100 * within_1px,
+      Median(raw_errors));
   EXPECT_LT(median, 1.0);
   EXPECT_GT(within_1px, 0.9);
   // The raw pair is visibly misaligned, so this test would notice a no-op rectification.
