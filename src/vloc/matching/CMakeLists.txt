@@ -9,3 +9,7 @@ vloc_add_library(matching
 vloc_add_test(NAME vloc_matching_test
   SOURCES descriptor_matcher_test.cc keypoint_grid_test.cc projection_matcher_test.cc
   DEPS vloc::matching vloc::testing)
+
+vloc_add_benchmark(NAME vloc_matching_benchmark
+  SOURCES matching_benchmark.cc
+  DEPS vloc::matching opencv_imgcodecs opencv_imgproc opencv_features2d)

@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <string>
 
 namespace vloc {
@@ -15,6 +17,55 @@ constexpr int kBlockRows = 256;
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
 using RowMatrixXf = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// Hamming distances by 64-bit popcount. The x86-64 baseline lacks the POPCNT instruction
+// (without it __builtin_popcountll is a bit-twiddling routine, 6x slower, and OpenCV's
+// normHamming is slower still per pair), so a POPCNT build of the loop is chosen at run time.
+#if defined(__x86_64__) || defined(__i386__)
+#define VLOC_HAVE_POPCNT_DISPATCH 1
+#define VLOC_TARGET_POPCNT __attribute__((target("popcnt")))
+#else
+#define VLOC_HAVE_POPCNT_DISPATCH 0
+#define VLOC_TARGET_POPCNT
+#endif
+
+inline uint64_t Load64(const uchar* p) {
+  uint64_t v;
+  std::memcpy(&v, p, sizeof(v));
+  return v;
+}
+
+inline int HammingWords(const uchar* a, const uchar* b, int words) {
+  int bits = 0;
+  for (int w = 0; w < words; ++w) bits += __builtin_popcountll(Load64(a + 8 * w) ^ Load64(b + 8 * w));
+  return bits;
+}
+
+// out[j] = distance of `row` to train row j, for descriptors of `words` 64-bit words.
+inline void HammingRowImpl(const uchar* row, const cv::Mat& train, int words, float* out) {
+  for (int j = 0; j < train.rows; ++j) {
+    out[j] = static_cast<float>(HammingWords(row, train.ptr<uchar>(j), words));
+  }
+}
+VLOC_TARGET_POPCNT void HammingRowPopcnt(const uchar* row, const cv::Mat& train, int words,
+                                         float* out) {
+  HammingRowImpl(row, train, words, out);
+}
+void HammingRowGeneric(const uchar* row, const cv::Mat& train, int words, float* out) {
+  HammingRowImpl(row, train, words, out);
+}
+VLOC_TARGET_POPCNT int HammingWordsPopcnt(const uchar* a, const uchar* b, int words) {
+  return HammingWords(a, b, words);
+}
+
+bool CpuHasPopcnt() {
+#if VLOC_HAVE_POPCNT_DISPATCH
+  static const bool has_popcnt = __builtin_cpu_supports("popcnt") != 0;
+  return has_popcnt;
+#else
+  return false;
+#endif
+}
 
 // Best and second-best distance of one query; index of the best.
 struct BestTwo {
@@ -39,10 +90,18 @@ void DistanceBlock(const cv::Mat& query, const cv::Mat& train, DescriptorType ty
                    const Eigen::VectorXf& train_norms, cv::Mat& block) {
   const int rows = block.rows;
   if (type == DescriptorType::kBinary) {
-    cv::Mat bits;
-    cv::batchDistance(query.rowRange(begin, begin + rows), train, bits, CV_32S, cv::noArray(),
-                      cv::NORM_HAMMING);
-    bits.convertTo(block, CV_32F);
+    if (query.cols % 8 != 0) {
+      cv::Mat bits;
+      cv::batchDistance(query.rowRange(begin, begin + rows), train, bits, CV_32S, cv::noArray(),
+                        cv::NORM_HAMMING);
+      bits.convertTo(block, CV_32F);
+      return;
+    }
+    const bool popcnt = CpuHasPopcnt();
+    for (int i = 0; i < rows; ++i) {
+      (popcnt ? HammingRowPopcnt : HammingRowGeneric)(query.ptr<uchar>(begin + i), train,
+                                                     query.cols / 8, block.ptr<float>(i));
+    }
     return;
   }
   const int dims = query.cols;
@@ -73,7 +132,8 @@ Status DescriptorMatchOptions::Validate() const {
 }
 
 int HammingDistance(const uchar* a, const uchar* b, int bytes) {
-  return cv::hal::normHamming(a, b, bytes);
+  if (bytes % 8 != 0) return cv::hal::normHamming(a, b, bytes);
+  return CpuHasPopcnt() ? HammingWordsPopcnt(a, b, bytes / 8) : HammingWords(a, b, bytes / 8);
 }
 
 Result<std::vector<Match>> MatchDescriptors(const cv::Mat& query, const cv::Mat& train,
