@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 
 #include "vloc/viz/plot.h"
@@ -17,16 +18,44 @@ constexpr Color kRmseColor{0, 158, 115};
 constexpr Color kMeanColor{204, 121, 167};
 constexpr Color kMedianColor{86, 180, 233};
 
+// A time gap longer than this many median sampling intervals breaks the line (lost tracking,
+// missing ground truth), instead of bridging it with a straight segment.
+constexpr double kGapFactor = 10.0;
+
+double GapThreshold(const std::vector<double>& stamps) {
+  std::vector<double> steps;
+  for (size_t k = 1; k < stamps.size(); ++k) steps.push_back(std::abs(stamps[k] - stamps[k - 1]));
+  if (steps.empty()) return INFINITY;
+  std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
+  const double median = steps[steps.size() / 2];
+  return median > 0.0 ? kGapFactor * median : INFINITY;
+}
+
+// Appends `point`, after a break (a NaN point) when its time is far from the previous one.
+void AppendWithGaps(const Eigen::Vector2d& point, double stamp, double* previous_stamp,
+                    double gap_s, std::vector<Eigen::Vector2d>* points) {
+  if (!points->empty() && std::abs(stamp - *previous_stamp) > gap_s) {
+    points->emplace_back(NAN, NAN);
+  }
+  points->push_back(point);
+  *previous_stamp = stamp;
+}
+
 Series TopViewSeries(const Trajectory& trajectory, int axis_a, int axis_b, const std::string& label,
                      const Color& color) {
   Series series;
   series.label = label;
   series.color = color;
   series.mark_start = true;
+  std::vector<double> stamps;
+  for (const StampedPose& pose : trajectory) stamps.push_back(pose.timestamp_s);
+  const double gap_s = GapThreshold(stamps);
+  double previous_stamp = 0.0;
   series.points.reserve(trajectory.size());
   for (const StampedPose& pose : trajectory) {
     const Eigen::Vector3d& p = pose.world_from_cam.translation;
-    series.points.emplace_back(p(axis_a), p(axis_b));
+    AppendWithGaps({p(axis_a), p(axis_b)}, pose.timestamp_s, &previous_stamp, gap_s,
+                   &series.points);
   }
   return series;
 }
@@ -97,14 +126,15 @@ Status WriteErrorOverTimePng(const std::string& path, const std::vector<double>&
   error_series.color = kErrorColor;
   error_series.thickness_px = 1;
   error_series.points.reserve(errors.size());
+  const double gap_s = GapThreshold(timestamps_s);
+  double previous_stamp = 0.0;
   for (size_t k = 0; k < errors.size(); ++k) {
-    error_series.points.emplace_back(timestamps_s[k] - timestamps_s.front(), errors[k]);
+    AppendWithGaps({timestamps_s[k] - timestamps_s.front(), errors[k]}, timestamps_s[k],
+                   &previous_stamp, gap_s, &error_series.points);
   }
-  const auto [t_min, t_max] = std::minmax_element(
-      error_series.points.begin(), error_series.points.end(),
-      [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() < b.x(); });
-  const double t0 = t_min->x();
-  const double t1 = t_max->x();
+  const auto [t_min, t_max] = std::minmax_element(timestamps_s.begin(), timestamps_s.end());
+  const double t0 = *t_min - timestamps_s.front();
+  const double t1 = *t_max - timestamps_s.front();
   PlotOptions options;
   options.title = title;
   options.x_label = "time since the first pair [s]";

@@ -5,6 +5,8 @@
 //     the ground truth extends most (x-y for a ground vehicle, whatever it is for a hand-held
 //     camera), same scale on both axes, start points marked;
 //   - the per-pair error over time, with its RMSE, mean and median as dashed lines.
+// Lines break where the timestamps jump by more than 10 median sampling intervals (lost tracking),
+// rather than bridging the gap with a straight segment.
 
 #include <string>
 #include <vector>
