@@ -8,7 +8,7 @@ add_executable(vloc
   features_eval_command.cc
   features_match_command.cc)
 target_link_libraries(vloc PRIVATE
-  vloc::util vloc::geometry vloc::camera vloc::dataset vloc::eval vloc::features vloc::matching
+  vloc::util vloc::geometry vloc::camera vloc::dataset vloc::eval vloc::viz vloc::features vloc::matching
   CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
 vloc_set_warnings(vloc)
 set_target_properties(vloc PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")

@@ -1,1 +1,10 @@
 # Cross-module integration tests and tests of the vloc binary.
+
+# `vloc eval` end to end: runs the built binary, so it depends on it.
+vloc_add_test(NAME vloc_eval_cli_test
+  SOURCES eval_cli_test.cc
+  DEPS vloc::testing vloc::util nlohmann_json::nlohmann_json)
+if(TARGET vloc_eval_cli_test)
+  target_compile_definitions(vloc_eval_cli_test PRIVATE VLOC_BINARY="$<TARGET_FILE:vloc>")
+  add_dependencies(vloc_eval_cli_test vloc)
+endif()

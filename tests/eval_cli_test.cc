@@ -1,0 +1,217 @@
+// Tests of `vloc eval` as a user runs it: exit codes, one-line errors, the JSON schema, the plots
+// and agreement with evo's printed numbers through the whole command (file reading included).
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "vloc/testing/test_data.h"
+#include "vloc/util/file.h"
+
+namespace vloc {
+namespace {
+
+struct RunResult {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string Slurp(const std::string& path) {
+  std::ifstream file(path, std::ios::binary);
+  std::stringstream buffer;
+  buffer << file.rdbuf();
+  return buffer.str();
+}
+
+RunResult RunVloc(const std::string& args) {
+  static int counter = 0;
+  const std::string dir = testing::MakeTempDir("eval_cli_run" + std::to_string(counter++));
+  const std::string command = std::string(VLOC_BINARY) + " " + args + " >" + dir + "/out 2>" +
+                              dir + "/err";
+  const int status = std::system(command.c_str());
+  RunResult result;
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  result.out = Slurp(dir + "/out");
+  result.err = Slurp(dir + "/err");
+  return result;
+}
+
+int CountLines(const std::string& text) {
+  int lines = 0;
+  for (const char c : text) lines += c == '\n';
+  return lines;
+}
+
+void ExpectStatistics(const nlohmann::json& stats) {
+  ASSERT_TRUE(stats.is_object());
+  EXPECT_EQ(stats.size(), 8u) << stats.dump();
+  for (const char* key : {"rmse", "mean", "median", "std", "min", "max", "sse", "count"}) {
+    EXPECT_TRUE(stats.contains(key)) << key;
+  }
+}
+
+// A TUM file of `n` poses on a curve, stamps start + i * 0.1.
+std::string WriteTum(const std::string& dir, const std::string& name, int n, double start) {
+  std::ostringstream text;
+  text.precision(17);
+  for (int i = 0; i < n; ++i) {
+    text << start + 0.1 * i << " " << std::cos(0.2 * i) << " " << std::sin(0.3 * i) << " "
+         << 0.05 * i << " 0 0 0 1\n";
+  }
+  return testing::WriteTextFile(dir, name, text.str());
+}
+
+TEST(EvalCli, AteOnEvoTestDataWithJsonAndPlots) {
+  VLOC_DATA_OR_SKIP(gt, "trajectories/freiburg1_xyz-groundtruth.txt");
+  VLOC_DATA_OR_SKIP(est, "trajectories/freiburg1_xyz-rgbdslam.txt");
+  const std::string dir = testing::MakeTempDir("eval_cli_ate");
+  const RunResult run = RunVloc("eval ate --gt " + gt + " --est " + est + " --json " + dir +
+                                "/ate.json --plot " + dir + "/plots");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(run.out.find("rmse"), std::string::npos);
+  EXPECT_NE(run.out.find("0.013470"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("2.057700"), std::string::npos) << run.out;
+
+  const nlohmann::json json = nlohmann::json::parse(Slurp(dir + "/ate.json"));
+  EXPECT_EQ(json["metric"], "ate");
+  EXPECT_EQ(json["alignment"], "se3");
+  EXPECT_EQ(json["pairs"], 785);
+  ExpectStatistics(json["translation"]);
+  ExpectStatistics(json["rotation_deg"]);
+  EXPECT_NEAR(json["translation"]["rmse"].get<double>(), 0.013470, 5e-7);
+  EXPECT_NEAR(json["translation"]["mean"].get<double>(), 0.012024, 5e-7);
+  EXPECT_NEAR(json["translation"]["max"].get<double>(), 0.034760, 5e-7);
+  EXPECT_NEAR(json["rotation_deg"]["rmse"].get<double>(), 2.057700, 5e-7);
+  EXPECT_EQ(json["translation"]["count"], 785);
+
+  for (const char* name : {"ate_top_view.png", "ate_translation_error.png", "ate_rotation_error.png"}) {
+    const std::string png = Slurp(dir + "/plots/" + name);
+    ASSERT_GT(png.size(), 1000u) << name;
+    EXPECT_EQ(png.substr(1, 3), "PNG") << name;
+  }
+}
+
+TEST(EvalCli, RpeAndOtherAlignmentsOnEvoTestData) {
+  VLOC_DATA_OR_SKIP(gt, "trajectories/freiburg1_xyz-groundtruth.txt");
+  VLOC_DATA_OR_SKIP(est, "trajectories/freiburg1_xyz-rgbdslam.txt");
+  const std::string dir = testing::MakeTempDir("eval_cli_rpe");
+  RunResult run = RunVloc("eval rpe --gt " + gt + " --est " + est + " --delta 1 --unit frames" +
+                          " --json " + dir + "/rpe.json");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  nlohmann::json json = nlohmann::json::parse(Slurp(dir + "/rpe.json"));
+  EXPECT_EQ(json["metric"], "rpe");
+  EXPECT_EQ(json["alignment"], "none");
+  EXPECT_EQ(json["delta_unit"], "frames");
+  ExpectStatistics(json["translation"]);
+  ExpectStatistics(json["rotation_deg"]);
+  EXPECT_EQ(json["translation"]["count"], 784);
+  EXPECT_NEAR(json["translation"]["rmse"].get<double>(), 0.005764, 5e-7);
+  EXPECT_NEAR(json["translation"]["mean"].get<double>(), 0.004816, 5e-7);
+  EXPECT_NEAR(json["translation"]["max"].get<double>(), 0.020866, 5e-7);
+  EXPECT_NEAR(json["rotation_deg"]["rmse"].get<double>(), 0.353613, 5e-7);
+
+  run = RunVloc("eval ate --align none --gt " + gt + " --est " + est + " --json " + dir + "/n.json");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NEAR(nlohmann::json::parse(Slurp(dir + "/n.json"))["translation"]["rmse"].get<double>(),
+              0.020079, 5e-7);
+  run = RunVloc("eval ate --align sim3 --format tum --gt " + gt + " --est " + est + " --json " +
+                dir + "/s.json");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NEAR(nlohmann::json::parse(Slurp(dir + "/s.json"))["translation"]["rmse"].get<double>(),
+              0.013389, 5e-7);
+}
+
+TEST(EvalCli, Fr2DeskOrbAte) {
+  VLOC_DATA_OR_SKIP(gt, "trajectories/fr2_desk_groundtruth.txt");
+  VLOC_DATA_OR_SKIP(est, "trajectories/fr2_desk_ORB.txt");
+  const std::string dir = testing::MakeTempDir("eval_cli_fr2");
+  const RunResult run =
+      RunVloc("eval ate --gt " + gt + " --est " + est + " --json " + dir + "/a.json");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json json = nlohmann::json::parse(Slurp(dir + "/a.json"));
+  EXPECT_EQ(json["pairs"], 2174);
+  EXPECT_NEAR(json["translation"]["rmse"].get<double>(), 0.008119, 5e-7);
+  EXPECT_NEAR(json["translation"]["mean"].get<double>(), 0.007492, 5e-7);
+  EXPECT_NEAR(json["translation"]["max"].get<double>(), 0.024300, 5e-7);
+}
+
+TEST(EvalCli, MissingFileIsOneLineNamingIt) {
+  const std::string dir = testing::MakeTempDir("eval_cli_missing");
+  const std::string est = WriteTum(dir, "est.txt", 10, 0.0);
+  const RunResult run = RunVloc("eval ate --gt " + dir + "/nope.txt --est " + est);
+  EXPECT_EQ(run.exit_code, 3);
+  EXPECT_EQ(CountLines(run.err), 1) << run.err;
+  EXPECT_NE(run.err.find("nope.txt"), std::string::npos) << run.err;
+}
+
+TEST(EvalCli, MalformedFileIsOneLineWithTheLine) {
+  const std::string dir = testing::MakeTempDir("eval_cli_malformed");
+  const std::string gt = testing::WriteTextFile(dir, "gt.txt", "0 1 2 3 0 0 0 1\n1 1 2 x 0 0 0 1\n");
+  const RunResult run = RunVloc("eval ate --format tum --gt " + gt + " --est " + gt);
+  EXPECT_EQ(run.exit_code, 3);
+  EXPECT_EQ(CountLines(run.err), 1) << run.err;
+  EXPECT_NE(run.err.find("gt.txt:2"), std::string::npos) << run.err;
+}
+
+TEST(EvalCli, NoAssociatedPairs) {
+  const std::string dir = testing::MakeTempDir("eval_cli_nopairs");
+  const std::string gt = WriteTum(dir, "gt.txt", 10, 0.0);
+  const std::string est = WriteTum(dir, "est.txt", 10, 100.0);
+  const RunResult run = RunVloc("eval rpe --gt " + gt + " --est " + est);
+  EXPECT_NE(run.exit_code, 0);
+  EXPECT_EQ(CountLines(run.err), 1) << run.err;
+  EXPECT_NE(run.err.find("no associated pairs"), std::string::npos) << run.err;
+  // The offset brings them together.
+  EXPECT_EQ(RunVloc("eval rpe --gt " + gt + " --est " + est + " --offset -100").exit_code, 0);
+}
+
+TEST(EvalCli, TooFewPairsForAlignment) {
+  const std::string dir = testing::MakeTempDir("eval_cli_few");
+  const std::string gt = WriteTum(dir, "gt.txt", 2, 0.0);
+  const RunResult run = RunVloc("eval ate --align sim3 --gt " + gt + " --est " + gt);
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_EQ(CountLines(run.err), 1) << run.err;
+  EXPECT_NE(run.err.find("too few associated pairs"), std::string::npos) << run.err;
+  EXPECT_EQ(RunVloc("eval ate --align none --gt " + gt + " --est " + gt).exit_code, 0);
+}
+
+TEST(EvalCli, BadOptionValues) {
+  const std::string dir = testing::MakeTempDir("eval_cli_options");
+  const std::string gt = WriteTum(dir, "gt.txt", 10, 0.0);
+  for (const std::string& options :
+       {std::string("--align se4"), std::string("--relation yaw"), std::string("--format csv"),
+        std::string("--max-diff -1")}) {
+    const RunResult run = RunVloc("eval ate --gt " + gt + " --est " + gt + " " + options);
+    EXPECT_EQ(run.exit_code, 2) << options << ": " << run.err;
+    EXPECT_EQ(CountLines(run.err), 1) << options << ": " << run.err;
+  }
+  const RunResult rpe = RunVloc("eval rpe --gt " + gt + " --est " + gt + " --delta 50");
+  EXPECT_EQ(rpe.exit_code, 2) << rpe.err;
+  EXPECT_NE(rpe.err.find("no pose pair"), std::string::npos) << rpe.err;
+  const RunResult unit = RunVloc("eval rpe --gt " + gt + " --est " + gt + " --unit km");
+  EXPECT_EQ(unit.exit_code, 2) << unit.err;
+}
+
+TEST(EvalCli, UnwritableJsonOrPlotFolder) {
+  const std::string dir = testing::MakeTempDir("eval_cli_unwritable");
+  const std::string gt = WriteTum(dir, "gt.txt", 10, 0.0);
+  const RunResult json = RunVloc("eval ate --gt " + gt + " --est " + gt + " --json " + dir +
+                                 "/missing/folder/a.json");
+  EXPECT_NE(json.exit_code, 0);
+  EXPECT_EQ(CountLines(json.err), 1) << json.err;
+  const std::string blocker = testing::WriteTextFile(dir, "file", "x");
+  const RunResult plot = RunVloc("eval ate --gt " + gt + " --est " + gt + " --plot " + blocker);
+  EXPECT_NE(plot.exit_code, 0);
+  EXPECT_EQ(CountLines(plot.err), 1) << plot.err;
+}
+
+}  // namespace
+}  // namespace vloc
