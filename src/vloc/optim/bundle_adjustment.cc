@@ -121,13 +121,15 @@ BundleResult SolveBundle(const BundleProblem& input, const BundleOptions& option
       converged_or_usable = summary.IsSolutionUsable();
     }
     // Classify every observation at the robust solution.
-    auto cam_from_odom = [&](int k) { return FromPoseBlock(parameters.poses[static_cast<size_t>(k)].data()); };
+    auto cam_from_odom = [&](int k) {
+      return FromPoseBlock(parameters.poses[static_cast<size_t>(k)].data());
+    };
     const Rigid3d odom_from_map = FromPoseBlock(parameters.odom_from_map.data());
     for (size_t i = 0; i < input.observations.size(); ++i) {
       const BundleObservation& o = input.observations[i];
-      const double chi2 = ChiSquare(input.intrinsics, o.observation,
-                                    cam_from_odom(o.keyframe) *
-                                        parameters.points[static_cast<size_t>(o.point)]);
+      const double chi2 =
+          ChiSquare(input.intrinsics, o.observation,
+                    cam_from_odom(o.keyframe) * parameters.points[static_cast<size_t>(o.point)]);
       result.observation_inliers[i] = chi2 <= Threshold(options, o.observation) ? 1 : 0;
     }
     for (size_t i = 0; i < input.map_observations.size(); ++i) {

@@ -14,8 +14,8 @@
 // observations, or the solution is defined only up to a rigid motion.
 //
 // As ORB-SLAM's LocalBundleAdjustment it runs in two passes: a robust pass, then, after dropping
-// observations whose chi-square exceeds the 95 % threshold, a second pass on the inliers. With every
-// keyframe fixed it refines points only (paper eq. 4, multi-view depth refinement).
+// observations whose chi-square exceeds the 95 % threshold, a second pass on the inliers. With
+// every keyframe fixed it refines points only (paper eq. 4, multi-view depth refinement).
 
 #include <optional>
 #include <vector>

@@ -86,7 +86,8 @@ TEST(SolveBundle, RecoversFreeKeyframesAndPoints) {
   // At the optimum the inlier residuals are at the noise level (0.5 px per coordinate).
   int residuals = 0;
   for (size_t i = 0; i < problem.observations.size(); ++i) {
-    if (result.observation_inliers[i]) residuals += problem.observations[i].observation.residual_size();
+    if (result.observation_inliers[i])
+      residuals += problem.observations[i].observation.residual_size();
   }
   EXPECT_LT(std::sqrt(2.0 * result.final_cost / residuals), 0.55);
   const size_t n_obs = result.observation_inliers.size();

@@ -6,8 +6,8 @@ namespace vloc::optim {
 
 PoseBlock ToPoseBlock(const Rigid3d& pose) {
   const Eigen::Quaterniond q = pose.rotation.normalized();
-  return {q.x(), q.y(), q.z(), q.w(), pose.translation.x(), pose.translation.y(),
-          pose.translation.z()};
+  return {
+      q.x(), q.y(), q.z(), q.w(), pose.translation.x(), pose.translation.y(), pose.translation.z()};
 }
 
 Rigid3d FromPoseBlock(const double* block) {

@@ -54,8 +54,8 @@ PoseRefinementResult RefinePose(const PinholeIntrinsics& intrinsics,
       const PixelObservation& observation = correspondences[i].observation;
       ceres::LossFunction* loss =
           robust ? new ceres::HuberLoss(std::sqrt(threshold(observation))) : nullptr;
-      problem.AddResidualBlock(ReprojectionCost::Create(intrinsics, observation), loss,
-                               pose.data(), points[i].data());
+      problem.AddResidualBlock(ReprojectionCost::Create(intrinsics, observation), loss, pose.data(),
+                               points[i].data());
       problem.SetParameterBlockConstant(points[i].data());
       ++active;
     }

@@ -92,8 +92,7 @@ bool ReprojectionCost::Evaluate(double const* const* parameters, double* residua
     WritePoseJacobian(rows, d_pose, jacobians[0]);
   }
   if (jacobians[1] != nullptr) {
-    const Eigen::Matrix3d d_point =
-        d_residual_d_point * cam_from_world.rotation.toRotationMatrix();
+    const Eigen::Matrix3d d_point = d_residual_d_point * cam_from_world.rotation.toRotationMatrix();
     for (int r = 0; r < rows; ++r) {
       for (int c = 0; c < 3; ++c) jacobians[1][r * 3 + c] = d_point(r, c);
     }

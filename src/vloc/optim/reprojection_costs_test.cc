@@ -50,8 +50,8 @@ void ExpectJacobianMatchesNumeric(const ceres::CostFunction& cost,
     ASSERT_TRUE(cost.Evaluate(parameters.data(), r_minus.data(), nullptr));
     parameters[block] = blocks[block].data();
     for (int r = 0; r < rows; ++r) {
-      const double numeric = (r_plus[static_cast<size_t>(r)] - r_minus[static_cast<size_t>(r)]) /
-                             (2 * kStep);
+      const double numeric =
+          (r_plus[static_cast<size_t>(r)] - r_minus[static_cast<size_t>(r)]) / (2 * kStep);
       const double analytic = jacobian_storage[block][static_cast<size_t>(r * size + t)];
       EXPECT_NEAR(analytic, numeric, 1e-4 * (1.0 + std::abs(numeric)))
           << "block " << block << " row " << r << " column " << t;

@@ -1,0 +1,147 @@
+#include "vloc/map/map_io.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "vloc/map/synthetic_map.h"
+#include "vloc/testing/test_data.h"
+#include "vloc/util/file.h"
+
+namespace vloc {
+namespace {
+
+void ExpectSameMap(const PriorMap& a, const PriorMap& b, double descriptor_tolerance) {
+  ASSERT_EQ(a.keyframes().size(), b.keyframes().size());
+  ASSERT_EQ(a.points().size(), b.points().size());
+  EXPECT_EQ(a.metadata().feature_model, b.metadata().feature_model);
+  EXPECT_EQ(a.metadata().descriptor_dim, b.metadata().descriptor_dim);
+  EXPECT_EQ(a.metadata().build_options, b.metadata().build_options);
+  ASSERT_EQ(a.metadata().cameras.size(), b.metadata().cameras.size());
+  EXPECT_EQ(a.metadata().cameras[0].params(), b.metadata().cameras[0].params());
+  for (size_t i = 0; i < a.keyframes().size(); ++i) {
+    const MapKeyframe& ka = a.keyframes()[i];
+    const MapKeyframe& kb = b.keyframes()[i];
+    EXPECT_EQ(ka.id, kb.id);
+    EXPECT_EQ(ka.name, kb.name);
+    EXPECT_DOUBLE_EQ(ka.timestamp_s, kb.timestamp_s);
+    EXPECT_LT((ka.cam_from_map.ToMatrix() - kb.cam_from_map.ToMatrix()).norm(), 1e-12);
+    ASSERT_EQ(ka.keypoints.size(), kb.keypoints.size());
+    for (size_t k = 0; k < ka.keypoints.size(); ++k) {
+      EXPECT_EQ(ka.keypoints[k].x, kb.keypoints[k].x);
+      EXPECT_EQ(ka.point_ids[k], kb.point_ids[k]);
+    }
+    ASSERT_EQ(ka.global_descriptor.size(), kb.global_descriptor.size());
+  }
+  for (size_t i = 0; i < a.points().size(); ++i) {
+    const MapPoint& pa = a.points()[i];
+    const MapPoint& pb = b.points()[i];
+    EXPECT_EQ(pa.id, pb.id);
+    EXPECT_EQ(pa.position_in_map, pb.position_in_map);
+    EXPECT_EQ(pa.observations.size(), pb.observations.size());
+    EXPECT_FLOAT_EQ(pa.min_distance_m, pb.min_distance_m);
+  }
+  EXPECT_LE(cv::norm(a.descriptors(), b.descriptors(), cv::NORM_INF), descriptor_tolerance);
+}
+
+TEST(MapIo, RoundTripFloat32IsExact) {
+  const PriorMap map = MakeSyntheticMap({});
+  MapWriteOptions options;
+  options.float16_descriptors = false;
+  const auto loaded = DeserializeMap(SerializeMap(map, options));
+  ASSERT_TRUE(loaded.ok()) << loaded.status().ToString();
+  ExpectSameMap(map, *loaded, 0.0);
+}
+
+TEST(MapIo, RoundTripFloat16ThroughAFile) {
+  const PriorMap map = MakeSyntheticMap({});
+  const std::string dir = testing::MakeTempDir("map_io");
+  const std::string path = dir + "/map.vmap";
+  ASSERT_TRUE(SaveMap(map, path).ok());
+  EXPECT_FALSE(FileExists(path + ".tmp"));
+  const auto loaded = LoadMap(path);
+  ASSERT_TRUE(loaded.ok()) << loaded.status().ToString();
+  ExpectSameMap(map, *loaded, 1e-3);  // float16 keeps 11 significant bits
+  // float16 halves the descriptor bytes.
+  MapWriteOptions f32;
+  f32.float16_descriptors = false;
+  EXPECT_LT(SerializeMap(map).size(), SerializeMap(map, f32).size());
+}
+
+TEST(MapIo, RejectsEmptyForeignAndMissingFiles) {
+  const std::string dir = testing::MakeTempDir("map_bad");
+  const auto empty = LoadMap(testing::WriteTextFile(dir, "empty.vmap", ""));
+  ASSERT_FALSE(empty.ok());
+  EXPECT_NE(empty.status().message().find("empty.vmap: empty file"), std::string::npos);
+  const auto foreign = LoadMap(testing::WriteTextFile(dir, "text.vmap", "# not a map\n1 2 3\n"));
+  ASSERT_FALSE(foreign.ok());
+  EXPECT_NE(foreign.status().message().find("bad magic"), std::string::npos);
+  EXPECT_EQ(LoadMap(dir + "/absent.vmap").status().code(), StatusCode::kNotFound);
+}
+
+TEST(MapIo, RejectsOtherMajorVersion) {
+  std::string bytes = SerializeMap(MakeSyntheticMap({}));
+  bytes[8] = static_cast<char>(kMapFormatMajor + 1);
+  const auto loaded = DeserializeMap(bytes, "future.vmap");
+  ASSERT_FALSE(loaded.ok());
+  EXPECT_EQ(loaded.status().code(), StatusCode::kDataLoss);
+  EXPECT_NE(loaded.status().message().find("version 2.0 is not supported"), std::string::npos)
+      << loaded.status().message();
+}
+
+TEST(MapIo, EveryTruncationIsRejected) {
+  SyntheticMapOptions small;
+  small.num_keyframes = 4;
+  small.points_per_keyframe = 5;
+  small.keypoints_per_keyframe = 20;
+  const std::string bytes = SerializeMap(MakeSyntheticMap(small));
+  for (size_t size = 0; size < bytes.size(); ++size) {
+    const auto loaded = DeserializeMap(bytes.substr(0, size), "cut.vmap");
+    ASSERT_FALSE(loaded.ok()) << "accepted a file cut at " << size << " of " << bytes.size();
+    EXPECT_EQ(loaded.status().code(), StatusCode::kDataLoss);
+  }
+}
+
+TEST(MapIo, RandomCorruptionIsRejectedWithoutCrashing) {
+  const std::string bytes = SerializeMap(MakeSyntheticMap({}));
+  std::mt19937 rng(42);
+  std::uniform_int_distribution<size_t> position(0, bytes.size() - 1);
+  std::uniform_int_distribution<int> bit(0, 7);
+  for (int trial = 0; trial < 300; ++trial) {
+    std::string corrupt = bytes;
+    const int flips = 1 + trial % 4;
+    for (int f = 0; f < flips; ++f) corrupt[position(rng)] ^= static_cast<char>(1 << bit(rng));
+    const auto loaded = DeserializeMap(corrupt, "flipped.vmap");
+    // A flip in a section payload breaks its CRC; one in a header field breaks the structure.
+    ASSERT_FALSE(loaded.ok()) << "trial " << trial;
+    EXPECT_EQ(loaded.status().message().rfind("flipped.vmap: ", 0), 0u);
+  }
+}
+
+TEST(MapIo, RefusesToSaveAnInvalidMap) {
+  MapMetadata meta;
+  meta.feature_model = "xfeat";
+  meta.descriptor_dim = 0;
+  const PriorMap map(meta);
+  const std::string dir = testing::MakeTempDir("map_invalid");
+  EXPECT_FALSE(SaveMap(map, dir + "/bad.vmap").ok());
+  EXPECT_FALSE(FileExists(dir + "/bad.vmap"));
+}
+
+TEST(PriorMap, RejectsDuplicateIdsAndDanglingObservations) {
+  PriorMap map = MakeSyntheticMap({});
+  MapKeyframe duplicate = map.keyframes()[0];
+  EXPECT_FALSE(map.AddKeyframe(duplicate).ok());
+  MapPoint dangling;
+  dangling.id = MapPointId(999999);
+  dangling.observations.push_back({MapKeyframeId(12345), 0});
+  cv::Mat descriptor(1, map.metadata().descriptor_dim, CV_32F, cv::Scalar(0.125));
+  ASSERT_TRUE(map.AddPoint(dangling, descriptor).ok());
+  EXPECT_FALSE(map.Validate().ok());
+  EXPECT_FALSE(map.LinkObservations().ok());
+  EXPECT_FALSE(map.AddPoint(dangling, descriptor).ok());    // duplicate id
+  EXPECT_FALSE(map.AddPoint(MapPoint{}, descriptor).ok());  // invalid id
+}
+
+}  // namespace
+}  // namespace vloc
