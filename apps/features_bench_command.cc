@@ -1,10 +1,259 @@
+// vloc features bench: latency of the learned extractors, stage by stage.
+//
+//   vloc features bench --model NAME [--backend ort|opencv] [--size WxH] [--threads T] [--runs N]
+//                       [--warmup N] [--max-keypoints N] [--image FILE] [--model-dir DIR]
+//                       [--json FILE] [--all]
+//
+// One line per (model, backend, size): median [min, max] of inference, decode (raw outputs to the
+// unified maps), selection, description and total (preprocess + all stages), in ms, and the number
+// of keypoints. --all runs every model on every backend at 512x512 and 640x480 and reports
+// combinations that cannot run (missing model, backend not built, engine refusal) as unsupported.
+// The input is --image resized to the size, else a deterministic synthetic texture.
+//
+// JSON (--json): a list of objects {model, backend, width, height, threads, runs, keypoints,
+//   status ("ok" | "unsupported"), reason (when unsupported), and for each of preprocess_ms,
+//   inference_ms, decode_ms, selection_ms, description_ms, total_ms, post_inference_ms:
+//   {median, min, max}}.
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <string>
+#include <vector>
+
 #include "features_command.h"
+#include "vloc/features/model_registry.h"
+#include "vloc/util/file.h"
+#include "vloc/util/timer.h"
 
 namespace vloc::apps {
+namespace {
+
+struct BenchFlags {
+  std::string model = "xfeat";
+  std::string backend = "ort";
+  std::string size = "640x480";
+  int threads = 2;
+  int runs = 20;
+  int warmup = 2;
+  int max_keypoints = 1000;
+  std::string image_path;
+  std::string model_dir;
+  std::string json_path;
+  bool all = false;
+};
+
+struct BenchCase {
+  LearnedModel model = LearnedModel::kXFeat;
+  BackendType backend = BackendType::kOnnxRuntime;
+  cv::Size size;
+};
+
+struct BenchResult {
+  BenchCase which;
+  bool ok = false;
+  std::string reason;
+  int keypoints = 0;
+  LatencySummary preprocess, inference, decode, selection, description, total, post;
+};
+
+Result<cv::Size> ParseSize(const std::string& text) {
+  const size_t x = text.find('x');
+  long long w = 0;
+  long long h = 0;
+  if (x == std::string::npos || !ParseInt64(text.substr(0, x), &w) ||
+      !ParseInt64(text.substr(x + 1), &h) || w < 16 || h < 16 || w > 8192 || h > 8192) {
+    return InvalidArgument("--size must be WxH with 16 <= W, H <= 8192, got '" + text + "'");
+  }
+  return cv::Size(static_cast<int>(w), static_cast<int>(h));
+}
+
+// Blurred random rectangles and discs over noise: corners and blobs at many scales.
+cv::Mat SyntheticTexture(cv::Size size) {
+  std::mt19937 rng(7);
+  cv::Mat image(size, CV_8UC3, cv::Scalar(110, 120, 130));
+  std::uniform_int_distribution<int> ux(0, size.width - 1);
+  std::uniform_int_distribution<int> uy(0, size.height - 1);
+  std::uniform_int_distribution<int> ur(3, std::max(4, std::min(size.width, size.height) / 10));
+  std::uniform_int_distribution<int> uc(0, 255);
+  for (int i = 0; i < 400; ++i) {
+    const cv::Scalar color(uc(rng), uc(rng), uc(rng));
+    const cv::Point p(ux(rng), uy(rng));
+    if (i % 2 == 0) {
+      cv::rectangle(image, p, p + cv::Point(ur(rng), ur(rng)), color, cv::FILLED);
+    } else {
+      cv::circle(image, p, ur(rng), color, cv::FILLED, cv::LINE_AA);
+    }
+  }
+  cv::Mat noise(size, CV_8UC3);
+  cv::randn(noise, cv::Scalar::all(0), cv::Scalar::all(6));
+  image += noise;
+  cv::GaussianBlur(image, image, cv::Size(3, 3), 0.8);
+  return image;
+}
+
+BenchResult RunCase(const BenchCase& which, const cv::Mat& image, const BenchFlags& flags) {
+  BenchResult result;
+  result.which = which;
+  LearnedExtractorOptions options;
+  options.model = which.model;
+  options.selection.max_keypoints = flags.max_keypoints;
+  BackendOptions backend_options;
+  backend_options.num_threads = flags.threads;
+  auto extractor = CreateLearnedExtractor(options, which.backend, backend_options, flags.model_dir);
+  if (!extractor.ok()) {
+    result.reason = extractor.status().ToString();
+    return result;
+  }
+  std::vector<double> pre, inf, dec, sel, des, tot, post;
+  FeatureSet features;
+  for (int i = 0; i < flags.warmup + flags.runs; ++i) {
+    const Status status = (*extractor)->Extract(image, cv::Mat(), &features);
+    if (!status.ok()) {
+      result.reason = status.ToString();
+      return result;
+    }
+    if (i < flags.warmup) continue;
+    const ExtractionTimings& t = (*extractor)->last_timings();
+    pre.push_back(t.preprocess_ms);
+    inf.push_back(t.inference_ms);
+    dec.push_back(t.decode_ms);
+    sel.push_back(t.selection_ms);
+    des.push_back(t.description_ms);
+    tot.push_back(t.total_ms);
+    post.push_back(t.total_ms - t.inference_ms);
+  }
+  result.ok = true;
+  result.keypoints = static_cast<int>(features.size());
+  result.preprocess = Summarize(pre);
+  result.inference = Summarize(inf);
+  result.decode = Summarize(dec);
+  result.selection = Summarize(sel);
+  result.description = Summarize(des);
+  result.total = Summarize(tot);
+  result.post = Summarize(post);
+  return result;
+}
+
+nlohmann::json SummaryJson(const LatencySummary& s) {
+  return {{"median", s.median}, {"min", s.min}, {"max", s.max}};
+}
+
+nlohmann::json ResultJson(const BenchResult& r, const BenchFlags& flags) {
+  nlohmann::json j = {{"model", LearnedModelName(r.which.model)},
+                      {"backend", BackendTypeName(r.which.backend)},
+                      {"width", r.which.size.width},
+                      {"height", r.which.size.height},
+                      {"threads", flags.threads},
+                      {"runs", flags.runs},
+                      {"keypoints", r.keypoints},
+                      {"status", r.ok ? "ok" : "unsupported"}};
+  if (!r.ok) {
+    j["reason"] = r.reason;
+    return j;
+  }
+  j["preprocess_ms"] = SummaryJson(r.preprocess);
+  j["inference_ms"] = SummaryJson(r.inference);
+  j["decode_ms"] = SummaryJson(r.decode);
+  j["selection_ms"] = SummaryJson(r.selection);
+  j["description_ms"] = SummaryJson(r.description);
+  j["total_ms"] = SummaryJson(r.total);
+  j["post_inference_ms"] = SummaryJson(r.post);
+  return j;
+}
+
+void PrintResult(const BenchResult& r) {
+  std::printf("%-10s %-7s %4dx%-4d ", LearnedModelName(r.which.model),
+              BackendTypeName(r.which.backend), r.which.size.width, r.which.size.height);
+  if (!r.ok) {
+    std::printf("unsupported: %s\n", r.reason.c_str());
+    return;
+  }
+  const auto cell = [](const LatencySummary& s) {
+    std::printf(" %8.2f [%7.2f,%8.2f]", s.median, s.min, s.max);
+  };
+  std::printf("%5d", r.keypoints);
+  cell(r.inference);
+  std::printf(" %6.2f %6.2f %6.2f", r.decode.median, r.selection.median, r.description.median);
+  cell(r.total);
+  std::printf(" %6.2f\n", r.post.median);
+}
+
+Status RunBench(const BenchFlags& flags) {
+  if (flags.runs < 1 || flags.warmup < 0) return InvalidArgument("--runs must be >= 1, --warmup >= 0");
+  if (flags.threads < 1) return InvalidArgument("--threads must be >= 1");
+  if (flags.max_keypoints < 1) return InvalidArgument("--max-keypoints must be >= 1");
+  std::vector<BenchCase> cases;
+  if (flags.all) {
+    for (const LearnedModel model : AllLearnedModels()) {
+      for (const BackendType backend : {BackendType::kOnnxRuntime, BackendType::kOpenCvDnn}) {
+        for (const cv::Size size : {cv::Size(512, 512), cv::Size(640, 480)}) {
+          cases.push_back({model, backend, size});
+        }
+      }
+    }
+  } else {
+    VLOC_ASSIGN_OR_RETURN(const LearnedModel model, ParseLearnedModel(flags.model));
+    VLOC_ASSIGN_OR_RETURN(const BackendType backend, ParseBackendType(flags.backend));
+    VLOC_ASSIGN_OR_RETURN(const cv::Size size, ParseSize(flags.size));
+    cases.push_back({model, backend, size});
+  }
+  cv::Mat source;
+  if (!flags.image_path.empty()) {
+    source = cv::imread(flags.image_path, cv::IMREAD_COLOR);
+    if (source.empty()) return NotFound(flags.image_path + ": cannot read the image");
+  }
+  std::printf("%d runs after %d warm-up, %d threads, up to %d keypoints; ms as median [min, max]\n",
+              flags.runs, flags.warmup, flags.threads, flags.max_keypoints);
+  std::printf("%-10s %-7s %-9s %5s %27s %6s %6s %6s %27s %6s\n", "model", "backend", "size", "kpts",
+              "inference", "decode", "select", "descr", "total", "post");
+  nlohmann::json all = nlohmann::json::array();
+  bool any_ok = false;
+  for (const BenchCase& which : cases) {
+    cv::Mat image;
+    if (source.empty()) {
+      image = SyntheticTexture(which.size);
+    } else {
+      cv::resize(source, image, which.size, 0, 0, cv::INTER_AREA);
+    }
+    const BenchResult result = RunCase(which, image, flags);
+    PrintResult(result);
+    std::fflush(stdout);
+    any_ok = any_ok || result.ok;
+    all.push_back(ResultJson(result, flags));
+    if (!flags.all && !result.ok) return InvalidArgument(result.reason);
+  }
+  if (!flags.json_path.empty()) {
+    VLOC_RETURN_IF_ERROR(WriteFileAtomically(flags.json_path, all.dump(2) + "\n"));
+  }
+  if (!any_ok) return NotFound("no model/backend combination could run");
+  return Status::Ok();
+}
+
+}  // namespace
 
 void RegisterFeaturesBenchCommand(CLI::App& features_group, CommandTable& table) {
-  (void)features_group;
-  (void)table;
+  auto flags = std::make_shared<BenchFlags>();
+  CLI::App* cmd = table.Add(features_group, "bench",
+                            "Time the learned extractors: inference, decode, selection, description",
+                            [flags]() { return RunBench(*flags); });
+  cmd->add_option("--model", flags->model, "xfeat, superpoint, alike_t, disk or d2net")
+      ->capture_default_str();
+  cmd->add_option("--backend", flags->backend, "ort or opencv")->capture_default_str();
+  cmd->add_option("--size", flags->size, "Input size WxH")->capture_default_str();
+  cmd->add_option("--threads", flags->threads, "Inference threads")->capture_default_str();
+  cmd->add_option("--runs", flags->runs, "Timed runs")->capture_default_str();
+  cmd->add_option("--warmup", flags->warmup, "Untimed runs first")->capture_default_str();
+  cmd->add_option("--max-keypoints", flags->max_keypoints, "Keypoints per image")
+      ->capture_default_str();
+  cmd->add_option("--image", flags->image_path, "Input image (resized to --size)");
+  cmd->add_option("--model-dir", flags->model_dir,
+                  "Model folder (default: $VLOC_MODEL_DIR, else ../shared/models)");
+  cmd->add_option("--json", flags->json_path, "Write the results as JSON");
+  cmd->add_flag("--all", flags->all, "Every model and backend at 512x512 and 640x480");
 }
 
 }  // namespace vloc::apps

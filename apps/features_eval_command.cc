@@ -1,10 +1,161 @@
+// vloc features eval-hpatches: repeatability and mean matching accuracy on one HPatches sequence.
+//
+//   vloc features eval-hpatches DIR [--model xfeat|superpoint|alike_t|disk|d2net|orb]
+//                               [--backend ort|opencv] [--threads T] [--max-keypoints N]
+//                               [--model-dir DIR] [--json FILE]
+//
+// DIR holds 1.png .. 6.png and H_1_2 .. H_1_6 (H_1_k maps pixels of image 1 to image k). For each
+// pair 1-k: keypoints of both images at full resolution, repeatability at 3 px, and MMA at 1, 3
+// and 5 px of the mutual-nearest-neighbour matches (definitions in features/homography_eval.h).
+// JSON: {model, backend, sequence, max_keypoints, pairs: [{pair, keypoints_1, keypoints_k,
+//   repeatability_3px, matches, mma: {"1": x, "3": x, "5": x}}], mean: {repeatability_3px,
+//   matches, mma}}.
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
 #include "features_command.h"
+#include "vloc/features/homography_eval.h"
+#include "vloc/features/model_registry.h"
+#include "vloc/features/orb_extractor.h"
+#include "vloc/util/file.h"
 
 namespace vloc::apps {
+namespace {
+
+struct EvalFlags {
+  std::string dir;
+  std::string model = "xfeat";
+  std::string backend = "ort";
+  int threads = 2;
+  int max_keypoints = 1000;
+  std::string model_dir;
+  std::string json_path;
+};
+
+using ExtractFn = std::function<Result<FeatureSet>(const cv::Mat&)>;
+
+Result<ExtractFn> MakeExtractFn(const EvalFlags& flags) {
+  if (flags.model == "orb") {
+    OrbExtractorOptions options;
+    options.num_features = flags.max_keypoints;
+    VLOC_ASSIGN_OR_RETURN(OrbExtractor orb, OrbExtractor::Create(options));
+    return ExtractFn([orb](const cv::Mat& image) { return orb.Extract(image); });
+  }
+  VLOC_ASSIGN_OR_RETURN(const LearnedModel model, ParseLearnedModel(flags.model));
+  VLOC_ASSIGN_OR_RETURN(const BackendType backend, ParseBackendType(flags.backend));
+  LearnedExtractorOptions options;
+  options.model = model;
+  options.selection.max_keypoints = flags.max_keypoints;
+  BackendOptions backend_options;
+  backend_options.num_threads = flags.threads;
+  VLOC_ASSIGN_OR_RETURN(std::unique_ptr<LearnedExtractor> extractor,
+                        CreateLearnedExtractor(options, backend, backend_options, flags.model_dir));
+  std::shared_ptr<LearnedExtractor> shared = std::move(extractor);
+  return ExtractFn([shared](const cv::Mat& image) { return shared->Extract(image); });
+}
+
+Result<cv::Mat> ReadImage(const std::string& path) {
+  if (!FileExists(path)) return NotFound(path + ": no such image");
+  cv::Mat image = cv::imread(path, cv::IMREAD_COLOR);
+  if (image.empty()) return DataLoss(path + ": cannot decode the image");
+  return image;
+}
+
+nlohmann::json MmaJson(const HomographyPairMetrics& m) {
+  nlohmann::json j = nlohmann::json::object();
+  for (size_t t = 0; t < m.thresholds_px.size(); ++t) {
+    j[std::to_string(static_cast<int>(m.thresholds_px[t]))] = m.mma[t];
+  }
+  return j;
+}
+
+Status RunEval(const EvalFlags& flags) {
+  if (flags.max_keypoints < 1) return InvalidArgument("--max-keypoints must be >= 1");
+  if (!IsDirectory(flags.dir)) return NotFound(flags.dir + ": not a folder");
+  VLOC_ASSIGN_OR_RETURN(const ExtractFn extract, MakeExtractFn(flags));
+  VLOC_ASSIGN_OR_RETURN(const cv::Mat image1, ReadImage(JoinPath(flags.dir, "1.png")));
+  VLOC_ASSIGN_OR_RETURN(const FeatureSet features1, extract(image1));
+  const bool learned = flags.model != "orb";
+  std::printf("HPatches %s: %s%s%s, up to %d keypoints, mutual nearest neighbours\n",
+              std::filesystem::path(flags.dir).filename().c_str(), flags.model.c_str(),
+              learned ? " on " : "", learned ? flags.backend.c_str() : "", flags.max_keypoints);
+  std::printf("%-5s %6s %6s %8s %7s %7s %7s %7s\n", "pair", "kp1", "kpk", "rep@3", "matches",
+              "MMA@1", "MMA@3", "MMA@5");
+  nlohmann::json pairs = nlohmann::json::array();
+  HomographyPairMetrics sum;
+  int num_pairs = 0;
+  for (int k = 2; k <= 6; ++k) {
+    const std::string h_path = JoinPath(flags.dir, "H_1_" + std::to_string(k));
+    const std::string image_path = JoinPath(flags.dir, std::to_string(k) + ".png");
+    if (!FileExists(h_path) && !FileExists(image_path)) continue;
+    VLOC_ASSIGN_OR_RETURN(const cv::Matx33d k_from_1, ReadHomography(h_path));
+    VLOC_ASSIGN_OR_RETURN(const cv::Mat image_k, ReadImage(image_path));
+    VLOC_ASSIGN_OR_RETURN(const FeatureSet features_k, extract(image_k));
+    const std::vector<IndexMatch> matches = MatchMutualNearestReference(features1, features_k);
+    const HomographyPairMetrics m = EvaluateHomographyPair(
+        features1, features_k, k_from_1, image1.size(), image_k.size(), matches);
+    std::printf("1-%-3d %6d %6d %8.3f %7d %7.3f %7.3f %7.3f\n", k, m.num_keypoints_a,
+                m.num_keypoints_b, m.repeatability, m.num_matches, m.mma[0], m.mma[1], m.mma[2]);
+    pairs.push_back({{"pair", "1-" + std::to_string(k)},
+                     {"keypoints_1", m.num_keypoints_a},
+                     {"keypoints_k", m.num_keypoints_b},
+                     {"repeatability_3px", m.repeatability},
+                     {"matches", m.num_matches},
+                     {"mma", MmaJson(m)}});
+    if (num_pairs == 0) {
+      sum = m;
+    } else {
+      sum.repeatability += m.repeatability;
+      sum.num_matches += m.num_matches;
+      for (size_t t = 0; t < sum.mma.size(); ++t) sum.mma[t] += m.mma[t];
+    }
+    ++num_pairs;
+  }
+  if (num_pairs == 0) return NotFound(flags.dir + ": no pairs (expected 2.png .. 6.png, H_1_k)");
+  sum.repeatability /= num_pairs;
+  for (double& v : sum.mma) v /= num_pairs;
+  const double mean_matches = static_cast<double>(sum.num_matches) / num_pairs;
+  std::printf("%-5s %6s %6s %8.3f %7.0f %7.3f %7.3f %7.3f\n", "mean", "", "", sum.repeatability,
+              mean_matches, sum.mma[0], sum.mma[1], sum.mma[2]);
+  if (!flags.json_path.empty()) {
+    const nlohmann::json j = {
+        {"model", flags.model},
+        {"backend", learned ? flags.backend : "none"},
+        {"sequence", std::filesystem::path(flags.dir).filename().string()},
+        {"max_keypoints", flags.max_keypoints},
+        {"pairs", pairs},
+        {"mean",
+         {{"repeatability_3px", sum.repeatability}, {"matches", mean_matches}, {"mma", MmaJson(sum)}}}};
+    VLOC_RETURN_IF_ERROR(WriteFileAtomically(flags.json_path, j.dump(2) + "\n"));
+  }
+  return Status::Ok();
+}
+
+}  // namespace
 
 void RegisterFeaturesEvalHpatchesCommand(CLI::App& features_group, CommandTable& table) {
-  (void)features_group;
-  (void)table;
+  auto flags = std::make_shared<EvalFlags>();
+  CLI::App* cmd = table.Add(features_group, "eval-hpatches",
+                            "Repeatability and matching accuracy on an HPatches sequence",
+                            [flags]() { return RunEval(*flags); });
+  cmd->add_option("dir", flags->dir, "Sequence folder (1.png .. 6.png, H_1_2 .. H_1_6)")
+      ->required();
+  cmd->add_option("--model", flags->model, "xfeat, superpoint, alike_t, disk, d2net or orb")
+      ->capture_default_str();
+  cmd->add_option("--backend", flags->backend, "ort or opencv")->capture_default_str();
+  cmd->add_option("--threads", flags->threads, "Inference threads")->capture_default_str();
+  cmd->add_option("--max-keypoints", flags->max_keypoints, "Keypoints per image")
+      ->capture_default_str();
+  cmd->add_option("--model-dir", flags->model_dir,
+                  "Model folder (default: $VLOC_MODEL_DIR, else ../shared/models)");
+  cmd->add_option("--json", flags->json_path, "Write the results as JSON");
 }
 
 }  // namespace vloc::apps

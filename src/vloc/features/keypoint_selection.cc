@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <opencv2/imgproc.hpp>
 #include <string>
 
 namespace vloc {
@@ -32,27 +34,28 @@ void KeypointSelector::CollectLocalMaxima(const cv::Mat& score_map, cv::Size val
   const int x1 = valid.width - options.border_px;
   const int y1 = valid.height - options.border_px;
   const float threshold = options.min_score;
+  if (x1 <= x0 || y1 <= y0) return;
+  // A vectorised 3x3 max filter finds the few pixels that can be maxima; only those run the
+  // exact test below. BORDER_ISOLATED keeps the padding beyond `valid` out of the filter.
+  const cv::Mat region = score_map(cv::Rect(0, 0, valid.width, valid.height));
+  cv::dilate(region, dilated_, cv::Mat(), cv::Point(-1, -1), 1,
+             cv::BORDER_CONSTANT | cv::BORDER_ISOLATED,
+             cv::Scalar::all(-std::numeric_limits<float>::max()));
   for (int y = y0; y < y1; ++y) {
     const float* row = score_map.ptr<float>(y);
+    const float* max_row = dilated_.ptr<float>(y);
     const float* up = y > 0 ? score_map.ptr<float>(y - 1) : nullptr;
-    const float* down = y + 1 < valid.height ? score_map.ptr<float>(y + 1) : nullptr;
     const uint8_t* mask_row = mask.empty() ? nullptr : mask.ptr<uint8_t>(y);
     for (int x = x0; x < x1; ++x) {
       const float s = row[x];
-      if (!(s > threshold)) continue;
+      if (s < max_row[x] || !(s > threshold)) continue;
       if (mask_row != nullptr && mask_row[x] == 0) continue;
       const bool has_left = x > 0;
       const bool has_right = x + 1 < valid.width;
       // Ties: a pixel must beat its earlier (left/up) neighbours strictly, so a plateau yields one.
       if (has_left && row[x - 1] >= s) continue;
-      if (has_right && row[x + 1] > s) continue;
       if (up != nullptr) {
         if (up[x] >= s || (has_left && up[x - 1] >= s) || (has_right && up[x + 1] >= s)) continue;
-      }
-      if (down != nullptr) {
-        if (down[x] > s || (has_left && down[x - 1] > s) || (has_right && down[x + 1] > s)) {
-          continue;
-        }
       }
       candidates_.push_back({x, y, s});
     }

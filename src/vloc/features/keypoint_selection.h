@@ -46,6 +46,7 @@ class KeypointSelector {
   // Runs the spacing test over candidates_[begin, end) in order; returns false when full.
   bool AcceptSpaced(size_t begin, size_t end, const KeypointSelectionOptions& options);
 
+  cv::Mat dilated_;
   std::vector<ScoredPixel> candidates_;
   std::vector<ScoredPixel> selected_;
   std::vector<int> grid_head_;  // per grid cell: index of its first selected point, or -1

@@ -16,7 +16,7 @@ class OrtBackend final : public InferenceBackend {
  public:
   OrtBackend(std::string model_path, const BackendOptions& options)
       : model_path_(std::move(model_path)),
-        env_(ORT_LOGGING_LEVEL_WARNING, "vloc"),
+        env_(ORT_LOGGING_LEVEL_ERROR, "vloc"),
         memory_info_(Ort::MemoryInfo::CreateCpu(OrtArenaAllocator, OrtMemTypeDefault)) {
     Ort::SessionOptions session_options;
     session_options.SetIntraOpNumThreads(options.num_threads);
