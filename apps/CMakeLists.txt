@@ -6,9 +6,11 @@ add_executable(vloc
   features_command.cc
   features_bench_command.cc
   features_eval_command.cc
-  features_match_command.cc)
+  features_match_command.cc
+  synth_command.cc
+  odometry_command.cc)
 target_link_libraries(vloc PRIVATE
-  vloc::util vloc::geometry vloc::camera vloc::dataset vloc::eval vloc::viz vloc::features vloc::matching
+  vloc::util vloc::geometry vloc::camera vloc::dataset vloc::eval vloc::viz vloc::features vloc::matching vloc::synth vloc::pipeline
   CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
 vloc_set_warnings(vloc)
 set_target_properties(vloc PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")

@@ -35,5 +35,7 @@ void RegisterDatasetCommands(CLI::App& root, CommandTable& table);
 // (features_match_command.cc) to add `vloc features match` to the group.
 void RegisterFeaturesCommands(CLI::App& root, CommandTable& table);
 void RegisterFeaturesMatchCommand(CLI::App& features_group, CommandTable& table);
+void RegisterSynthCommands(CLI::App& root, CommandTable& table);
+void RegisterOdometryCommands(CLI::App& root, CommandTable& table);
 
 }  // namespace vloc::apps

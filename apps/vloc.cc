@@ -27,6 +27,8 @@ int main(int argc, char** argv) {
   vloc::apps::RegisterDatasetCommands(root, table);
   vloc::apps::RegisterEvalCommands(root, table);
   vloc::apps::RegisterFeaturesCommands(root, table);
+  vloc::apps::RegisterSynthCommands(root, table);
+  vloc::apps::RegisterOdometryCommands(root, table);
 
   try {
     root.parse(argc, argv);

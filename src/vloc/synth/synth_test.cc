@@ -172,7 +172,7 @@ TEST(SynthSessions, ConditionsChangeTheImageMoreThanAGain) {
     return frame.left;
   };
   const RgbImage day = render("day");
-  for (const std::string& name : {"night", "dusk", "season", "fog"}) {
+  for (const char* name : {"night", "dusk", "season", "fog"}) {
     const RgbImage other = render(name);
     EXPECT_GT(MeanAbsDifference(day, other), 8.0) << name;
   }
