@@ -20,6 +20,9 @@
 //     "rotation_deg": { statistics in degrees } }
 // For ATE the error count equals "pairs"; for RPE it is the number of relative pose pairs.
 //
+// KITTI files without times files pair by index (their stamps are 0, 1, 2, ...) and must hold
+// equally many poses, as in evo's kitti mode.
+//
 // --plot DIR writes DIR/<metric>_top_view.png, DIR/<metric>_translation_error.png and
 // DIR/<metric>_rotation_error.png.
 
@@ -173,6 +176,28 @@ Status WritePlots(const Evaluation& e, const std::string& dir) {
                                     "deg");
 }
 
+// KITTI files without times files carry no timestamps: the poses are numbered 0, 1, 2, ... and
+// so pair by index. evo (kitti mode) then requires equally many poses; so does this.
+Status CheckKittiPairing(const EvalFlags& flags, TrajectoryFormat format, size_t gt_poses,
+                         size_t est_poses) {
+  if (!flags.gt_times.empty() || !flags.est_times.empty() || gt_poses == est_poses) {
+    return Status::Ok();
+  }
+  TrajectoryFormat gt_format = format;
+  TrajectoryFormat est_format = format;
+  if (format == TrajectoryFormat::kAuto) {
+    VLOC_ASSIGN_OR_RETURN(gt_format, DetectTrajectoryFormat(flags.gt_path));
+    VLOC_ASSIGN_OR_RETURN(est_format, DetectTrajectoryFormat(flags.est_path));
+  }
+  if (gt_format != TrajectoryFormat::kKitti || est_format != TrajectoryFormat::kKitti) {
+    return Status::Ok();
+  }
+  return InvalidArgument("KITTI trajectories without --gt-times/--est-times pair by index and "
+                         "need equally many poses: " + flags.gt_path + " has " +
+                         std::to_string(gt_poses) + ", " + flags.est_path + " has " +
+                         std::to_string(est_poses));
+}
+
 Status RunEval(Metric metric, const EvalFlags& flags) {
   VLOC_ASSIGN_OR_RETURN(const TrajectoryFormat format, ParseTrajectoryFormatName(flags.format));
   const std::string align_name =
@@ -190,6 +215,7 @@ Status RunEval(Metric metric, const EvalFlags& flags) {
                         ReadInput(flags.est_path, format, flags.est_times, "estimate"));
   e.gt_poses = e.gt.size();
   e.est_poses = est.size();
+  VLOC_RETURN_IF_ERROR(CheckKittiPairing(flags, format, e.gt_poses, e.est_poses));
 
   if (metric == Metric::kAte) {
     AteOptions options;

@@ -200,6 +200,35 @@ TEST(EvalCli, BadOptionValues) {
   EXPECT_EQ(unit.exit_code, 2) << unit.err;
 }
 
+TEST(EvalCli, KittiWithoutTimesPairsByIndex) {
+  const std::string dir = testing::MakeTempDir("eval_cli_kitti");
+  std::ostringstream gt_text;
+  std::ostringstream est_text;
+  gt_text.precision(17);
+  est_text.precision(17);
+  for (int i = 0; i < 6; ++i) {
+    const double x = std::cos(0.5 * i);
+    const double y = std::sin(0.7 * i);
+    gt_text << "1 0 0 " << x << " 0 1 0 " << y << " 0 0 1 " << 0.1 * i << "\n";
+    est_text << "1 0 0 " << x + 0.25 << " 0 1 0 " << y << " 0 0 1 " << 0.1 * i << "\n";
+  }
+  const std::string gt = testing::WriteTextFile(dir, "gt.txt", gt_text.str());
+  const std::string est = testing::WriteTextFile(dir, "est.txt", est_text.str());
+  const RunResult run = RunVloc("eval ate --align none --gt " + gt + " --est " + est + " --json " +
+                                dir + "/k.json");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json json = nlohmann::json::parse(Slurp(dir + "/k.json"));
+  EXPECT_EQ(json["pairs"], 6);
+  EXPECT_NEAR(json["translation"]["rmse"].get<double>(), 0.25, 1e-12);
+
+  const std::string shorter = testing::WriteTextFile(
+      dir, "short.txt", est_text.str().substr(0, est_text.str().rfind('\n', est_text.str().size() - 2) + 1));
+  const RunResult mismatch = RunVloc("eval ate --gt " + gt + " --est " + shorter);
+  EXPECT_EQ(mismatch.exit_code, 2) << mismatch.err;
+  EXPECT_EQ(CountLines(mismatch.err), 1) << mismatch.err;
+  EXPECT_NE(mismatch.err.find("equally many poses"), std::string::npos) << mismatch.err;
+}
+
 TEST(EvalCli, UnwritableJsonOrPlotFolder) {
   const std::string dir = testing::MakeTempDir("eval_cli_unwritable");
   const std::string gt = WriteTum(dir, "gt.txt", 10, 0.0);
