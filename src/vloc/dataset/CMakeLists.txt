@@ -22,6 +22,7 @@ vloc_add_test(NAME vloc_dataset_test
     trajectory_io_test.cc
     stereo_rectifier_test.cc
     depth_test.cc
+    sequence_test.cc
     vloc_format_test.cc
     euroc_reader_test.cc
     tum_reader_test.cc

@@ -82,6 +82,41 @@ TEST(EurocReader, MonoWithoutCam1KeepsTheRawModel) {
   EXPECT_TRUE(sequence->LoadFrame(0).ok());
 }
 
+TEST(EurocReader, StateGroundTruthIsConvertedFromBodyToTheRectifiedCamera) {
+  VLOC_DATA_OR_SKIP(source, "euroc_v1_01_micro");
+  const std::string dir = testing::MakeTempDir("euroc_state_gt");
+  for (const char* cam : {"cam0", "cam1"}) {
+    const std::string from = source + "/mav0/" + cam;
+    const std::string to = dir + "/mav0/" + cam;
+    std::filesystem::create_directories(to);
+    std::filesystem::copy_file(from + "/sensor.yaml", to + "/sensor.yaml");
+    std::filesystem::copy_file(from + "/data.csv", to + "/data.csv");
+  }
+  // Body pose: 90 degrees about z, at (1, 2, 3); 17 columns as in state_groundtruth_estimate0.
+  testing::WriteTextFile(dir, "mav0/state_groundtruth_estimate0/data.csv",
+                         "#timestamp,p_x,p_y,p_z,q_w,q_x,q_y,q_z,v...\n"
+                         "1403715273262142976,1,2,3,0.7071067811865476,0,0,0.7071067811865476,"
+                         "0,0,0,0,0,0,0,0,0\n");
+  const auto sequence = ReadEurocSequence(dir);
+  ASSERT_TRUE(sequence.ok()) << sequence.status().ToString();
+  ASSERT_EQ(sequence->reference_poses().size(), 1u);
+  const Rigid3d world_from_body(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ())),
+                                Eigen::Vector3d(1, 2, 3));
+  // body_from_cam0 = T_BS of cam0's sensor.yaml (first row 0.0148655429818, -0.999880929698, ...).
+  const Eigen::Vector3d body_from_cam0_t(-0.0216401454975, -0.064676986768, 0.00981073058949);
+  const SequenceCalibration& calibration = sequence->calibration();
+  const Rigid3d& got = sequence->reference_poses()[0].world_from_cam;
+  // The rectified camera centre is the raw cam0 centre: world_from_body * t_BS.
+  EXPECT_LT((got.translation - world_from_body * body_from_cam0_t).norm(), 1e-9);
+  // Rotation: world_from_body * body_from_cam0 * raw_from_rectified.
+  Eigen::Matrix3d body_from_cam0_r;
+  body_from_cam0_r << 0.0148655429818, -0.999880929698, 0.00414029679422, 0.999557249008,
+      0.0149672133247, 0.025715529948, -0.0257744366974, 0.00375618835797, 0.999660727178;
+  const Eigen::Quaterniond expected = world_from_body.rotation * Eigen::Quaterniond(body_from_cam0_r) *
+                                      calibration.cam_from_raw_left.rotation.conjugate();
+  EXPECT_LT(got.rotation.angularDistance(expected), 1e-6);
+}
+
 TEST(EurocReader, MissingCam0IsNotFound) {
   const std::string dir = testing::MakeTempDir("euroc_missing");
   std::filesystem::create_directories(dir + "/mav0");
