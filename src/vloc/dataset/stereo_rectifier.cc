@@ -8,12 +8,13 @@
 namespace vloc {
 namespace {
 
-// OpenCV's K and distortion vector (k1, k2, p1, p2) for a pinhole or radtan camera.
+// OpenCV's K and distortion vector: (k1, k2, p1, p2) for pinhole/radtan (cv::), (k1, k2, k3, k4)
+// for kannala_brandt (cv::fisheye::, the same equidistant model).
 void ToOpenCv(const Camera& camera, cv::Mat* k, cv::Mat* distortion) {
   *k =
       (cv::Mat_<double>(3, 3) << camera.fx(), 0, camera.cx(), 0, camera.fy(), camera.cy(), 0, 0, 1);
   *distortion = cv::Mat::zeros(1, 4, CV_64F);
-  if (camera.model() == CameraModelId::kRadTan) {
+  if (camera.model() != CameraModelId::kPinhole) {
     for (int i = 0; i < 4; ++i) distortion->at<double>(0, i) = camera.params()[4 + i];
   }
 }
@@ -27,11 +28,6 @@ Rigid3d RotationFromCv(const cv::Mat& r) {
 }
 
 Status CheckCamera(const Camera& camera, const char* side) {
-  if (camera.model() == CameraModelId::kKannalaBrandt) {
-    return Status(StatusCode::kUnimplemented,
-                  std::string("stereo rectification: ") + side +
-                      " camera model kannala_brandt is not supported (pinhole or radtan only)");
-  }
   return camera.Validate().WithContext(std::string("stereo rectification: ") + side);
 }
 
@@ -40,6 +36,13 @@ Status CheckCamera(const Camera& camera, const char* side) {
 Result<StereoRectifier> StereoRectifier::Create(const StereoRig& rig) {
   VLOC_RETURN_IF_ERROR(CheckCamera(rig.left, "left"));
   VLOC_RETURN_IF_ERROR(CheckCamera(rig.right, "right"));
+  const bool fisheye = rig.left.model() == CameraModelId::kKannalaBrandt;
+  if (fisheye != (rig.right.model() == CameraModelId::kKannalaBrandt)) {
+    return Status(StatusCode::kUnimplemented,
+                  std::string("stereo rectification: a kannala_brandt camera paired with a ") +
+                      (fisheye ? rig.right.model_name() : rig.left.model_name()) +
+                      " one is not supported");
+  }
   if (rig.left.width() != rig.right.width() || rig.left.height() != rig.right.height()) {
     return InvalidArgument(
         "stereo rectification: image sizes differ (" + std::to_string(rig.left.width()) + "x" +
@@ -72,9 +75,16 @@ Result<StereoRectifier> StereoRectifier::Create(const StereoRig& rig) {
   StereoRectifier rectifier;
   rectifier.raw_size_ = cv::Size(rig.left.width(), rig.left.height());
   cv::Mat r_left, r_right, p_left, p_right, q;
-  cv::stereoRectify(k_left, d_left, k_right, d_right, rectifier.raw_size_, r, translation, r_left,
-                    r_right, p_left, p_right, q, cv::CALIB_ZERO_DISPARITY, /*alpha=*/0,
-                    rectifier.raw_size_);
+  if (fisheye) {
+    // balance 0: the rectified image holds only valid pixels, like alpha 0 below.
+    cv::fisheye::stereoRectify(k_left, d_left, k_right, d_right, rectifier.raw_size_, r,
+                               translation, r_left, r_right, p_left, p_right, q,
+                               cv::CALIB_ZERO_DISPARITY, rectifier.raw_size_, /*balance=*/0.0);
+  } else {
+    cv::stereoRectify(k_left, d_left, k_right, d_right, rectifier.raw_size_, r, translation, r_left,
+                      r_right, p_left, p_right, q, cv::CALIB_ZERO_DISPARITY,
+                      /*alpha=*/0, rectifier.raw_size_);
+  }
   // P_right = [K | K (-baseline, 0, 0)^T] for a horizontal rectification.
   const double fx = p_left.at<double>(0, 0);
   rectifier.baseline_m_ = -p_right.at<double>(0, 3) / fx;
@@ -89,10 +99,17 @@ Result<StereoRectifier> StereoRectifier::Create(const StereoRig& rig) {
   rectifier.rectified_from_left_ = RotationFromCv(r_left);
   rectifier.rectified_from_right_ = RotationFromCv(r_right);
 
-  cv::initUndistortRectifyMap(k_left, d_left, r_left, p_left, rectifier.raw_size_, CV_16SC2,
-                              rectifier.left_map1_, rectifier.left_map2_);
-  cv::initUndistortRectifyMap(k_right, d_right, r_right, p_right, rectifier.raw_size_, CV_16SC2,
-                              rectifier.right_map1_, rectifier.right_map2_);
+  auto init_maps = [&](const cv::Mat& k, const cv::Mat& d, const cv::Mat& r_rect, const cv::Mat& p,
+                       cv::Mat* map1, cv::Mat* map2) {
+    if (fisheye) {
+      cv::fisheye::initUndistortRectifyMap(k, d, r_rect, p, rectifier.raw_size_, CV_16SC2, *map1,
+                                           *map2);
+    } else {
+      cv::initUndistortRectifyMap(k, d, r_rect, p, rectifier.raw_size_, CV_16SC2, *map1, *map2);
+    }
+  };
+  init_maps(k_left, d_left, r_left, p_left, &rectifier.left_map1_, &rectifier.left_map2_);
+  init_maps(k_right, d_right, r_right, p_right, &rectifier.right_map1_, &rectifier.right_map2_);
   return rectifier;
 }
 

@@ -6,8 +6,9 @@
 // CALIB_ZERO_DISPARITY and alpha = 0 (only valid pixels), and undistort/rectify maps computed once
 // at Create() and applied with cv::remap (bilinear).
 //
-// Supported raw models: pinhole and radtan (both cameras must have the same image size).
-// kannala_brandt returns Unimplemented.
+// Supported raw models: pinhole and radtan in any combination, or two kannala_brandt cameras
+// (through cv::fisheye::stereoRectify, balance 0). Both cameras must have the same image size.
+// A kannala_brandt camera paired with another model returns Unimplemented.
 
 #include <opencv2/core.hpp>
 
@@ -28,7 +29,7 @@ class StereoRectifier {
  public:
   // InvalidArgument when a camera fails Validate(), the image sizes differ, the baseline is ~0,
   // or the right camera is not to the right of the left one (rectification would be vertical or
-  // mirrored); Unimplemented for unsupported models.
+  // mirrored); Unimplemented for a kannala_brandt camera paired with another model.
   static Result<StereoRectifier> Create(const StereoRig& rig);
 
   // Pinhole, no distortion, the size of the raw images; the same for left and right.

@@ -33,12 +33,22 @@ Camera EurocRight() {
       {457.587, 456.134, 379.999, 255.238, -0.28368365, 0.07451284, -0.00010473, -3.55590700e-05});
 }
 
-// A rig with a 0.11 m baseline and a small relative rotation, like EuRoC's.
-StereoRig SyntheticRig() {
-  const Eigen::Vector3d left_in_right(-0.11, 0.002, -0.001);
-  return {EurocLeft(), EurocRight(),
-          Rigid3d(ExpSO3(Eigen::Vector3d(0.004, -0.006, 0.002)), left_in_right)};
+Camera Fisheye(double cx_offset) {
+  return *Camera::Create(CameraModelId::kKannalaBrandt, 512, 512,
+                         {190.978, 190.973, 254.932 + cx_offset, 256.897, 0.0034823, 0.000715,
+                          -0.0020532, 0.00020293});
 }
+
+// A rig with a 0.11 m baseline and a small relative rotation, like EuRoC's: the EuRoC radtan
+// cameras, or two fisheye cameras.
+StereoRig SyntheticRig(CameraModelId model = CameraModelId::kRadTan) {
+  const Eigen::Vector3d left_in_right(-0.11, 0.002, -0.001);
+  const Rigid3d right_from_left(ExpSO3(Eigen::Vector3d(0.004, -0.006, 0.002)), left_in_right);
+  if (model == CameraModelId::kKannalaBrandt) return {Fisheye(0), Fisheye(3), right_from_left};
+  return {EurocLeft(), EurocRight(), right_from_left};
+}
+
+class StereoRectifierRigTest : public ::testing::TestWithParam<CameraModelId> {};
 
 // Rectified pixel of a raw pixel: undistort, rotate into the rectified frame, project.
 Eigen::Vector2d RectifiedPixel(const Camera& raw, const Rigid3d& rectified_from_raw,
@@ -48,14 +58,15 @@ Eigen::Vector2d RectifiedPixel(const Camera& raw, const Rigid3d& rectified_from_
   return pixel;
 }
 
-TEST(StereoRectifierTest, SyntheticRigHasEqualRowsAndDisparityFromBaseline) {
-  const StereoRig rig = SyntheticRig();
+TEST_P(StereoRectifierRigTest, SyntheticRigHasEqualRowsAndDisparityFromBaseline) {
+  const StereoRig rig = SyntheticRig(GetParam());
   const auto rectifier = StereoRectifier::Create(rig);
   ASSERT_TRUE(rectifier.ok()) << rectifier.status().ToString();
   EXPECT_NEAR(rectifier->baseline_m(), rig.right_from_left.translation.norm(), 1e-9);
   const Camera& rectified = rectifier->rectified_camera();
   EXPECT_EQ(rectified.model(), CameraModelId::kPinhole);
-  EXPECT_EQ(rectified.width(), 752);
+  EXPECT_EQ(rectified.width(), rig.left.width());
+  EXPECT_TRUE(rectified.Validate().ok());
   // The rectified right frame is the rectified left frame shifted by the baseline along +x.
   const Rigid3d right_rect_from_left_rect = rectifier->rectified_from_right() *
                                             rig.right_from_left *
@@ -92,12 +103,16 @@ TEST(StereoRectifierTest, SyntheticRigHasEqualRowsAndDisparityFromBaseline) {
 
 // The remap tables agree with the geometry: a bright dot at a raw pixel lands at its rectified
 // pixel.
-TEST(StereoRectifierTest, RectifiedImageMovesPixelsWhereTheGeometrySays) {
-  const StereoRig rig = SyntheticRig();
+TEST_P(StereoRectifierRigTest, RectifiedImageMovesPixelsWhereTheGeometrySays) {
+  const StereoRig rig = SyntheticRig(GetParam());
   const auto rectifier = StereoRectifier::Create(rig);
   ASSERT_TRUE(rectifier.ok());
-  for (const Eigen::Vector2d& raw_pixel : {Eigen::Vector2d(200, 150), Eigen::Vector2d(600, 400)}) {
-    cv::Mat left_raw = cv::Mat::zeros(480, 752, CV_32F);
+  const double w = rig.left.width();
+  const double h = rig.left.height();
+  for (const Eigen::Vector2d& raw_pixel :
+       {Eigen::Vector2d(std::round(0.4 * w), std::round(0.35 * h)),
+        Eigen::Vector2d(std::round(0.6 * w), std::round(0.7 * h))}) {
+    cv::Mat left_raw = cv::Mat::zeros(rig.left.height(), rig.left.width(), CV_32F);
     cv::circle(left_raw,
                cv::Point(static_cast<int>(raw_pixel.x()), static_cast<int>(raw_pixel.y())), 3,
                cv::Scalar(1.0), cv::FILLED);
@@ -113,6 +128,10 @@ TEST(StereoRectifierTest, RectifiedImageMovesPixelsWhereTheGeometrySays) {
         << centroid.transpose() << " vs " << expected.transpose();
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Models, StereoRectifierRigTest,
+                         ::testing::Values(CameraModelId::kRadTan, CameraModelId::kKannalaBrandt),
+                         [](const auto& info) { return std::string(CameraModelName(info.param)); });
 
 TEST(StereoRectifierTest, RejectsUnsupportedOrInconsistentRigs) {
   StereoRig fisheye = SyntheticRig();
