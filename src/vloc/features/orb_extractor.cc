@@ -51,7 +51,7 @@ void Fast(const cv::Mat& image, const cv::Rect& window, int threshold, std::vect
 }
 
 // Corners of `level` under the per-cell threshold rule (see the header): one pass over the level
-// at the initial threshold, then a pass at the lower threshold over each cell left empty. Adds
+// at the initial threshold, then a pass at the lower threshold over the cells left empty. Adds
 // the number of cells and of cells that fell back to the lower threshold to the counters.
 std::vector<Corner> DetectCorners(const Level& level, const OrbExtractorOptions& options,
                                   int* num_cells, int* num_retry_cells) {
@@ -64,9 +64,10 @@ std::vector<Corner> DetectCorners(const Level& level, const OrbExtractorOptions&
                                                             double(options.cell_size_px))));
   const int rows = std::max(1, static_cast<int>(std::lround(window.height /
                                                             double(options.cell_size_px))));
-  // Cell c spans [edge(c), edge(c + 1)) in x, likewise in y.
-  const auto col_edge = [&](int c) { return window.x + c * window.width / cols; };
-  const auto row_edge = [&](int r) { return window.y + r * window.height / rows; };
+  // Cell c spans [edge(c), edge(c + 1)) in x with edge(c) = x0 + ceil(c * width / cols), so that
+  // pixel x lies in cell floor((x - x0) * cols / width); likewise in y.
+  const auto col_edge = [&](int c) { return window.x + (c * window.width + cols - 1) / cols; };
+  const auto row_edge = [&](int r) { return window.y + (r * window.height + rows - 1) / rows; };
   std::vector<bool> occupied(static_cast<size_t>(cols) * rows, false);
   for (const Corner& c : corners) {
     const int cx = std::min(cols - 1, (c.x - window.x) * cols / window.width);
@@ -75,14 +76,26 @@ std::vector<Corner> DetectCorners(const Level& level, const OrbExtractorOptions&
   }
   *num_cells += cols * rows;
   if (options.min_fast_threshold == options.ini_fast_threshold) return corners;
+  // Runs of empty cells along a cell row share one detector call (the per-call cost of
+  // cv::FAST is comparable to scanning a cell).
   for (int r = 0; r < rows; ++r) {
-    for (int c = 0; c < cols; ++c) {
-      if (occupied[static_cast<size_t>(r) * cols + c]) continue;
-      const cv::Rect cell(col_edge(c), row_edge(r), col_edge(c + 1) - col_edge(c),
-                          row_edge(r + 1) - row_edge(r));
+    for (int c = 0; c < cols;) {
+      if (occupied[static_cast<size_t>(r) * cols + c]) {
+        ++c;
+        continue;
+      }
+      int end = c + 1;
+      while (end < cols && !occupied[static_cast<size_t>(r) * cols + end]) ++end;
+      const cv::Rect run(col_edge(c), row_edge(r), col_edge(end) - col_edge(c),
+                         row_edge(r + 1) - row_edge(r));
       const size_t before = corners.size();
-      Fast(level.image, cell, options.min_fast_threshold, corners, buffer);
-      if (corners.size() > before) ++*num_retry_cells;
+      Fast(level.image, run, options.min_fast_threshold, corners, buffer);
+      std::vector<bool> filled(end - c, false);
+      for (size_t k = before; k < corners.size(); ++k) {
+        filled[std::min(cols - 1, (corners[k].x - window.x) * cols / window.width) - c] = true;
+      }
+      *num_retry_cells += static_cast<int>(std::count(filled.begin(), filled.end(), true));
+      c = end;
     }
   }
   return corners;

@@ -156,6 +156,32 @@ TEST(OrbExtractorTest, RespectsSmallBudgets) {
   }
 }
 
+// Window sizes that the cell count does not divide, small cells and a dim texture that sends
+// many cells to the fallback threshold: every keypoint stays inside the detection border.
+TEST(OrbExtractorTest, OddSizesAndSmallCellsStayConsistent) {
+  for (const cv::Size size : {cv::Size(203, 157), cv::Size(641, 479)}) {
+    const cv::Mat image = Texture(size.width, size.height, 70, 12, 8);
+    for (const int cell : {8, 13, 30}) {
+      OrbExtractorOptions options;
+      options.cell_size_px = cell;
+      OrbExtractionStats stats;
+      const Result<FeatureSet> features = MakeExtractor(options).Extract(image, &stats);
+      ASSERT_TRUE(features.ok());
+      EXPECT_GT(features->size(), 0U);
+      EXPECT_LE(features->size(), 1000U);
+      EXPECT_GT(stats.num_retry_cells, 0);
+      EXPECT_LE(stats.num_retry_cells, stats.num_cells);
+      for (const Keypoint& kp : features->keypoints) {
+        const float margin = 19.0F * kp.scale - 1.0F;
+        EXPECT_GE(kp.x, margin - 1.0F);
+        EXPECT_LE(kp.x, size.width - margin);
+        EXPECT_GE(kp.y, margin - 1.0F);
+        EXPECT_LE(kp.y, size.height - margin);
+      }
+    }
+  }
+}
+
 // Every keypoint of a white square on black must sit on one of its corners, whatever its octave:
 // this checks the mapping of level pixels to level-0 pixels.
 TEST(OrbExtractorTest, MapsLevelCoordinatesToLevelZero) {
