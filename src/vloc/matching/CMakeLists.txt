@@ -8,7 +8,8 @@ vloc_add_library(matching
 
 vloc_add_test(NAME vloc_matching_test
   SOURCES descriptor_matcher_test.cc keypoint_grid_test.cc projection_matcher_test.cc
-  DEPS vloc::matching vloc::testing)
+    orb_matching_test.cc
+  DEPS vloc::matching vloc::testing opencv_imgcodecs)
 
 vloc_add_benchmark(NAME vloc_matching_benchmark
   SOURCES matching_benchmark.cc
