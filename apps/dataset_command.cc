@@ -22,9 +22,8 @@
 
 #include <cstdio>
 #include <memory>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "command_table.h"
 #include "vloc/dataset/open_sequence.h"

@@ -102,8 +102,9 @@ Result<std::map<int64_t, std::string>> ReadImageList(const std::string& cam_dir)
   for (const TextLine& line : lines) {
     const std::vector<std::string> fields = SplitFields(line.text, ",");
     if (fields.size() != 2) {
-      return internal::LineError(path, line.number, "expected 2 fields (timestamp_ns,filename), got " +
-                                                        std::to_string(fields.size()));
+      return internal::LineError(
+          path, line.number,
+          "expected 2 fields (timestamp_ns,filename), got " + std::to_string(fields.size()));
     }
     int64_t timestamp_ns = 0;
     if (!internal::ParseTimestampNs(fields[0], &timestamp_ns)) {
@@ -157,17 +158,18 @@ Result<Sequence> ReadEurocSequence(const std::string& dir) {
   const std::string mav = MavDir(dir);
   const std::string cam0_dir = JoinPath(mav, "cam0");
   const std::string cam1_dir = JoinPath(mav, "cam1");
-  if (!IsDirectory(cam0_dir)) return NotFound(cam0_dir + ": no such folder (not an EuRoC sequence)");
+  if (!IsDirectory(cam0_dir))
+    return NotFound(cam0_dir + ": no such folder (not an EuRoC sequence)");
   VLOC_ASSIGN_OR_RETURN(const EurocCamera cam0, ReadSensorYaml(JoinPath(cam0_dir, "sensor.yaml")));
   VLOC_ASSIGN_OR_RETURN(const auto left_images, ReadImageList(cam0_dir));
   const bool stereo = FileExists(JoinPath(cam1_dir, "data.csv"));
 
   SequenceInfo info;
-  info.name = std::filesystem::path(mav == dir ? std::filesystem::path(dir).parent_path().string()
-                                               : dir)
-                  .lexically_normal()
-                  .filename()
-                  .string();
+  info.name =
+      std::filesystem::path(mav == dir ? std::filesystem::path(dir).parent_path().string() : dir)
+          .lexically_normal()
+          .filename()
+          .string();
   info.directory = dir;
   info.format = SequenceFormat::kEuroc;
   info.sensor = stereo ? SensorType::kStereo : SensorType::kMono;
@@ -191,7 +193,8 @@ Result<Sequence> ReadEurocSequence(const std::string& dir) {
     for (const auto& [timestamp_ns, left_path] : left_images) {
       const auto right = right_images.find(timestamp_ns);
       if (right == right_images.end()) continue;
-      frames.push_back({internal::NanosecondsToSeconds(timestamp_ns), left_path, right->second, ""});
+      frames.push_back(
+          {internal::NanosecondsToSeconds(timestamp_ns), left_path, right->second, ""});
     }
   } else {
     calibration.camera = cam0.camera;

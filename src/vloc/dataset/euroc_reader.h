@@ -17,14 +17,16 @@
 //
 // Ground truth, converted to world_from_cam of the sequence's camera:
 //  - state_groundtruth_estimate0/data.csv: "ts_ns, p_RS_R, q_RS (w,x,y,z), ..." is
-//    world_from_body; world_from_cam = world_from_body * body_from_cam0 * inverse(cam_from_raw_left).
+//    world_from_body; world_from_cam = world_from_body * body_from_cam0 *
+//    inverse(cam_from_raw_left).
 //  - else a file DIR/groundtruth*.csv beside mav0 in the same CSV layout but already in
 //    LEFT-CAMERA form, world_from_cam0 (as groundtruth_left_cam_V101.csv of the shared data);
 //    world_from_cam = world_from_cam0 * inverse(cam_from_raw_left). With several such files the
 //    first in name order is used.
 //
 // Failures: missing folders/files (NotFound), malformed data.csv or ground-truth lines ("file:line:
-// problem"), a sensor.yaml with missing keys or an invalid camera (InvalidArgument naming the file).
+// problem"), a sensor.yaml with missing keys or an invalid camera (InvalidArgument naming the
+// file).
 
 #include <string>
 

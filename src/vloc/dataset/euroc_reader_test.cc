@@ -42,7 +42,8 @@ TEST(EurocReader, MicroSequenceIsRectifiedStereoWithGroundTruth) {
   EXPECT_FALSE(sequence->ReferencePoseAt(20).has_value());
   ASSERT_TRUE(sequence->ReferencePoseAt(21).has_value());
 
-  // The reference poses are of the rectified camera: world_from_rect = world_from_raw * raw_from_rect.
+  // The reference poses are of the rectified camera: world_from_rect = world_from_raw *
+  // raw_from_rect.
   const Trajectory raw = ReadTrajectory(dir + "/groundtruth_left_cam_V101.csv").value();
   const Rigid3d expected = raw.front().world_from_cam * calibration.cam_from_raw_left.Inverse();
   const Rigid3d& got = sequence->reference_poses().front().world_from_cam;
@@ -100,8 +101,9 @@ TEST(EurocReader, StateGroundTruthIsConvertedFromBodyToTheRectifiedCamera) {
   const auto sequence = ReadEurocSequence(dir);
   ASSERT_TRUE(sequence.ok()) << sequence.status().ToString();
   ASSERT_EQ(sequence->reference_poses().size(), 1u);
-  const Rigid3d world_from_body(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ())),
-                                Eigen::Vector3d(1, 2, 3));
+  const Rigid3d world_from_body(
+      Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ())),
+      Eigen::Vector3d(1, 2, 3));
   // body_from_cam0 = T_BS of cam0's sensor.yaml (first row 0.0148655429818, -0.999880929698, ...).
   const Eigen::Vector3d body_from_cam0_t(-0.0216401454975, -0.064676986768, 0.00981073058949);
   const SequenceCalibration& calibration = sequence->calibration();
@@ -112,7 +114,8 @@ TEST(EurocReader, StateGroundTruthIsConvertedFromBodyToTheRectifiedCamera) {
   Eigen::Matrix3d body_from_cam0_r;
   body_from_cam0_r << 0.0148655429818, -0.999880929698, 0.00414029679422, 0.999557249008,
       0.0149672133247, 0.025715529948, -0.0257744366974, 0.00375618835797, 0.999660727178;
-  const Eigen::Quaterniond expected = world_from_body.rotation * Eigen::Quaterniond(body_from_cam0_r) *
+  const Eigen::Quaterniond expected = world_from_body.rotation *
+                                      Eigen::Quaterniond(body_from_cam0_r) *
                                       calibration.cam_from_raw_left.rotation.conjugate();
   EXPECT_LT(got.rotation.angularDistance(expected), 1e-6);
 }

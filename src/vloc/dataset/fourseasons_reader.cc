@@ -30,13 +30,15 @@ std::string RecordingDir(const std::string& dir) {
 std::string CalibrationDir(const std::string& recording) {
   const std::string inside = JoinPath(recording, "calibration");
   if (IsDirectory(inside)) return inside;
-  return (std::filesystem::path(recording).lexically_normal().parent_path() / "calibration").string();
+  return (std::filesystem::path(recording).lexically_normal().parent_path() / "calibration")
+      .string();
 }
 
 Result<Camera> ReadUndistortedCalib(const std::string& path) {
   VLOC_ASSIGN_OR_RETURN(const std::vector<TextLine> lines, ReadTextLines(path, "#"));
   if (lines.size() < 4) {
-    return ParseError(path + ": expected 4 lines (model and parameters, input size, crop, output size)");
+    return ParseError(path +
+                      ": expected 4 lines (model and parameters, input size, crop, output size)");
   }
   const std::vector<std::string> first = SplitFields(lines[0].text, " \t");
   if (first.empty() || first[0] != "Pinhole") {
@@ -112,7 +114,8 @@ Result<Rigid3d> ParsePoseFields(const std::vector<std::string>& fields, size_t b
 }
 
 // GNSSPoses.txt -> gpsw_from_cam0 (see the header for the derivation).
-Result<Trajectory> ReadGnssPoses(const std::string& path, const FourSeasonsTransformations& frames) {
+Result<Trajectory> ReadGnssPoses(const std::string& path,
+                                 const FourSeasonsTransformations& frames) {
   VLOC_ASSIGN_OR_RETURN(const std::vector<TextLine> lines, ReadTextLines(path, "#"));
   const Rigid3d gpsw_from_w_metric = frames.w_from_gpsw.Inverse() * frames.s_from_as;
   Trajectory trajectory;
@@ -161,7 +164,8 @@ Result<FourSeasonsTransformations> ReadFourSeasonsTransformations(const std::str
     while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
     if (line.empty()) continue;
     if (line[0] == '#') {
-      name = line.substr(1, line.find(':') == std::string::npos ? std::string::npos : line.find(':') - 1);
+      name = line.substr(
+          1, line.find(':') == std::string::npos ? std::string::npos : line.find(':') - 1);
       name.erase(0, name.find_first_not_of(' '));
       continue;
     }
@@ -170,10 +174,11 @@ Result<FourSeasonsTransformations> ReadFourSeasonsTransformations(const std::str
     name.clear();
   }
   FourSeasonsTransformations frames;
-  const std::pair<const char*, Rigid3d*> poses[] = {
-      {"transform_S_AS", &frames.s_from_as},     {"TS_cam_imu", &frames.cam_from_imu},
-      {"transform_w_gpsw", &frames.w_from_gpsw}, {"transform_gps_imu", &frames.gps_from_imu},
-      {"transform_e_gpsw", &frames.ecef_from_gpsw}};
+  const std::pair<const char*, Rigid3d*> poses[] = {{"transform_S_AS", &frames.s_from_as},
+                                                    {"TS_cam_imu", &frames.cam_from_imu},
+                                                    {"transform_w_gpsw", &frames.w_from_gpsw},
+                                                    {"transform_gps_imu", &frames.gps_from_imu},
+                                                    {"transform_e_gpsw", &frames.ecef_from_gpsw}};
   for (const auto& [key, target] : poses) {
     const auto it = values.find(key);
     if (it == values.end()) return ParseError(path + ": missing '" + key + "'");
@@ -213,11 +218,10 @@ Result<Sequence> ReadFourSeasonsSequence(const std::string& dir) {
                         ReadUndistortedCalib(JoinPath(calibration_dir, "undistorted_calib_1.txt")));
   const std::string stereo_path = JoinPath(calibration_dir, "undistorted_calib_stereo.txt");
   VLOC_ASSIGN_OR_RETURN(const Matrix3x4d right_from_left, ReadMatrix4(stereo_path));
-  if (!right_from_left.leftCols<3>().isIdentity(1e-6) ||
-      std::abs(right_from_left(1, 3)) > 1e-6 || std::abs(right_from_left(2, 3)) > 1e-6 ||
-      !(right_from_left(0, 3) < 0.0)) {
-    return InvalidArgument(stereo_path +
-                           ": expected a rectified pair, [I | (-baseline, 0, 0)] with baseline > 0");
+  if (!right_from_left.leftCols<3>().isIdentity(1e-6) || std::abs(right_from_left(1, 3)) > 1e-6 ||
+      std::abs(right_from_left(2, 3)) > 1e-6 || !(right_from_left(0, 3) < 0.0)) {
+    return InvalidArgument(
+        stereo_path + ": expected a rectified pair, [I | (-baseline, 0, 0)] with baseline > 0");
   }
   calibration.baseline_m = -right_from_left(0, 3);
 
@@ -227,7 +231,8 @@ Result<Sequence> ReadFourSeasonsSequence(const std::string& dir) {
   info.format = SequenceFormat::kFourSeasons;
   info.sensor = SensorType::kStereo;
 
-  VLOC_ASSIGN_OR_RETURN(const std::vector<int64_t> ids, ReadFrameIds(JoinPath(recording, "times.txt")));
+  VLOC_ASSIGN_OR_RETURN(const std::vector<int64_t> ids,
+                        ReadFrameIds(JoinPath(recording, "times.txt")));
   const std::string images = JoinPath(recording, "undistorted_images");
   if (!IsDirectory(images)) {
     info.warnings.push_back(recording + ": no undistorted_images folder, metadata only");
@@ -243,8 +248,9 @@ Result<Sequence> ReadFourSeasonsSequence(const std::string& dir) {
   Trajectory reference;
   const std::string gnss = JoinPath(recording, "GNSSPoses.txt");
   if (FileExists(gnss)) {
-    VLOC_ASSIGN_OR_RETURN(const FourSeasonsTransformations transformations,
-                          ReadFourSeasonsTransformations(JoinPath(recording, "Transformations.txt")));
+    VLOC_ASSIGN_OR_RETURN(
+        const FourSeasonsTransformations transformations,
+        ReadFourSeasonsTransformations(JoinPath(recording, "Transformations.txt")));
     VLOC_ASSIGN_OR_RETURN(reference, ReadGnssPoses(gnss, transformations));
   }
   return Sequence::Create(std::move(info), std::move(calibration), std::move(frames),

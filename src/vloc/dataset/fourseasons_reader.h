@@ -22,9 +22,9 @@
 //    (R, scale * t). Evidence: the camera's z axis is horizontal and consecutive keyframes move
 //    along +z of the camera; scale * path length matches the NMEA path length (2120 m vs 2119 m).
 //  - Transformations.txt holds transform_S_AS (a small rotation, zero translation), TS_cam_imu
-//    (cam_from_imu, equal to camchain's T_cam_imu), transform_w_gpsw (w_from_gpsw), transform_gps_imu,
-//    transform_e_gpsw (ecef_from_gpsw, gpsw = the scene's East-North-Up frame) and the GNSS scale,
-//    each "tx,ty,tz,qx,qy,qz,qw".
+//    (cam_from_imu, equal to camchain's T_cam_imu), transform_w_gpsw (w_from_gpsw),
+//    transform_gps_imu, transform_e_gpsw (ecef_from_gpsw, gpsw = the scene's East-North-Up frame)
+//    and the GNSS scale, each "tx,ty,tz,qx,qy,qz,qw".
 //  - reference_poses() are gpsw_from_cam0 = inverse(w_from_gpsw) * S_AS * (R, scale * t): metric,
 //    z up, East-North-Up. ecef_from_gpsw * gpsw_from_cam0 agrees with the NMEA fixes to 0.2 m RMS
 //    horizontally (the same chain as kapture's 4Seasons importer); adding the camera-IMU lever arm
@@ -51,7 +51,8 @@ struct FourSeasonsTransformations {
 
 Result<FourSeasonsTransformations> ReadFourSeasonsTransformations(const std::string& path);
 
-bool LooksLikeFourSeasons(const std::string& dir);  // times.txt plus GNSSPoses.txt or undistorted_images
+// times.txt plus GNSSPoses.txt or undistorted_images/.
+bool LooksLikeFourSeasons(const std::string& dir);
 
 Result<Sequence> ReadFourSeasonsSequence(const std::string& dir);
 

@@ -113,17 +113,19 @@ TEST(FourSeasonsReader, EcefChainAgreesWithTheNmeaFixes) {
   const Trajectory& poses = sequence.reference_poses();
   for (size_t i = 0; i < poses.size(); i += 25) {
     const double time_of_day = std::fmod(poses[i].timestamp_s, 86400.0);
-    const auto after = std::lower_bound(
-        fixes.begin(), fixes.end(), time_of_day,
-        [](const Eigen::Vector3d& fix, double t) { return fix.x() < t; });
+    const auto after =
+        std::lower_bound(fixes.begin(), fixes.end(), time_of_day,
+                         [](const Eigen::Vector3d& fix, double t) { return fix.x() < t; });
     if (after == fixes.begin() || after == fixes.end()) continue;
     const Eigen::Vector3d& before = *(after - 1);
     const double w = (time_of_day - before.x()) / (after->x() - before.x());
     const Eigen::Vector3d fix = before + w * (*after - before);
-    const Eigen::Vector3d ecef = transformations->ecef_from_gpsw * poses[i].world_from_cam.translation;
+    const Eigen::Vector3d ecef =
+        transformations->ecef_from_gpsw * poses[i].world_from_cam.translation;
     const Eigen::Vector2d lat_lon = LatLonOfEcef(ecef);
     const double north = (lat_lon.x() - fix.y()) * M_PI / 180.0 * 6378137.0;
-    const double east = (lat_lon.y() - fix.z()) * M_PI / 180.0 * 6378137.0 * std::cos(fix.y() * M_PI / 180.0);
+    const double east =
+        (lat_lon.y() - fix.z()) * M_PI / 180.0 * 6378137.0 * std::cos(fix.y() * M_PI / 180.0);
     sum_squared += north * north + east * east;
     ++count;
   }
@@ -166,13 +168,15 @@ TEST(FourSeasonsReader, MinimalRecordingWithoutPoses) {
 TEST(FourSeasonsReader, MalformedGnssPoseLine) {
   const std::string dir = MinimalRecording("fourseasons_bad_gnss");
   testing::WriteTextFile(dir, "GNSSPoses.txt", "# h\n1000,0,0,0,0,0,0,1,0.9,2\n2000,0,0,0,0,0\n");
-  testing::WriteTextFile(dir, "Transformations.txt",
-                         "# transform_S_AS: t, q\n0,0,0,0,0,0,1\n# TS_cam_imu: t, q\n0,0,0,0,0,0,1\n"
-                         "# transform_w_gpsw: t, q\n0,0,0,0,0,0,1\n# transform_gps_imu: t, q\n0,0,0,0,0,0,1\n"
-                         "# transform_e_gpsw: t, q\n0,0,0,0,0,0,1\n# GNSS scale\n0.9\n");
+  testing::WriteTextFile(
+      dir, "Transformations.txt",
+      "# transform_S_AS: t, q\n0,0,0,0,0,0,1\n# TS_cam_imu: t, q\n0,0,0,0,0,0,1\n"
+      "# transform_w_gpsw: t, q\n0,0,0,0,0,0,1\n# transform_gps_imu: t, q\n0,0,0,0,0,0,1\n"
+      "# transform_e_gpsw: t, q\n0,0,0,0,0,0,1\n# GNSS scale\n0.9\n");
   const auto sequence = ReadFourSeasonsSequence(dir);
   EXPECT_EQ(sequence.status().code(), StatusCode::kParseError);
-  EXPECT_THAT(sequence.status().message(), HasSubstr(dir + "/GNSSPoses.txt:3: expected at least 9"));
+  EXPECT_THAT(sequence.status().message(),
+              HasSubstr(dir + "/GNSSPoses.txt:3: expected at least 9"));
 }
 
 TEST(FourSeasonsReader, UnrectifiedStereoCalibrationIsRejected) {

@@ -1,10 +1,9 @@
 #include "vloc/dataset/kitti_reader.h"
 
-#include <opencv2/imgcodecs.hpp>
-
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <opencv2/imgcodecs.hpp>
 
 #include "vloc/dataset/internal/text_parsing.h"
 #include "vloc/dataset/trajectory_io.h"

@@ -3,9 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <opencv2/imgcodecs.hpp>
-
 #include <filesystem>
+#include <opencv2/imgcodecs.hpp>
 
 #include "vloc/dataset/open_sequence.h"
 #include "vloc/testing/test_data.h"
@@ -20,10 +19,11 @@ std::string MakeKittiSequence(const std::string& name) {
   const std::string root = testing::MakeTempDir(name);
   const std::string dir = root + "/sequences/07";
   // KITTI 00-02 values: fx 718.856, baseline 0.537 m (P1(0,3) = -386.1448).
-  testing::WriteTextFile(dir, "calib.txt",
-                         "P0: 7.188560e+02 0 6.071928e+02 0 0 7.188560e+02 1.852157e+02 0 0 0 1 0\n"
-                         "P1: 7.188560e+02 0 6.071928e+02 -3.861448e+02 0 7.188560e+02 1.852157e+02 0 0 0 1 0\n"
-                         "Tr: 1 0 0 0 0 1 0 0 0 0 1 0\n");
+  testing::WriteTextFile(
+      dir, "calib.txt",
+      "P0: 7.188560e+02 0 6.071928e+02 0 0 7.188560e+02 1.852157e+02 0 0 0 1 0\n"
+      "P1: 7.188560e+02 0 6.071928e+02 -3.861448e+02 0 7.188560e+02 1.852157e+02 0 0 0 1 0\n"
+      "Tr: 1 0 0 0 0 1 0 0 0 0 1 0\n");
   testing::WriteTextFile(dir, "times.txt", "0.0\n1.036e-01\n2.072e-01\n");
   std::filesystem::create_directories(dir + "/image_0");
   std::filesystem::create_directories(dir + "/image_1");
@@ -33,8 +33,9 @@ std::string MakeKittiSequence(const std::string& name) {
     cv::imwrite(dir + "/image_0" + file, cv::Mat(376, 1241, CV_8UC1, cv::Scalar(10 * i)));
     cv::imwrite(dir + "/image_1" + file, cv::Mat(376, 1241, CV_8UC1, cv::Scalar(10 * i + 1)));
   }
-  testing::WriteTextFile(root, "poses/07.txt",
-                         "1 0 0 0 0 1 0 0 0 0 1 0\n1 0 0 0 0 1 0 0 0 0 1 0.8\n1 0 0 0 0 1 0 0 0 0 1 1.6\n");
+  testing::WriteTextFile(
+      root, "poses/07.txt",
+      "1 0 0 0 0 1 0 0 0 0 1 0\n1 0 0 0 0 1 0 0 0 0 1 0.8\n1 0 0 0 0 1 0 0 0 0 1 1.6\n");
   return dir;
 }
 
@@ -77,11 +78,13 @@ TEST(KittiReader, MalformedCalibLine) {
 
 TEST(KittiReader, NonPositiveBaselineIsInvalidCalibration) {
   const std::string dir = MakeKittiSequence("kitti_baseline");
-  testing::WriteTextFile(dir, "calib.txt",
-                         "P0: 718 0 607 0 0 718 185 0 0 0 1 0\nP1: 718 0 607 386 0 718 185 0 0 0 1 0\n");
+  testing::WriteTextFile(
+      dir, "calib.txt",
+      "P0: 718 0 607 0 0 718 185 0 0 0 1 0\nP1: 718 0 607 386 0 718 185 0 0 0 1 0\n");
   const auto sequence = ReadKittiSequence(dir);
   EXPECT_EQ(sequence.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_THAT(sequence.status().message(), HasSubstr("calib.txt: P1 gives a non-positive baseline"));
+  EXPECT_THAT(sequence.status().message(),
+              HasSubstr("calib.txt: P1 gives a non-positive baseline"));
 }
 
 }  // namespace

@@ -24,12 +24,18 @@ Result<Sequence> OpenSequence(const std::string& dir, SequenceFormat format) {
     VLOC_ASSIGN_OR_RETURN(format, DetectSequenceFormat(dir));
   }
   switch (format) {
-    case SequenceFormat::kEuroc: return ReadEurocSequence(dir);
-    case SequenceFormat::kKitti: return ReadKittiSequence(dir);
-    case SequenceFormat::kTum: return ReadTumRgbdSequence(dir);
-    case SequenceFormat::kFourSeasons: return ReadFourSeasonsSequence(dir);
-    case SequenceFormat::kVloc: return ReadVlocSequence(dir);
-    case SequenceFormat::kAuto: break;
+    case SequenceFormat::kEuroc:
+      return ReadEurocSequence(dir);
+    case SequenceFormat::kKitti:
+      return ReadKittiSequence(dir);
+    case SequenceFormat::kTum:
+      return ReadTumRgbdSequence(dir);
+    case SequenceFormat::kFourSeasons:
+      return ReadFourSeasonsSequence(dir);
+    case SequenceFormat::kVloc:
+      return ReadVlocSequence(dir);
+    case SequenceFormat::kAuto:
+      break;
   }
   return Internal("unreachable sequence format");
 }

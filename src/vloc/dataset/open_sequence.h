@@ -15,6 +15,7 @@ namespace vloc {
 // The detected format, or NotFound naming the folder when no layout matches.
 Result<SequenceFormat> DetectSequenceFormat(const std::string& dir);
 
-Result<Sequence> OpenSequence(const std::string& dir, SequenceFormat format = SequenceFormat::kAuto);
+Result<Sequence> OpenSequence(const std::string& dir,
+                              SequenceFormat format = SequenceFormat::kAuto);
 
 }  // namespace vloc

@@ -1,10 +1,9 @@
 #include "vloc/dataset/sequence.h"
 
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "vloc/dataset/depth.h"
 #include "vloc/util/file.h"
@@ -45,9 +44,12 @@ Result<cv::Mat> ReadIntensityImage(const std::string& path, int width, int heigh
 
 const char* SensorTypeName(SensorType sensor) {
   switch (sensor) {
-    case SensorType::kMono: return "mono";
-    case SensorType::kStereo: return "stereo";
-    case SensorType::kRgbd: return "rgbd";
+    case SensorType::kMono:
+      return "mono";
+    case SensorType::kStereo:
+      return "stereo";
+    case SensorType::kRgbd:
+      return "rgbd";
   }
   return "unknown";
 }
@@ -61,20 +63,26 @@ Result<SensorType> ParseSensorTypeName(const std::string& name) {
 
 const char* SequenceFormatName(SequenceFormat format) {
   switch (format) {
-    case SequenceFormat::kAuto: return "auto";
-    case SequenceFormat::kEuroc: return "euroc";
-    case SequenceFormat::kKitti: return "kitti";
-    case SequenceFormat::kTum: return "tum";
-    case SequenceFormat::kFourSeasons: return "4seasons";
-    case SequenceFormat::kVloc: return "vloc";
+    case SequenceFormat::kAuto:
+      return "auto";
+    case SequenceFormat::kEuroc:
+      return "euroc";
+    case SequenceFormat::kKitti:
+      return "kitti";
+    case SequenceFormat::kTum:
+      return "tum";
+    case SequenceFormat::kFourSeasons:
+      return "4seasons";
+    case SequenceFormat::kVloc:
+      return "vloc";
   }
   return "unknown";
 }
 
 Result<SequenceFormat> ParseSequenceFormatName(const std::string& name) {
-  for (const SequenceFormat f : {SequenceFormat::kAuto, SequenceFormat::kEuroc,
-                                 SequenceFormat::kKitti, SequenceFormat::kTum,
-                                 SequenceFormat::kFourSeasons, SequenceFormat::kVloc}) {
+  for (const SequenceFormat f :
+       {SequenceFormat::kAuto, SequenceFormat::kEuroc, SequenceFormat::kKitti, SequenceFormat::kTum,
+        SequenceFormat::kFourSeasons, SequenceFormat::kVloc}) {
     if (name == SequenceFormatName(f)) return f;
   }
   return InvalidArgument("unknown sequence format '" + name +
@@ -108,15 +116,15 @@ Result<Sequence> Sequence::Create(SequenceInfo info, SequenceCalibration calibra
     const ImageRemap& maps = *undistortion;
     if (rectifier.has_value() || info.sensor == SensorType::kStereo ||
         maps.map_x.type() != CV_32FC1 || maps.map_y.type() != CV_32FC1 ||
-        maps.map_x.size() != maps.map_y.size() ||
-        maps.map_x.cols != calibration.camera.width() ||
+        maps.map_x.size() != maps.map_y.size() || maps.map_x.cols != calibration.camera.width() ||
         maps.map_x.rows != calibration.camera.height()) {
       return InvalidArgument(where + ": undistortion maps do not match the camera");
     }
   }
   for (size_t i = 0; i < frames.size(); ++i) {
     const FrameRecord& frame = frames[i];
-    if (frame.left_path.empty()) return InvalidArgument(where + ": frame " + std::to_string(i) + " has no image");
+    if (frame.left_path.empty())
+      return InvalidArgument(where + ": frame " + std::to_string(i) + " has no image");
     if (info.sensor == SensorType::kStereo && frame.right_path.empty()) {
       return InvalidArgument(where + ": stereo frame " + std::to_string(i) + " has no right image");
     }
@@ -159,8 +167,7 @@ double Sequence::median_fps() const {
   return *middle > 0.0 ? 1.0 / *middle : 0.0;
 }
 
-std::optional<Rigid3d> Sequence::ReferencePoseAt(size_t index,
-                                                 double max_time_difference_s) const {
+std::optional<Rigid3d> Sequence::ReferencePoseAt(size_t index, double max_time_difference_s) const {
   if (reference_poses_.empty()) return std::nullopt;
   const double t = timestamp_s(index);
   const auto after = std::lower_bound(

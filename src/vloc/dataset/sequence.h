@@ -18,7 +18,6 @@
 // size other than the calibration's gives a Status naming the file.
 
 #include <opencv2/core.hpp>
-
 #include <optional>
 #include <string>
 #include <vector>

@@ -37,8 +37,9 @@ TEST(Sequence, CreateChecksConsistency) {
 
   // Decreasing timestamps, invalid camera, zero baseline, zero depth scale.
   const std::vector<FrameRecord> backwards = {{0.1, "a.png", "", ""}, {0.0, "b.png", "", ""}};
-  EXPECT_THAT(Sequence::Create(Info(SensorType::kMono), Calibration(), backwards, {}).status().message(),
-              HasSubstr("frame 1 is earlier than frame 0"));
+  EXPECT_THAT(
+      Sequence::Create(Info(SensorType::kMono), Calibration(), backwards, {}).status().message(),
+      HasSubstr("frame 1 is earlier than frame 0"));
   SequenceCalibration bad_camera = Calibration();
   bad_camera.camera = Camera::Pinhole(64, 48, -50, 50, 31.5, 23.5);
   EXPECT_THAT(Sequence::Create(Info(SensorType::kMono), bad_camera, mono, {}).status().message(),
@@ -46,13 +47,15 @@ TEST(Sequence, CreateChecksConsistency) {
   SequenceCalibration no_baseline = Calibration();
   no_baseline.baseline_m = 0.0;
   const std::vector<FrameRecord> pairs = {{0.0, "a.png", "b.png", ""}};
-  EXPECT_THAT(Sequence::Create(Info(SensorType::kStereo), no_baseline, pairs, {}).status().message(),
-              HasSubstr("baseline must be > 0"));
+  EXPECT_THAT(
+      Sequence::Create(Info(SensorType::kStereo), no_baseline, pairs, {}).status().message(),
+      HasSubstr("baseline must be > 0"));
   SequenceCalibration no_scale = Calibration();
   no_scale.depth_scale = 0.0;
   const std::vector<FrameRecord> rgbd_frames = {{0.0, "a.png", "", "d.png"}};
-  EXPECT_THAT(Sequence::Create(Info(SensorType::kRgbd), no_scale, rgbd_frames, {}).status().message(),
-              HasSubstr("depth scale must be > 0"));
+  EXPECT_THAT(
+      Sequence::Create(Info(SensorType::kRgbd), no_scale, rgbd_frames, {}).status().message(),
+      HasSubstr("depth scale must be > 0"));
 }
 
 TEST(Sequence, ReferencePoseAtPicksTheNearestWithinTolerance) {
@@ -62,7 +65,7 @@ TEST(Sequence, ReferencePoseAtPicksTheNearestWithinTolerance) {
   Trajectory poses;
   for (int i = 0; i < 5; ++i) {
     poses.push_back({0.75 + 0.5 * i, Rigid3d(Eigen::Quaterniond::Identity(),
-                                               Eigen::Vector3d(static_cast<double>(i), 0, 0))});
+                                             Eigen::Vector3d(static_cast<double>(i), 0, 0))});
   }
   const Sequence sequence =
       Sequence::Create(Info(SensorType::kMono), Calibration(), frames, poses).value();

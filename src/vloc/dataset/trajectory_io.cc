@@ -32,9 +32,8 @@ Status CheckIncreasing(const std::string& path, int line, const Trajectory& traj
                        double timestamp_s) {
   if (!trajectory.empty() && timestamp_s < trajectory.back().timestamp_s) {
     char message[160];
-    std::snprintf(message, sizeof(message),
-                  "timestamp %.9f is before the previous one (%.9f)", timestamp_s,
-                  trajectory.back().timestamp_s);
+    std::snprintf(message, sizeof(message), "timestamp %.9f is before the previous one (%.9f)",
+                  timestamp_s, trajectory.back().timestamp_s);
     return LineError(path, line, message);
   }
   return Status::Ok();
@@ -49,7 +48,8 @@ Result<Trajectory> ReadTum(const std::string& path) {
   for (const TextLine& line : lines) {
     const std::vector<std::string> fields = SplitFields(line.text, " \t");
     if (fields.size() != 8) {
-      return LineError(path, line.number, FieldCountMessage(fields.size(), "8 (t tx ty tz qx qy qz qw)"));
+      return LineError(path, line.number,
+                       FieldCountMessage(fields.size(), "8 (t tx ty tz qx qy qz qw)"));
     }
     if (!internal::ParseFiniteDoubles(fields, 0, 8, &v, &bad)) {
       return LineError(path, line.number, "'" + bad + "' is not a finite number");
@@ -174,8 +174,7 @@ std::string FormatTum(const Trajectory& trajectory) {
 }
 
 std::string FormatEuroc(const Trajectory& trajectory) {
-  std::string out =
-      "#timestamp [ns],p_x [m],p_y [m],p_z [m],q_w [],q_x [],q_y [],q_z []\n";
+  std::string out = "#timestamp [ns],p_x [m],p_y [m],p_z [m],q_w [],q_x [],q_y [],q_z []\n";
   char buffer[320];
   for (const StampedPose& pose : trajectory) {
     const Eigen::Quaterniond q = pose.world_from_cam.rotation.normalized();
@@ -210,10 +209,14 @@ std::string FormatKitti(const Trajectory& trajectory) {
 
 const char* TrajectoryFormatName(TrajectoryFormat format) {
   switch (format) {
-    case TrajectoryFormat::kAuto: return "auto";
-    case TrajectoryFormat::kTum: return "tum";
-    case TrajectoryFormat::kEuroc: return "euroc";
-    case TrajectoryFormat::kKitti: return "kitti";
+    case TrajectoryFormat::kAuto:
+      return "auto";
+    case TrajectoryFormat::kTum:
+      return "tum";
+    case TrajectoryFormat::kEuroc:
+      return "euroc";
+    case TrajectoryFormat::kKitti:
+      return "kitti";
   }
   return "unknown";
 }
@@ -253,10 +256,14 @@ Result<Trajectory> ReadTrajectory(const std::string& path, TrajectoryFormat form
     return InvalidArgument(path + ": a times file is only used with KITTI trajectories");
   }
   switch (format) {
-    case TrajectoryFormat::kTum: return ReadTum(path);
-    case TrajectoryFormat::kEuroc: return ReadEuroc(path);
-    case TrajectoryFormat::kKitti: return ReadKitti(path, times_path);
-    case TrajectoryFormat::kAuto: break;
+    case TrajectoryFormat::kTum:
+      return ReadTum(path);
+    case TrajectoryFormat::kEuroc:
+      return ReadEuroc(path);
+    case TrajectoryFormat::kKitti:
+      return ReadKitti(path, times_path);
+    case TrajectoryFormat::kAuto:
+      break;
   }
   return Internal("unreachable trajectory format");
 }
@@ -264,10 +271,14 @@ Result<Trajectory> ReadTrajectory(const std::string& path, TrajectoryFormat form
 Status WriteTrajectory(const std::string& path, const Trajectory& trajectory,
                        TrajectoryFormat format) {
   switch (format) {
-    case TrajectoryFormat::kTum: return WriteFileAtomically(path, FormatTum(trajectory));
-    case TrajectoryFormat::kEuroc: return WriteFileAtomically(path, FormatEuroc(trajectory));
-    case TrajectoryFormat::kKitti: return WriteFileAtomically(path, FormatKitti(trajectory));
-    case TrajectoryFormat::kAuto: break;
+    case TrajectoryFormat::kTum:
+      return WriteFileAtomically(path, FormatTum(trajectory));
+    case TrajectoryFormat::kEuroc:
+      return WriteFileAtomically(path, FormatEuroc(trajectory));
+    case TrajectoryFormat::kKitti:
+      return WriteFileAtomically(path, FormatKitti(trajectory));
+    case TrajectoryFormat::kAuto:
+      break;
   }
   return InvalidArgument(path + ": WriteTrajectory needs an explicit format, not auto");
 }

@@ -33,9 +33,11 @@ void ExpectSamePoses(const Trajectory& a, const Trajectory& b, double time_toler
   for (size_t i = 0; i < a.size(); ++i) {
     EXPECT_NEAR(a[i].timestamp_s, b[i].timestamp_s, time_tolerance) << i;
     EXPECT_LT((a[i].world_from_cam.translation - b[i].world_from_cam.translation).norm(),
-              pose_tolerance) << i;
+              pose_tolerance)
+        << i;
     EXPECT_LT(a[i].world_from_cam.rotation.angularDistance(b[i].world_from_cam.rotation),
-              pose_tolerance) << i;
+              pose_tolerance)
+        << i;
   }
 }
 
@@ -66,7 +68,8 @@ TEST(TrajectoryIo, KittiRoundTripWithAndWithoutTimes) {
   ASSERT_TRUE(WriteTrajectory(dir + "/p.txt", trajectory, TrajectoryFormat::kKitti).ok());
   ASSERT_TRUE(WriteKittiTimes(dir + "/times.txt", trajectory).ok());
   EXPECT_EQ(DetectTrajectoryFormat(dir + "/p.txt").value(), TrajectoryFormat::kKitti);
-  const auto with_times = ReadTrajectory(dir + "/p.txt", TrajectoryFormat::kAuto, dir + "/times.txt");
+  const auto with_times =
+      ReadTrajectory(dir + "/p.txt", TrajectoryFormat::kAuto, dir + "/times.txt");
   ASSERT_TRUE(with_times.ok()) << with_times.status().ToString();
   ExpectSamePoses(trajectory, *with_times, 1e-6, 1e-9);
   const auto indexed = ReadTrajectory(dir + "/p.txt");
@@ -77,11 +80,10 @@ TEST(TrajectoryIo, KittiRoundTripWithAndWithoutTimes) {
 
 TEST(TrajectoryIo, EurocNanosecondsKeepFullPrecision) {
   const std::string dir = testing::MakeTempDir("traj_euroc_ns");
-  const std::string path = testing::WriteTextFile(
-      dir, "gt.csv",
-      "#timestamp [ns],p_x,p_y,p_z,q_w,q_x,q_y,q_z\n"
-      "1403715274312143104.0000000000,1,2,3,1,0,0,0\n"
-      "1403715274362142976,1,2,3,2,0,0,0,9,9,9\n");
+  const std::string path = testing::WriteTextFile(dir, "gt.csv",
+                                                  "#timestamp [ns],p_x,p_y,p_z,q_w,q_x,q_y,q_z\n"
+                                                  "1403715274312143104.0000000000,1,2,3,1,0,0,0\n"
+                                                  "1403715274362142976,1,2,3,2,0,0,0,9,9,9\n");
   const auto read = ReadTrajectory(path);
   ASSERT_TRUE(read.ok()) << read.status().ToString();
   ASSERT_EQ(read->size(), 2u);
@@ -145,10 +147,10 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"euroc_order", "10,0,0,0,1,0,0,0\n5,0,0,0,1,0,0,0\n", TrajectoryFormat::kEuroc,
                 "before the previous", 2},
         BadCase{"euroc_zero_q", "10,0,0,0,0,0,0,0\n", TrajectoryFormat::kEuroc, "zero norm", 1},
-        BadCase{"kitti_fields", "1 0 0 0 0 1 0 0 0 0 1\n", TrajectoryFormat::kKitti,
-                "expected 12", 1},
-        BadCase{"kitti_singular", "0 0 0 1 0 0 0 2 0 0 0 3\n", TrajectoryFormat::kKitti,
-                "singular", 1},
+        BadCase{"kitti_fields", "1 0 0 0 0 1 0 0 0 0 1\n", TrajectoryFormat::kKitti, "expected 12",
+                1},
+        BadCase{"kitti_singular", "0 0 0 1 0 0 0 2 0 0 0 3\n", TrajectoryFormat::kKitti, "singular",
+                1},
         BadCase{"auto_shape", "1 2 3\n", TrajectoryFormat::kAuto, "not a TUM", 1}),
     [](const ::testing::TestParamInfo<BadCase>& info) { return std::string(info.param.name); });
 

@@ -2,13 +2,12 @@
 
 #include <spdlog/spdlog.h>
 
-#include <opencv2/calib3d.hpp>
-
 #include <algorithm>
 #include <array>
 #include <cctype>
 #include <cmath>
 #include <filesystem>
+#include <opencv2/calib3d.hpp>
 #include <tuple>
 
 #include "vloc/dataset/depth.h"
@@ -25,8 +24,8 @@ constexpr int kTumHeight = 480;
 
 struct TumCalibration {
   const char* name;
-  std::array<double, 4> intrinsics;   // fx fy cx cy
-  std::array<double, 5> distortion;   // OpenCV k1 k2 p1 p2 k3
+  std::array<double, 4> intrinsics;  // fx fy cx cy
+  std::array<double, 5> distortion;  // OpenCV k1 k2 p1 p2 k3
 };
 
 constexpr TumCalibration kFreiburg[3] = {
@@ -41,7 +40,8 @@ constexpr TumCalibration kRosDefault = {
 // none is found.
 int FreiburgNumber(const std::string& dir) {
   std::string name = std::filesystem::path(dir).lexically_normal().filename().string();
-  if (name.empty()) name = std::filesystem::path(dir).lexically_normal().parent_path().filename().string();
+  if (name.empty())
+    name = std::filesystem::path(dir).lexically_normal().parent_path().filename().string();
   std::transform(name.begin(), name.end(), name.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   for (const std::string prefix : {"freiburg", "fr"}) {
@@ -49,7 +49,8 @@ int FreiburgNumber(const std::string& dir) {
          pos = name.find(prefix, pos + 1)) {
       const size_t digit = pos + prefix.size();
       if (digit >= name.size() || name[digit] < '1' || name[digit] > '3') continue;
-      if (digit + 1 < name.size() && std::isdigit(static_cast<unsigned char>(name[digit + 1]))) continue;
+      if (digit + 1 < name.size() && std::isdigit(static_cast<unsigned char>(name[digit + 1])))
+        continue;
       return name[digit] - '0';
     }
   }
@@ -70,8 +71,9 @@ Result<std::vector<StampedFile>> ReadFileList(const std::string& dir, const std:
   for (const TextLine& line : lines) {
     const std::vector<std::string> fields = SplitFields(line.text, " \t,");
     if (fields.size() != 2) {
-      return internal::LineError(path, line.number, "expected 2 fields (timestamp path), got " +
-                                                        std::to_string(fields.size()));
+      return internal::LineError(
+          path, line.number,
+          "expected 2 fields (timestamp path), got " + std::to_string(fields.size()));
     }
     StampedFile file;
     if (!internal::ParseFiniteDouble(fields[0], &file.timestamp_s)) {
@@ -101,8 +103,8 @@ std::vector<std::pair<size_t, size_t>> AssociateTimestamps(const std::vector<dou
 
   std::vector<std::tuple<double, double, double, size_t, size_t>> candidates;
   for (size_t i = 0; i < first.size(); ++i) {
-    auto it = std::lower_bound(sorted_second.begin(), sorted_second.end(),
-                               first[i] - max_difference_s);
+    auto it =
+        std::lower_bound(sorted_second.begin(), sorted_second.end(), first[i] - max_difference_s);
     for (; it != sorted_second.end() && *it < first[i] + max_difference_s; ++it) {
       const double difference = std::abs(first[i] - *it);
       if (difference < max_difference_s) {
@@ -141,8 +143,9 @@ Result<Sequence> ReadTumRgbdSequence(const std::string& dir) {
   const int freiburg = FreiburgNumber(dir);
   const TumCalibration& tum = freiburg > 0 ? kFreiburg[freiburg - 1] : kRosDefault;
   if (freiburg == 0) {
-    info.warnings.push_back(dir + ": no fr1/fr2/fr3 in the folder name, assuming the ROS default "
-                                  "calibration 525 525 319.5 239.5");
+    info.warnings.push_back(dir +
+                            ": no fr1/fr2/fr3 in the folder name, assuming the ROS default "
+                            "calibration 525 525 319.5 239.5");
     spdlog::warn("{}", info.warnings.back());
   }
   SequenceCalibration calibration;
@@ -164,7 +167,8 @@ Result<Sequence> ReadTumRgbdSequence(const std::string& dir) {
   for (size_t i = 0; i < rgb.size(); ++i) rgb_times[i] = rgb[i].timestamp_s;
   for (size_t j = 0; j < depth.size(); ++j) depth_times[j] = depth[j].timestamp_s;
   std::vector<FrameRecord> frames;
-  for (const auto& [i, j] : AssociateTimestamps(rgb_times, depth_times, kMaxAssociationDifferenceS)) {
+  for (const auto& [i, j] :
+       AssociateTimestamps(rgb_times, depth_times, kMaxAssociationDifferenceS)) {
     frames.push_back({rgb[i].timestamp_s, rgb[i].path, "", depth[j].path});
   }
 

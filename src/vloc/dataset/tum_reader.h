@@ -12,10 +12,11 @@
 //
 // Calibration (from the benchmark's "file formats" page), chosen by the folder name containing
 // "freiburg1"/"fr1" etc.:
-//   fr1: 517.3 516.5 318.6 255.3, OpenCV distortion k1 k2 p1 p2 k3 = 0.2624 -0.9531 -0.0054 0.0026 1.1633
-//   fr2: 520.9 521.0 325.1 249.7, 0.2312 -0.7849 -0.0033 -0.0001 0.9172
-//   fr3: 535.4 539.2 320.1 247.6, no distortion
-//   otherwise the ROS default 525 525 319.5 239.5 (no distortion) and a warning in info().warnings.
+//   - fr1: 517.3 516.5 318.6 255.3; OpenCV k1 k2 p1 p2 k3: 0.2624 -0.9531 -0.0054 0.0026 1.1633
+//   - fr2: 520.9 521.0 325.1 249.7; 0.2312 -0.7849 -0.0033 -0.0001 0.9172
+//   - fr3: 535.4 539.2 320.1 247.6; no distortion
+//   - otherwise the ROS default 525 525 319.5 239.5, no distortion, and a warning in
+//     info().warnings.
 // The Camera API's radtan has no k3, and without k3 the fr1/fr2 polynomials fold inside the image,
 // so the reader UNDISTORTS instead: LoadFrame returns colour images remapped bilinearly and depth
 // remapped nearest-neighbour to a pinhole camera with the same fx fy cx cy (the TUM depth is

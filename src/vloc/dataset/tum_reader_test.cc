@@ -3,10 +3,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <opencv2/imgcodecs.hpp>
-
 #include <cmath>
 #include <filesystem>
+#include <opencv2/imgcodecs.hpp>
 
 #include "vloc/dataset/open_sequence.h"
 #include "vloc/testing/test_data.h"
@@ -136,7 +135,8 @@ TEST(TumReader, DepthImageThatIsNot16Bit) {
   cv::imwrite(dir + "/depth/1.png", cv::Mat(480, 640, CV_8UC1, cv::Scalar(9)));
   const auto frame = ReadTumRgbdSequence(dir).value().LoadFrame(0);
   EXPECT_EQ(frame.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_THAT(frame.status().message(), HasSubstr(dir + "/depth/1.png: depth image must be 16-bit"));
+  EXPECT_THAT(frame.status().message(),
+              HasSubstr(dir + "/depth/1.png: depth image must be 16-bit"));
 }
 
 }  // namespace

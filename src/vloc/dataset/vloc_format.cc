@@ -2,11 +2,10 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include <opencv2/imgcodecs.hpp>
-
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <opencv2/imgcodecs.hpp>
 #include <set>
 
 #include "vloc/dataset/internal/text_parsing.h"
@@ -67,7 +66,8 @@ Result<ParsedYaml> ParseYaml(const std::string& path) {
     header.sensor = *sensor;
 
     const YAML::Node camera = root["camera"];
-    VLOC_RETURN_IF_ERROR(CheckKeys(camera, {"model", "width", "height", "params"}, path + ": camera"));
+    VLOC_RETURN_IF_ERROR(
+        CheckKeys(camera, {"model", "width", "height", "params"}, path + ": camera"));
     for (const char* key : {"model", "width", "height", "params"}) {
       if (!camera[key]) return InvalidArgument(path + ": camera: missing '" + key + "'");
     }
@@ -131,9 +131,9 @@ std::string CameraYaml(const Camera& camera) {
   for (const double p : camera.params()) {
     params += (params.empty() ? "" : ", ") + Format("%.17g", p);
   }
-  return std::string("{model: ") + camera.model_name() + ", width: " +
-         std::to_string(camera.width()) + ", height: " + std::to_string(camera.height()) +
-         ", params: [" + params + "]}";
+  return std::string("{model: ") + camera.model_name() +
+         ", width: " + std::to_string(camera.width()) +
+         ", height: " + std::to_string(camera.height()) + ", params: [" + params + "]}";
 }
 
 // Metres (CV_32FC1) to raw 16-bit units; invalid or out-of-range depths become 0.
@@ -165,9 +165,7 @@ Status VlocSequenceHeader::Validate() const {
   return Status::Ok();
 }
 
-bool LooksLikeVlocSequence(const std::string& dir) {
-  return FileExists(JoinPath(dir, kYamlName));
-}
+bool LooksLikeVlocSequence(const std::string& dir) { return FileExists(JoinPath(dir, kYamlName)); }
 
 Result<Sequence> ReadVlocSequence(const std::string& dir) {
   if (!IsDirectory(dir)) return NotFound(dir + ": no such folder");
@@ -177,12 +175,13 @@ Result<Sequence> ReadVlocSequence(const std::string& dir) {
                         ReadFrames(dir, JoinPath(dir, parsed.frames), header.sensor));
   Trajectory reference;
   if (!parsed.groundtruth.empty()) {
-    VLOC_ASSIGN_OR_RETURN(reference,
-                          ReadTrajectory(JoinPath(dir, parsed.groundtruth), TrajectoryFormat::kTum));
+    VLOC_ASSIGN_OR_RETURN(
+        reference, ReadTrajectory(JoinPath(dir, parsed.groundtruth), TrajectoryFormat::kTum));
   }
   SequenceInfo info;
-  info.name = header.name.empty() ? std::filesystem::path(dir).lexically_normal().filename().string()
-                                  : header.name;
+  info.name = header.name.empty()
+                  ? std::filesystem::path(dir).lexically_normal().filename().string()
+                  : header.name;
   info.directory = dir;
   info.format = SequenceFormat::kVloc;
   info.sensor = header.sensor;
@@ -235,11 +234,13 @@ Status VlocSequenceWriter::AddFrame(const Frame& frame) {
   }
   const Camera& camera = header_.camera;
   auto check_intensity = [&](const cv::Mat& image, const char* what) {
-    if (image.empty() || image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3) ||
-        image.cols != camera.width() || image.rows != camera.height()) {
+    if (image.empty() || image.depth() != CV_8U ||
+        (image.channels() != 1 && image.channels() != 3) || image.cols != camera.width() ||
+        image.rows != camera.height()) {
       return InvalidArgument(dir_ + ": " + what + " image of frame " +
                              std::to_string(frame_lines_.size()) + " must be 8-bit gray or BGR, " +
-                             std::to_string(camera.width()) + "x" + std::to_string(camera.height()));
+                             std::to_string(camera.width()) + "x" +
+                             std::to_string(camera.height()));
     }
     return Status::Ok();
   };
@@ -256,7 +257,8 @@ Status VlocSequenceWriter::AddFrame(const Frame& frame) {
     const cv::Mat& depth = frame.depth;
     if (depth.cols != camera.width() || depth.rows != camera.height() ||
         (depth.type() != CV_32FC1 && depth.type() != CV_16UC1)) {
-      return InvalidArgument(dir_ + ": depth image of frame " + std::to_string(frame_lines_.size()) +
+      return InvalidArgument(dir_ + ": depth image of frame " +
+                             std::to_string(frame_lines_.size()) +
                              " must be CV_32FC1 metres or CV_16UC1 raw of the camera's size");
     }
     depth_raw = depth.type() == CV_16UC1 ? depth : DepthToRaw(depth, header_.depth_scale);
@@ -298,7 +300,8 @@ Status VlocSequenceWriter::Finish() {
   std::string yaml = "format: vloc-sequence\nversion: 1\n";
   // Quote the name so any characters survive YAML.
   std::string quoted;
-  for (const char c : header_.name) quoted += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
+  for (const char c : header_.name)
+    quoted += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
   yaml += "name: \"" + quoted + "\"\n";
   yaml += std::string("sensor: ") + SensorTypeName(header_.sensor) + "\n";
   yaml += "camera: " + CameraYaml(header_.camera) + "\n";

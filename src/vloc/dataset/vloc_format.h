@@ -13,7 +13,7 @@
 //   name: day
 //   sensor: stereo                 # stereo | rgbd | mono
 //   camera: {model: pinhole, width: 640, height: 480, params: [fx, fy, cx, cy]}
-//   stereo: {baseline_m: 0.12}     # stereo only; images rectified: right = left moved +baseline in x
+//   stereo: {baseline_m: 0.12}     # stereo only (rectified: right = left moved +baseline in x)
 //   depth: {scale: 1000.0}         # rgbd only; 0 = no depth
 //   frames: frames.txt
 //   groundtruth: groundtruth.txt   # optional
@@ -21,7 +21,6 @@
 // wrong format/version, a missing required key, or an invalid camera are errors naming the file.
 
 #include <opencv2/core.hpp>
-
 #include <optional>
 #include <string>
 #include <vector>

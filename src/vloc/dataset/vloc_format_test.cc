@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <opencv2/imgcodecs.hpp>
-
 #include <random>
 
 #include "vloc/dataset/open_sequence.h"
@@ -45,12 +44,14 @@ std::string WriteSequence(const std::string& name, SensorType sensor, int count)
     frame.timestamp_s = 100.0 + 0.1 * i;
     frame.left = RandomGray(static_cast<unsigned>(i));
     if (sensor == SensorType::kStereo) frame.right = RandomGray(static_cast<unsigned>(100 + i));
-    if (sensor == SensorType::kRgbd) frame.depth = cv::Mat(kHeight, kWidth, CV_32FC1, cv::Scalar(1.5f + i));
+    if (sensor == SensorType::kRgbd)
+      frame.depth = cv::Mat(kHeight, kWidth, CV_32FC1, cv::Scalar(1.5f + i));
     VLOC_CHECK(writer->AddFrame(frame).ok());
-    VLOC_CHECK(writer->AddReferencePose(
-                   {frame.timestamp_s, Rigid3d(Eigen::Quaterniond::Identity(),
-                                               Eigen::Vector3d(0.0, 0.0, 0.5 * i))})
-                   .ok());
+    VLOC_CHECK(
+        writer
+            ->AddReferencePose({frame.timestamp_s, Rigid3d(Eigen::Quaterniond::Identity(),
+                                                           Eigen::Vector3d(0.0, 0.0, 0.5 * i))})
+            .ok());
   }
   VLOC_CHECK(writer->Finish().ok());
   return dir;
@@ -138,7 +139,8 @@ TEST(VlocFormatBadInput, MissingFramesFile) {
 
 TEST(VlocFormatBadInput, MalformedFrameLine) {
   const std::string dir = WriteSequence("vloc_bad_line", SensorType::kStereo, 2);
-  testing::WriteTextFile(dir, "frames.txt", "100.0 left/000000.png right/000000.png\n100.1 left/000001.png\n");
+  testing::WriteTextFile(dir, "frames.txt",
+                         "100.0 left/000000.png right/000000.png\n100.1 left/000001.png\n");
   const auto sequence = ReadVlocSequence(dir);
   EXPECT_EQ(sequence.status().code(), StatusCode::kParseError);
   ExpectOneLineNaming(sequence.status(), dir + "/frames.txt:2:", "expected 3 fields");
@@ -179,10 +181,11 @@ TEST(VlocFormatBadInput, MissingImage) {
 
 TEST(VlocFormatBadInput, InvalidCalibration) {
   const std::string dir = WriteSequence("vloc_bad_camera", SensorType::kMono, 1);
-  testing::WriteTextFile(dir, "sequence.yaml",
-                         "format: vloc-sequence\nversion: 1\nsensor: mono\n"
-                         "camera: {model: pinhole, width: 64, height: 48, params: [-50, 50, 31.5, 23.5]}\n"
-                         "frames: frames.txt\n");
+  testing::WriteTextFile(
+      dir, "sequence.yaml",
+      "format: vloc-sequence\nversion: 1\nsensor: mono\n"
+      "camera: {model: pinhole, width: 64, height: 48, params: [-50, 50, 31.5, 23.5]}\n"
+      "frames: frames.txt\n");
   const auto sequence = ReadVlocSequence(dir);
   EXPECT_EQ(sequence.status().code(), StatusCode::kInvalidArgument);
   ExpectOneLineNaming(sequence.status(), dir + "/sequence.yaml", "fx");
@@ -196,9 +199,9 @@ TEST(VlocFormatBadInput, UnknownKeyAndWrongVersion) {
                          "format: vloc-sequence\nversion: 1\nsensor: mono\n" + camera +
                              "frames: frames.txt\nfps: 30\n");
   ExpectOneLineNaming(ReadVlocSequence(dir).status(), "sequence.yaml", "unknown key 'fps'");
-  testing::WriteTextFile(dir, "sequence.yaml",
-                         "format: vloc-sequence\nversion: 2\nsensor: mono\n" + camera +
-                             "frames: frames.txt\n");
+  testing::WriteTextFile(
+      dir, "sequence.yaml",
+      "format: vloc-sequence\nversion: 2\nsensor: mono\n" + camera + "frames: frames.txt\n");
   ExpectOneLineNaming(ReadVlocSequence(dir).status(), "sequence.yaml", "version");
   testing::WriteTextFile(dir, "sequence.yaml", "format: [unclosed\n");
   EXPECT_EQ(ReadVlocSequence(dir).status().code(), StatusCode::kParseError);
