@@ -33,8 +33,7 @@ std::string ShapeString(const TensorView& v) {
 // Checks a N=1 CHW output of `channels` (0 = any) x rows x cols; returns its channel count.
 Result<int> CheckChw(const ModelSpec& spec, size_t index, const TensorView& v, int channels,
                      int rows, int cols) {
-  const bool ok = v.data != nullptr && (v.shape.size() == 4 || v.shape.size() == 3) &&
-                  v.shape[0] == 1 && v.shape.size() == 4 &&
+  const bool ok = v.data != nullptr && v.shape.size() == 4 && v.shape[0] == 1 &&
                   (channels == 0 || v.shape[1] == channels) && v.shape[2] == rows &&
                   v.shape[3] == cols;
   if (!ok) {
@@ -228,13 +227,12 @@ void TransposeToCells(const float* chw, int dim, int height, int width, int stri
   map->cols = width;
   map->dim = dim;
   map->stride = stride;
-  const size_t plane = static_cast<size_t>(height) * width;
-  map->data.resize(plane * dim);
-  float* out = map->data.data();
-  for (int d = 0; d < dim; ++d) {
-    const float* in = chw + d * plane;
-    for (size_t i = 0; i < plane; ++i) out[i * dim + d] = in[i];
-  }
+  const int plane = height * width;
+  map->data.resize(static_cast<size_t>(plane) * dim);
+  // (dim x plane) -> (plane x dim); OpenCV's transpose is cache-blocked.
+  const cv::Mat in(dim, plane, CV_32F, const_cast<float*>(chw));
+  cv::Mat out(plane, dim, CV_32F, map->data.data());
+  cv::transpose(in, out);
 }
 
 void PoolToCells(const float* chw, int dim, int height, int width, int factor,
