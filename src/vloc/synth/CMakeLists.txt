@@ -22,3 +22,7 @@ vloc_add_test(NAME vloc_synth_test
     world_test.cc
     synth_test.cc
   DEPS vloc::synth vloc::dataset vloc::testing opencv_core)
+
+vloc_add_benchmark(NAME vloc_synth_benchmark
+  SOURCES synth_benchmark.cc
+  DEPS vloc::synth)

@@ -206,7 +206,7 @@ Result<std::unique_ptr<GlRenderer>> GlRenderer::Create(const GlRendererOptions& 
   glBindFramebuffer(GL_FRAMEBUFFER, impl->msaa_fbo);
   glGenRenderbuffers(1, &impl->msaa_color);
   glBindRenderbuffer(GL_RENDERBUFFER, impl->msaa_color);
-  glRenderbufferStorageMultisample(GL_RENDERBUFFER, options.msaa_samples, GL_RGBA32F, w, h);
+  glRenderbufferStorageMultisample(GL_RENDERBUFFER, options.msaa_samples, GL_RGBA16F, w, h);
   glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, impl->msaa_color);
   glGenRenderbuffers(1, &impl->msaa_depth);
   glBindRenderbuffer(GL_RENDERBUFFER, impl->msaa_depth);
@@ -219,7 +219,7 @@ Result<std::unique_ptr<GlRenderer>> GlRenderer::Create(const GlRendererOptions& 
   glBindFramebuffer(GL_FRAMEBUFFER, impl->resolve_fbo);
   glGenTextures(1, &impl->resolve_color);
   glBindTexture(GL_TEXTURE_2D, impl->resolve_color);
-  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, w, h, 0, GL_RGBA, GL_FLOAT, nullptr);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA16F, w, h, 0, GL_RGBA, GL_FLOAT, nullptr);
   glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, impl->resolve_color, 0);
   // Single-sample depth target: camera z in a float colour attachment.
   glGenFramebuffers(1, &impl->depth_fbo);
@@ -304,8 +304,13 @@ Status GlRenderer::LoadScene(const World& world, const Lighting& lighting) {
     header.texture.rgb.clear();
     s.materials.push_back(std::move(header));
     glBindTexture(GL_TEXTURE_2D, s.textures[i]);
-    glTexImage2D(GL_TEXTURE_2D, 0, GL_SRGB8, material.texture.width, material.texture.height, 0,
-                 GL_RGB, GL_UNSIGNED_BYTE, material.texture.rgb.data());
+    // Four bytes per texel: llvmpipe samples RGBA8 on its fast path, 3-byte texels on a slow one.
+    std::vector<std::uint8_t> rgba(material.texture.rgb.size() / 3 * 4, 255);
+    for (size_t t = 0, n = material.texture.rgb.size() / 3; t < n; ++t) {
+      std::memcpy(&rgba[4 * t], &material.texture.rgb[3 * t], 3);
+    }
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_SRGB8_ALPHA8, material.texture.width, material.texture.height,
+                 0, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
     glGenerateMipmap(GL_TEXTURE_2D);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
@@ -403,6 +408,17 @@ Status GlRenderer::Render(const Rigid3d& cam_from_world, const PinholeIntrinsics
     const Eigen::Vector3d bg = l.fog_density_per_m > 0.0 ? l.fog_color : l.background;
     glClearColor(static_cast<float>(bg.x()), static_cast<float>(bg.y()), static_cast<float>(bg.z()), 1.0f);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    // Depth pre-pass with the cheap shader, so the lighting shader runs once per visible pixel.
+    glUseProgram(s.depth_program);
+    glUniformMatrix4fv(glGetUniformLocation(s.depth_program, "u_clip_from_world"), 1, GL_FALSE,
+                       clip_from_world.data());
+    glUniformMatrix4fv(glGetUniformLocation(s.depth_program, "u_cam_from_world"), 1, GL_FALSE,
+                       cam_from_world_m.data());
+    glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+    s.DrawScene(s.depth_program, false);
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    glDepthFunc(GL_LEQUAL);
+    glDepthMask(GL_FALSE);
     const GLuint p = s.radiance_program;
     glUseProgram(p);
     auto set3 = [&](const char* name, const Eigen::Vector3d& v) {
@@ -433,6 +449,8 @@ Status GlRenderer::Render(const Rigid3d& cam_from_world, const PinholeIntrinsics
     glActiveTexture(GL_TEXTURE1);
     glBindTexture(GL_TEXTURE_2D, s.shadow_texture);
     s.DrawScene(p, true);
+    glDepthMask(GL_TRUE);
+    glDepthFunc(GL_LESS);
     glBindFramebuffer(GL_READ_FRAMEBUFFER, s.msaa_fbo);
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, s.resolve_fbo);
     glBlitFramebuffer(0, 0, w, h, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_NEAREST);

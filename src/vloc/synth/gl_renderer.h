@@ -30,7 +30,7 @@ struct GlRendererOptions {
   int width = 640;
   int height = 480;
   int msaa_samples = 4;       // 1 = no multisampling
-  float max_anisotropy = 8.0f;
+  float max_anisotropy = 1.0f;  // > 1 is slow on llvmpipe
   int shadow_map_size = 2048;
 
   Status Validate() const;

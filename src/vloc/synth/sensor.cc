@@ -12,27 +12,40 @@ namespace vloc::synth {
 RgbImage ApplySensor(const RadianceImage& radiance, const SensorModel& sensor,
                      double exposure_scale, std::uint64_t noise_seed) {
   RgbImage image(radiance.width, radiance.height);
-  const float exposure = static_cast<float>(sensor.exposure * exposure_scale);
-  const float inv_gamma = static_cast<float>(1.0 / sensor.gamma);
-  const float contrast = static_cast<float>(sensor.contrast);
-  const float black = static_cast<float>(sensor.black_level);
-  const float wb[3] = {static_cast<float>(sensor.white_balance.x()),
-                       static_cast<float>(sensor.white_balance.y()),
-                       static_cast<float>(sensor.white_balance.z())};
-  // A lookup table over the tone curve keeps this cheap: 4096 steps of y before the gamma.
-  constexpr int kLut = 4096;
-  std::vector<float> gamma_lut(kLut + 1);
-  for (int i = 0; i <= kLut; ++i) gamma_lut[i] = 255.0f * std::pow(static_cast<float>(i) / kLut, inv_gamma);
-  const size_t n = image.data.size();
+  // The whole response before the noise is tabulated per channel over x = exposure * radiance in
+  // [0, kMaxX] (1 - exp(-kMaxX) is white to 8 bits), in kSteps steps.
+  constexpr int kSteps = 8192;
+  constexpr float kMaxX = 8.0f;
+  const double exposure = sensor.exposure * exposure_scale;
+  std::vector<float> response(3 * (kSteps + 1));
+  for (int c = 0; c < 3; ++c) {
+    for (int i = 0; i <= kSteps; ++i) {
+      const double x = kMaxX * i / kSteps;
+      double y = 1.0 - std::exp(-x);
+      y = 0.5 + sensor.contrast * (sensor.white_balance[c] * y - 0.5) + sensor.black_level;
+      y = std::clamp(y, 0.0, 1.0);
+      response[c * (kSteps + 1) + i] = static_cast<float>(255.0 * std::pow(y, 1.0 / sensor.gamma));
+    }
+  }
+  // Standard normal samples, indexed by a hash of the pixel.
+  constexpr int kNormals = 1 << 16;
+  std::vector<float> normals(kNormals);
   Random random(noise_seed);
+  for (float& n : normals) n = static_cast<float>(random.Normal());
+  const float to_index = static_cast<float>(exposure * kSteps / kMaxX);
+  const float read2 = static_cast<float>(sensor.read_noise * sensor.read_noise);
+  const float shot = static_cast<float>(sensor.shot_noise);
+  const bool noisy = read2 > 0.0f || shot > 0.0f;
+  std::uint64_t state = Mix64(noise_seed);
+  const size_t n = image.data.size();
   for (size_t i = 0; i < n; ++i) {
     const int channel = static_cast<int>(i % 3);
-    float y = 1.0f - std::exp(-exposure * std::max(radiance.data[i], 0.0f));
-    y = 0.5f + contrast * (wb[channel] * y - 0.5f) + black;
-    y = std::clamp(y, 0.0f, 1.0f);
-    float value = gamma_lut[static_cast<int>(y * kLut)];
-    const double sigma2 = sensor.read_noise * sensor.read_noise + sensor.shot_noise * value;
-    if (sigma2 > 0.0) value += static_cast<float>(std::sqrt(sigma2) * random.Normal());
+    const float index = std::clamp(radiance.data[i] * to_index, 0.0f, static_cast<float>(kSteps));
+    float value = response[channel * (kSteps + 1) + static_cast<int>(index)];
+    if (noisy) {
+      state = state * 6364136223846793005ULL + 1442695040888963407ULL;  // LCG step per sample
+      value += std::sqrt(read2 + shot * value) * normals[(state >> 40) & (kNormals - 1)];
+    }
     image.data[i] = static_cast<std::uint8_t>(std::clamp(std::lround(value), 0L, 255L));
   }
   return image;

@@ -94,7 +94,7 @@ Result<SessionSpec> MakeSessionSpec(const std::string& name) {
     c.exposure = 10.0;
     c.read_noise = 4.0;
     c.shot_noise = 0.6;
-    spec.motion_blur_samples = 5;
+    spec.motion_blur_samples = 3;
     spec.exposure_time_s = 0.025;
     spec.lateral_offset_m = 0.7;
   } else if (base == "dusk") {

@@ -7,7 +7,7 @@
 // Conditions (session names):
 //   day     sun through the south/east openings with hard shadows, skylight near them, lamps on
 //   night   no sun or sky, one lamp circuit of three off (dark regions), sodium colour, high
-//           gain with strong sensor noise, motion blur over a 25 ms exposure
+//           gain with strong sensor noise, motion blur over a 25 ms exposure (3 sub-exposures)
 //   dusk    low orange sun through the east openings, warm white balance, low contrast, haze
 //   season  the changed world (posters replaced, markings repainted, autumn vegetation, cars
 //           moved), overcast light

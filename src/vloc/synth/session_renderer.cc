@@ -20,7 +20,9 @@ Result<std::unique_ptr<SessionRenderer>> SessionRenderer::Create(const World& wo
                                                                  const SessionSpec& spec,
                                                                  const PinholeIntrinsics& intrinsics,
                                                                  double baseline_m,
-                                                                 std::uint64_t seed) {
+                                                                 std::uint64_t seed,
+                                                                 float max_anisotropy,
+                                                                 int msaa_samples) {
   if (world.options().variant != spec.world_variant) {
     return InvalidArgument("synth: session '" + spec.name + "' needs world variant " +
                            std::to_string(spec.world_variant));
@@ -28,6 +30,8 @@ Result<std::unique_ptr<SessionRenderer>> SessionRenderer::Create(const World& wo
   GlRendererOptions options;
   options.width = intrinsics.width;
   options.height = intrinsics.height;
+  options.max_anisotropy = max_anisotropy;
+  options.msaa_samples = msaa_samples;
   VLOC_ASSIGN_OR_RETURN(auto gl, GlRenderer::Create(options));
   VLOC_RETURN_IF_ERROR(gl->LoadScene(world, spec.lighting));
   std::unique_ptr<SessionRenderer> renderer(new SessionRenderer());

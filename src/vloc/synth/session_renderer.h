@@ -31,7 +31,9 @@ class SessionRenderer {
   // Builds nothing: `world` must outlive the renderer and be the session's variant.
   static Result<std::unique_ptr<SessionRenderer>> Create(const World& world, const SessionSpec& spec,
                                                          const PinholeIntrinsics& intrinsics,
-                                                         double baseline_m, std::uint64_t seed);
+                                                         double baseline_m, std::uint64_t seed,
+                                                         float max_anisotropy = 1.0f,
+                                                         int msaa_samples = 4);
 
   // Frame at time `timestamp_s` and pose `world_from_cam`; `previous`/`next` are the poses of
   // the neighbouring frames (for motion blur; may be empty) and `frame_interval_s` their spacing.

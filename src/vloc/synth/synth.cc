@@ -31,13 +31,13 @@ cv::Mat ToBgrMat(const RgbImage& image) {
   return mat;
 }
 
+}  // namespace
+
 std::uint64_t SessionSeed(std::uint64_t seed, const std::string& name) {
   std::uint64_t h = seed;
   for (char c : name) h = Mix64(h ^ static_cast<unsigned char>(c));
   return h;
 }
-
-}  // namespace
 
 Status SynthOptions::Validate() const {
   if (out_dir.empty()) return InvalidArgument("synth: --out is required");

@@ -46,6 +46,10 @@ struct SynthStats {
 
 Result<SynthStats> RenderSynthDataset(const SynthOptions& options);
 
+// The seed of session `name`'s trajectory wobble and sensor noise in a dataset of `seed`: with
+// it, SessionRenderer reproduces the written images bit for bit.
+std::uint64_t SessionSeed(std::uint64_t seed, const std::string& name);
+
 // What DIR/synth.yaml says.
 struct SynthManifest {
   std::uint64_t seed = 1;

@@ -83,10 +83,10 @@ TEST_F(SynthRenderTest, DepthAtTheProjectionOfARayCastPointIsItsDepth) {
 TEST_F(SynthRenderTest, SkyHasNoDepthAndSurfacesHavePositiveDepth) {
   // Looking out through a south opening, slightly upwards: some sky.
   Eigen::Matrix3d world_from_cam_rotation;
-  world_from_cam_rotation.col(2) = Eigen::Vector3d(0, -1, 0.35).normalized();  // forward
+  world_from_cam_rotation.col(2) = Eigen::Vector3d(0, -1, 0.8).normalized();  // forward
   world_from_cam_rotation.col(0) = world_from_cam_rotation.col(2).cross(Eigen::Vector3d::UnitZ()).normalized();
   world_from_cam_rotation.col(1) = world_from_cam_rotation.col(2).cross(world_from_cam_rotation.col(0));
-  const Rigid3d world_from_cam(Eigen::Quaterniond(world_from_cam_rotation), {19.5, 2.0, 1.6});
+  const Rigid3d world_from_cam(Eigen::Quaterniond(world_from_cam_rotation), {22.5, 0.6, 1.6});
   const StereoFrame frame = RenderAt(world_from_cam);
   int sky = 0, surface = 0;
   for (float d : frame.depth.data) (d == 0.0f ? sky : surface)++;
@@ -236,21 +236,20 @@ TEST(SynthDataset, WritesReadableSequencesDeterministicallyWithPosesThatReproduc
   ASSERT_TRUE(frame.ok());
   const SessionSpec spec = Spec("day");
   auto renderer = SessionRenderer::Create(ReferenceWorld(), spec, DefaultIntrinsics(128, 96),
-                                          0.12, 0);
+                                          0.12, SessionSeed(1, "day"));
   ASSERT_TRUE(renderer.ok());
-  // The written image has the session's noise; compare with the same noise seed path by
-  // rendering through RenderSynthDataset's seed: instead compare noise-free content loosely.
   StereoFrame rendered;
   ASSERT_TRUE((*renderer)->Render(sequence->timestamp_s(2), *pose, std::nullopt, std::nullopt, 0.1,
                                   false, &rendered).ok());
-  double diff = 0.0;
+  int differing = 0;
   for (int v = 0; v < 96; ++v) {
     for (int u = 0; u < 128; ++u) {
       const auto bgr = frame->left.at<cv::Vec3b>(v, u);
-      diff += std::abs(bgr[2] - rendered.left.at(u, v)[0]);
+      for (int c = 0; c < 3; ++c) differing += bgr[2 - c] != rendered.left.at(u, v)[c];
     }
   }
-  EXPECT_LT(diff / (128 * 96), 2.0);
+  // The pose read from groundtruth.txt (printed with 17 digits) reproduces the written image.
+  EXPECT_EQ(differing, 0);
 
   EXPECT_FALSE(ReadSynthManifest(JoinPath(dir, "a/day")).ok());
   SynthOptions bad = options;

@@ -16,6 +16,7 @@ out vec3 v_world;
 out vec3 v_normal;
 out vec2 v_uv;
 out float v_depth;
+invariant gl_Position;  // the depth pre-pass and the lighting pass must rasterise identically
 void main() {
   v_world = a_position;
   v_normal = a_normal;
