@@ -10,6 +10,7 @@
 // Unprojection inverts the distortion with Newton's method on the 2x2 system.
 
 #include <Eigen/Core>
+#include <cmath>
 
 #include "vloc/camera/model_types.h"
 
