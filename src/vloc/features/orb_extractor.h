@@ -8,9 +8,8 @@
 //   1. FAST-9 corners in cells of about `cell_size_px`; a cell keeps the corners of score >=
 //      `ini_fast_threshold` and, when it has none, those of score >= `min_fast_threshold`. This lets
 //      dark and low-contrast parts of the image, where a fixed threshold of 20 finds almost nothing,
-//      still contribute corners. (Implemented as one FAST pass at the lower threshold with the cell
-//      rule applied to the scores, which gives the corners of a per-cell retry at a fraction of the
-//      cost: OpenCV's FAST score of a pixel does not depend on the threshold.)
+//      still contribute corners. (One FAST pass over the level at the initial threshold, then one
+//      at the lower threshold per run of empty cells along a cell row.)
 //   2. The level's budget (features per level proportional to the level's area, deficits of levels
 //      that have too few corners given to the others) is spread with a quadtree: nodes with the most
 //      corners are split first until there are as many nodes as the budget; the strongest corner
