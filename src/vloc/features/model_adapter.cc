@@ -45,6 +45,18 @@ Result<int> CheckChw(const ModelSpec& spec, size_t index, const TensorView& v, i
   return static_cast<int>(v.shape[1]);
 }
 
+void NormalizeCells(DescriptorMap* map) {
+  const size_t cells = static_cast<size_t>(map->rows) * map->cols;
+  for (size_t i = 0; i < cells; ++i) {
+    float* d = map->data.data() + i * map->dim;
+    float norm2 = 0.0F;
+    for (int k = 0; k < map->dim; ++k) norm2 += d[k] * d[k];
+    if (norm2 <= 0.0F) continue;
+    const float inv = 1.0F / std::sqrt(norm2);
+    for (int k = 0; k < map->dim; ++k) d[k] *= inv;
+  }
+}
+
 Status DecodeCellModel(const ModelSpec& spec, const std::vector<TensorView>& outputs, int height,
                        int width, UnifiedOutput* out) {
   const int rows = height / kCell;
@@ -59,6 +71,8 @@ Status DecodeCellModel(const ModelSpec& spec, const std::vector<TensorView>& out
     cv::multiply(out->score_map, out->work_b, out->score_map);
   }
   TransposeToCells(outputs[1].data, dim, rows, cols, kCell, &out->descriptors);
+  // XFeat and SuperPoint L2-normalise the dense map before interpolating it.
+  NormalizeCells(&out->descriptors);
   return Status::Ok();
 }
 

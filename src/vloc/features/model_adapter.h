@@ -8,8 +8,10 @@
 // Per model:
 //   XFeat       semi 65 x H/8 x W/8 logits -> softmax over 65, drop the dustbin, channel k to pixel
 //               (8c + k%8, 8r + k/8); times the reliability map (H/8, upsampled bilinearly with the
-//               same cell-centre convention), as XFeat scores its keypoints. desc 64 x H/8 x W/8.
-//   SuperPoint  the same 65-channel unfold, no reliability; desc 256 x H/8 x W/8.
+//               same cell-centre convention), as XFeat scores its keypoints. desc 64 x H/8 x W/8,
+//               each cell L2-normalised (XFeat normalises the dense map before interpolating).
+//   SuperPoint  the same 65-channel unfold, no reliability; desc 256 x H/8 x W/8, cells
+//               L2-normalised as SuperPoint does.
 //   ALIKE-T     score 1 x H x W as is; descriptor 64 x H x W averaged over 8 x 8 cells.
 //   DISK        score 1 x H x W as is; descriptor 128 x H x W averaged over 8 x 8 cells.
 //   D2-Net      dense features D x H/s x W/s (s in {1, 2, 4, 8}, read from the output shape):
