@@ -11,9 +11,9 @@
 //      still contribute corners. (One FAST pass over the level at the initial threshold, then one
 //      at the lower threshold per run of empty cells along a cell row.)
 //   2. The level's budget (features per level proportional to the level's area, deficits of levels
-//      that have too few corners given to the others) is spread with a quadtree: nodes with the most
-//      corners are split first until there are as many nodes as the budget; the strongest corner
-//      of every node is kept.
+//      that have too few corners given to the others) is spread with a quadtree: all nodes are
+//      split in rounds, then the most populated first, until there are as many nodes as the
+//      budget; the strongest corner of every node is kept.
 //   3. Orientation by the intensity centroid of a circular patch of radius 15 px; descriptors are
 //      rBRIEF (cv::ORB::compute on the level image, 256 bits = 32 bytes).
 //
