@@ -1,0 +1,158 @@
+// vloc odometry: ORB visual odometry (tracking + local mapping) over a stereo or RGB-D sequence.
+//
+//   vloc odometry --sequence DIR --out traj.txt [--keyframes kf.txt] [--stats stats.json]
+//                 [--format auto|euroc|kitti|tum|4seasons|vloc] [--max-frames N]
+//                 [--features N] [--single-thread] [--log frames.csv]
+//
+// --out: the pose of every frame, TUM format, camera-to-odom where odom is the camera of the
+// first frame that could start a map. --keyframes: the keyframes' final poses, same format.
+// --stats: JSON
+//   { "sequence": name, "sensor": "stereo"|"rgbd", "frames": N, "fps": frames per wall second,
+//     "keyframes": inserted, "keyframes_kept": not culled, "losses": N, "new_maps": N,
+//     "lost_frames": N, "tracking_ms": {median, p99, mean, max},
+//     "stages_ms": { "extraction", "stereo", "tracking", "pose_optimisation", "local_ba",
+//                    "mapper": {median, p99, mean, max, count} } }
+// tracking_ms is the whole per-frame time on the tracking thread (extraction to keyframe
+// decision); local_ba and mapper run on the mapper thread, per keyframe.
+
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "command_table.h"
+#include "vloc/dataset/open_sequence.h"
+#include "vloc/dataset/trajectory_io.h"
+#include "vloc/pipeline/odometry_pipeline.h"
+#include "vloc/util/file.h"
+#include "vloc/util/progress.h"
+#include "vloc/util/timer.h"
+
+namespace vloc::apps {
+namespace {
+
+struct OdometryFlags {
+  std::string sequence_dir;
+  std::string out_path;
+  std::string keyframes_path;
+  std::string stats_path;
+  std::string log_path;
+  std::string format = "auto";
+  long long max_frames = -1;
+  int features = 0;
+  bool single_thread = false;
+};
+
+nlohmann::ordered_json LatencyJson(const std::vector<double>& samples) {
+  const LatencySummary s = Summarize(samples);
+  nlohmann::ordered_json j;
+  j["median"] = s.median;
+  j["p99"] = s.p99;
+  j["mean"] = s.mean;
+  j["max"] = s.max;
+  j["count"] = s.count;
+  return j;
+}
+
+Status RunOdometry(const OdometryFlags& flags) {
+  VLOC_ASSIGN_OR_RETURN(const SequenceFormat format, ParseSequenceFormatName(flags.format));
+  VLOC_ASSIGN_OR_RETURN(const Sequence sequence, OpenSequence(flags.sequence_dir, format));
+  if (sequence.sensor() == SensorType::kMono) {
+    return InvalidArgument(flags.sequence_dir + ": odometry needs a stereo or RGB-D sequence");
+  }
+  pipeline::OdometryOptions options = pipeline::OdometryOptions::ForSensor(sequence.sensor());
+  if (flags.features < 0) return InvalidArgument("--features must be > 0");
+  if (flags.features > 0) options.frame.orb.num_features = flags.features;
+  options.threaded = !flags.single_thread;
+  VLOC_ASSIGN_OR_RETURN(std::unique_ptr<pipeline::OdometryPipeline> odometry,
+                        pipeline::OdometryPipeline::Create(options, sequence.calibration(),
+                                                           sequence.sensor()));
+  size_t count = sequence.size();
+  if (flags.max_frames >= 0 && static_cast<size_t>(flags.max_frames) < count) {
+    count = static_cast<size_t>(flags.max_frames);
+  }
+  int lost_frames = 0;
+  std::string log = "index,timestamp_s,state,last_frame_matches,local_map_matches,inliers,keyframe\n";
+  {
+    ProgressBar progress("odometry", static_cast<long long>(count));
+    for (size_t i = 0; i < count; ++i) {
+      VLOC_ASSIGN_OR_RETURN(const Frame frame, sequence.LoadFrame(i));
+      VLOC_ASSIGN_OR_RETURN(const tracking::FrameOutcome outcome, odometry->Process(frame));
+      if (outcome.state == tracking::FrameState::kLost ||
+          outcome.state == tracking::FrameState::kNotInitialized) {
+        ++lost_frames;
+      }
+      char line[160];
+      std::snprintf(line, sizeof(line), "%zu,%.6f,%s,%d,%d,%d,%d\n", outcome.index,
+                    outcome.timestamp_s, tracking::FrameStateName(outcome.state),
+                    outcome.track.last_frame_matches, outcome.track.local_map_matches,
+                    outcome.track.num_inliers, outcome.is_keyframe ? 1 : 0);
+      log += line;
+      progress.Update(static_cast<long long>(i + 1));
+    }
+    progress.Finish();
+  }
+  const pipeline::OdometryResult result = odometry->Finish();
+  VLOC_RETURN_IF_ERROR(WriteTrajectory(flags.out_path, result.trajectory, TrajectoryFormat::kTum));
+  if (!flags.keyframes_path.empty()) {
+    VLOC_RETURN_IF_ERROR(
+        WriteTrajectory(flags.keyframes_path, result.keyframes, TrajectoryFormat::kTum));
+  }
+  const LatencySummary frame_latency = Summarize(result.timings.frame_ms);
+  std::printf("%zu frames, %.1f fps, tracking %.2f ms median / %.2f ms p99, %d keyframes "
+              "(%zu kept), %d losses, %d lost frames\n",
+              count, result.wall_s > 0 ? count / result.wall_s : 0.0, frame_latency.median,
+              frame_latency.p99, result.keyframes_inserted, result.keyframes.size(),
+              result.losses, lost_frames);
+  if (!flags.log_path.empty()) VLOC_RETURN_IF_ERROR(WriteFileAtomically(flags.log_path, log));
+  if (!flags.stats_path.empty()) {
+    nlohmann::ordered_json j;
+    j["sequence"] = sequence.info().name;
+    j["sensor"] = SensorTypeName(sequence.sensor());
+    j["frames"] = count;
+    j["fps"] = result.wall_s > 0 ? count / result.wall_s : 0.0;
+    j["keyframes"] = result.keyframes_inserted;
+    j["keyframes_kept"] = result.keyframes.size();
+    j["losses"] = result.losses;
+    j["new_maps"] = result.new_maps;
+    j["lost_frames"] = lost_frames;
+    j["tracking_ms"] = LatencyJson(result.timings.frame_ms);
+    nlohmann::ordered_json stages;
+    stages["extraction"] = LatencyJson(result.timings.extraction_ms);
+    stages["stereo"] = LatencyJson(result.timings.stereo_ms);
+    stages["tracking"] = LatencyJson(result.timings.tracking_ms);
+    stages["pose_optimisation"] = LatencyJson(result.timings.pose_optimisation_ms);
+    stages["local_ba"] = LatencyJson(result.timings.local_ba_ms);
+    stages["mapper"] = LatencyJson(result.timings.mapper_ms);
+    j["stages_ms"] = stages;
+    VLOC_RETURN_IF_ERROR(WriteFileAtomically(flags.stats_path, j.dump(2) + "\n"));
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+void RegisterOdometryCommands(CLI::App& root, CommandTable& table) {
+  auto flags = std::make_shared<OdometryFlags>();
+  CLI::App* command = table.Add(root, "odometry",
+                                "ORB visual odometry (tracking + local mapping) of a stereo or "
+                                "RGB-D sequence",
+                                [flags]() { return RunOdometry(*flags); });
+  command->add_option("--sequence", flags->sequence_dir, "Sequence folder")->required();
+  command->add_option("--out", flags->out_path, "Trajectory of every frame (TUM)")->required();
+  command->add_option("--keyframes", flags->keyframes_path, "Keyframe poses (TUM)");
+  command->add_option("--stats", flags->stats_path, "Statistics and latencies (JSON)");
+  command->add_option("--log", flags->log_path,
+                      "Per-frame CSV: index, timestamp_s, state, last_frame_matches, "
+                      "local_map_matches, inliers, keyframe");
+  command->add_option("--format", flags->format,
+                      "auto, euroc, kitti, tum, 4seasons or vloc (default auto: detect)");
+  command->add_option("--max-frames", flags->max_frames, "Process at most N frames");
+  command->add_option("--features", flags->features,
+                      "ORB features per image (default: 1000 RGB-D, 1200 stereo)");
+  command->add_flag("--single-thread", flags->single_thread,
+                    "Run the local mapper inline (deterministic, slower per frame)");
+}
+
+}  // namespace vloc::apps

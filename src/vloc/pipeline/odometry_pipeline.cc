@@ -1,0 +1,182 @@
+#include "vloc/pipeline/odometry_pipeline.h"
+
+#include <map>
+#include <utility>
+
+namespace vloc::pipeline {
+
+using tracking::FrameOutcome;
+using tracking::KeyframeId;
+using tracking::KeyframeRequest;
+using tracking::LocalMapSnapshot;
+
+Status OdometryOptions::Validate() const {
+  VLOC_RETURN_IF_ERROR(frame.Validate());
+  VLOC_RETURN_IF_ERROR(tracker.Validate());
+  VLOC_RETURN_IF_ERROR(mapper.Validate());
+  if (tracker.tracker.scale_levels != frame.orb.num_levels ||
+      tracker.tracker.scale_factor != static_cast<float>(frame.orb.scale_factor)) {
+    return InvalidArgument("odometry: tracker scale levels/factor must equal the ORB extractor's");
+  }
+  return Status::Ok();
+}
+
+OdometryOptions OdometryOptions::ForSensor(SensorType sensor) {
+  OdometryOptions options;
+  if (sensor == SensorType::kStereo) {
+    options.frame.orb.num_features = 1200;
+    options.tracker.tracker.last_frame_radius_px = 7.0F;
+    options.tracker.tracker.local_map_radius_px = 4.0F;
+  } else {
+    options.frame.orb.num_features = 1000;
+    options.tracker.tracker.last_frame_radius_px = 15.0F;
+    options.tracker.tracker.local_map_radius_px = 6.0F;
+  }
+  return options;
+}
+
+namespace {
+
+std::vector<float> LevelScales(const tracking::FrameBuilder& builder) {
+  std::vector<float> scales(builder.extractor().options().num_levels);
+  for (size_t l = 0; l < scales.size(); ++l) {
+    scales[l] = builder.extractor().LevelScale(static_cast<int>(l));
+  }
+  return scales;
+}
+
+}  // namespace
+
+OdometryPipeline::OdometryPipeline(const OdometryOptions& options, tracking::FrameBuilder builder)
+    : options_(options),
+      builder_(std::move(builder)),
+      tracker_(options.tracker, builder_.camera()),
+      mapper_(options.mapper, builder_.camera(), LevelScales(builder_)) {
+  if (options_.threaded) thread_ = std::thread([this] { MapperLoop(); });
+}
+
+Result<std::unique_ptr<OdometryPipeline>> OdometryPipeline::Create(
+    const OdometryOptions& options, const SequenceCalibration& calibration, SensorType sensor) {
+  VLOC_RETURN_IF_ERROR(options.Validate());
+  VLOC_ASSIGN_OR_RETURN(tracking::FrameBuilder builder,
+                        tracking::FrameBuilder::Create(options.frame, calibration, sensor));
+  return std::unique_ptr<OdometryPipeline>(new OdometryPipeline(options, std::move(builder)));
+}
+
+OdometryPipeline::~OdometryPipeline() {
+  if (thread_.joinable()) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_all();
+    thread_.join();
+  }
+}
+
+void OdometryPipeline::Publish(std::shared_ptr<const LocalMapSnapshot> snapshot) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  snapshot_ = std::move(snapshot);
+}
+
+void OdometryPipeline::MapperLoop() {
+  while (true) {
+    KeyframeRequest request;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      wake_.wait(lock, [this] { return stop_ || !queue_.empty(); });
+      if (queue_.empty()) return;  // stop_ and nothing left
+      request = std::move(queue_.front());
+      queue_.pop_front();
+      ++in_process_;
+    }
+    const tracking::MapperStats stats = mapper_.Process(std::move(request));
+    auto snapshot = mapper_.Snapshot();
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      snapshot_ = std::move(snapshot);
+      --in_process_;
+      mapper_local_ba_ms_.push_back(stats.local_ba_ms);
+      mapper_total_ms_.push_back(stats.total_ms);
+    }
+    wake_.notify_all();
+  }
+}
+
+Result<FrameOutcome> OdometryPipeline::Process(const Frame& frame) {
+  Stopwatch frame_watch;
+  tracking::FrameTimings frame_timings;
+  VLOC_ASSIGN_OR_RETURN(tracking::TrackingFrame tracking_frame,
+                        builder_.Build(frame, &frame_timings));
+  Stopwatch track_watch;
+  std::shared_ptr<const LocalMapSnapshot> snapshot;
+  int queue = 0;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    snapshot = snapshot_;
+    queue = static_cast<int>(queue_.size()) + in_process_;
+  }
+  std::optional<KeyframeRequest> request;
+  FrameOutcome outcome = tracker_.Track(std::move(tracking_frame), snapshot.get(), queue, &request);
+  const double track_ms = track_watch.ElapsedMs();
+  if (request.has_value()) {
+    ++keyframes_inserted_;
+    if (options_.threaded) {
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        queue_.push_back(std::move(*request));
+      }
+      wake_.notify_all();
+    }
+  }
+  timings_.frame_ms.push_back(frame_watch.ElapsedMs());
+  timings_.extraction_ms.push_back(frame_timings.extraction_ms);
+  timings_.stereo_ms.push_back(frame_timings.stereo_ms);
+  timings_.tracking_ms.push_back(track_ms);
+  timings_.pose_optimisation_ms.push_back(outcome.track.pose_optimisation_ms);
+  // Inline mapping runs after the frame's timing: it stands for the other core.
+  if (request.has_value() && !options_.threaded) {
+    const tracking::MapperStats stats = mapper_.Process(std::move(*request));
+    mapper_local_ba_ms_.push_back(stats.local_ba_ms);
+    mapper_total_ms_.push_back(stats.total_ms);
+    Publish(mapper_.Snapshot());
+  }
+  outcomes_.push_back(outcome);
+  return outcome;
+}
+
+OdometryResult OdometryPipeline::Finish() {
+  if (thread_.joinable()) {
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_all();
+    thread_.join();
+  }
+  OdometryResult result;
+  result.wall_s = wall_.ElapsedMs() / 1000.0;
+  result.losses = tracker_.losses();
+  result.new_maps = tracker_.new_maps();
+  result.keyframes_inserted = keyframes_inserted_;
+  result.timings = timings_;
+  result.timings.local_ba_ms = mapper_local_ba_ms_;
+  result.timings.mapper_ms = mapper_total_ms_;
+  std::map<KeyframeId, Rigid3d> keyframe_poses;
+  for (const tracking::KeyframePose& kf : mapper_.AllKeyframePoses()) {
+    keyframe_poses[kf.id] = kf.cam_from_odom;
+    if (!kf.culled) result.keyframes.push_back({kf.timestamp_s, kf.cam_from_odom.Inverse()});
+  }
+  for (const FrameOutcome& outcome : outcomes_) {
+    Rigid3d cam_from_odom = outcome.cam_from_odom;
+    auto it = keyframe_poses.find(outcome.reference_keyframe);
+    if (outcome.reference_keyframe.valid() && it != keyframe_poses.end()) {
+      cam_from_odom = outcome.cam_from_reference * it->second;
+    }
+    result.trajectory.push_back({outcome.timestamp_s, cam_from_odom.Inverse()});
+  }
+  result.outcomes = std::move(outcomes_);
+  return result;
+}
+
+}  // namespace vloc::pipeline

@@ -1,0 +1,106 @@
+#pragma once
+
+// The ORB odometry pipeline (`vloc odometry`, DESIGN.md: Tracker + Local mapper): frames are
+// tracked on the caller's thread; keyframes go to the local mapper on its own thread through a
+// queue, and the mapper publishes immutable snapshots of the local map that tracking picks up at
+// the next frame. Tracking never waits for the mapper (at most keyframes.max_queue keyframes
+// wait; further keyframe requests are declined by the keyframe decision).
+//
+// With `threaded = false` the mapper runs inline after every keyframe: deterministic, for tests.
+//
+// Output poses are cam_from_odom, odom being the first good frame's camera. Trajectory() gives
+// every frame's pose relative to its reference keyframe composed with that keyframe's final
+// (bundle-adjusted) pose, as ORB-SLAM writes its trajectories; the poses as tracked live are in
+// the FrameOutcome of each Process call.
+
+#include <condition_variable>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "vloc/dataset/sequence.h"
+#include "vloc/geometry/trajectory.h"
+#include "vloc/tracking/local_mapper.h"
+#include "vloc/tracking/odometry_tracker.h"
+#include "vloc/tracking/tracking_frame.h"
+#include "vloc/util/status.h"
+#include "vloc/util/timer.h"
+
+namespace vloc::pipeline {
+
+struct OdometryOptions {
+  tracking::FrameBuilderOptions frame;
+  tracking::OdometryTrackerOptions tracker;
+  tracking::LocalMapperOptions mapper;
+  bool threaded = true;
+  Status Validate() const;
+  // Defaults by sensor (ORB-SLAM2's settings): stereo 1200 features and a 7 px last-frame radius,
+  // RGB-D 1000 features and 15 px.
+  static OdometryOptions ForSensor(SensorType sensor);
+};
+
+// Latency samples per stage, in milliseconds.
+struct OdometryTimings {
+  std::vector<double> frame_ms;         // whole tracking of a frame (extraction to decision)
+  std::vector<double> extraction_ms;
+  std::vector<double> stereo_ms;        // stereo matching or depth lookup
+  std::vector<double> tracking_ms;      // matching and pose optimisation
+  std::vector<double> pose_optimisation_ms;
+  std::vector<double> local_ba_ms;      // per keyframe, mapper thread
+  std::vector<double> mapper_ms;        // whole mapper step per keyframe
+};
+
+struct OdometryResult {
+  Trajectory trajectory;  // every processed frame, world = odom
+  Trajectory keyframes;   // keyframes that were not culled, final poses
+  std::vector<tracking::FrameOutcome> outcomes;
+  int losses = 0;
+  int new_maps = 0;
+  int keyframes_inserted = 0;
+  double wall_s = 0.0;
+  OdometryTimings timings;
+};
+
+class OdometryPipeline {
+ public:
+  static Result<std::unique_ptr<OdometryPipeline>> Create(const OdometryOptions& options,
+                                                          const SequenceCalibration& calibration,
+                                                          SensorType sensor);
+  ~OdometryPipeline();
+  OdometryPipeline(const OdometryPipeline&) = delete;
+  OdometryPipeline& operator=(const OdometryPipeline&) = delete;
+
+  // Tracks one frame. Fails only on frames that do not fit the calibration.
+  Result<tracking::FrameOutcome> Process(const Frame& frame);
+
+  // Waits for the mapper to finish its queue, stops it and assembles the result. Call once.
+  OdometryResult Finish();
+
+ private:
+  OdometryPipeline(const OdometryOptions& options, tracking::FrameBuilder builder);
+  void MapperLoop();
+  void Publish(std::shared_ptr<const tracking::LocalMapSnapshot> snapshot);
+
+  OdometryOptions options_;
+  tracking::FrameBuilder builder_;
+  tracking::OdometryTracker tracker_;
+  tracking::LocalMapper mapper_;  // touched only by the mapper thread (or inline)
+  std::vector<tracking::FrameOutcome> outcomes_;
+  OdometryTimings timings_;
+  int keyframes_inserted_ = 0;
+  Stopwatch wall_;
+
+  std::mutex mutex_;  // guards the fields below
+  std::condition_variable wake_;
+  std::deque<tracking::KeyframeRequest> queue_;
+  int in_process_ = 0;
+  bool stop_ = false;
+  std::shared_ptr<const tracking::LocalMapSnapshot> snapshot_;
+  std::vector<double> mapper_local_ba_ms_;
+  std::vector<double> mapper_total_ms_;
+  std::thread thread_;
+};
+
+}  // namespace vloc::pipeline

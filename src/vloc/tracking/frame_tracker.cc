@@ -1,0 +1,302 @@
+#include "vloc/tracking/frame_tracker.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "vloc/util/timer.h"
+
+namespace vloc::tracking {
+
+Status FrameTrackerOptions::Validate() const {
+  if (!(last_frame_radius_px > 0.0F) || !(local_map_radius_px > 0.0F)) {
+    return InvalidArgument("tracker: search radii must be > 0");
+  }
+  if (!(max_descriptor_bits > 0.0F) || !(local_map_ratio > 0.0F && local_map_ratio <= 1.0F)) {
+    return InvalidArgument("tracker: need max_descriptor_bits > 0 and local_map_ratio in (0, 1]");
+  }
+  if (min_inliers < 3 || min_last_frame_matches < 0) {
+    return InvalidArgument("tracker: min_inliers must be >= 3, min_last_frame_matches >= 0");
+  }
+  if (scale_levels < 1 || !(scale_factor >= 1.0F)) {
+    return InvalidArgument("tracker: need scale_levels >= 1 and scale_factor >= 1");
+  }
+  return refinement.Validate();
+}
+
+FrameTracker::FrameTracker(const FrameTrackerOptions& options, const TrackingCamera& camera)
+    : options_(options), camera_(camera) {
+  level_scales_.resize(options_.scale_levels);
+  for (int l = 0; l < options_.scale_levels; ++l) {
+    level_scales_[l] = std::pow(options_.scale_factor, static_cast<float>(l));
+  }
+}
+
+namespace {
+
+bool ProjectInto(const TrackingCamera& camera, const Rigid3d& cam_from_odom,
+                 const Eigen::Vector3d& point_in_odom, ProjectedPoint* out, double* depth) {
+  const Eigen::Vector3d p = cam_from_odom * point_in_odom;
+  if (p.z() <= 1e-3) return false;
+  const auto& k = camera.intrinsics;
+  const double u = k.fx * p.x() / p.z() + k.cx;
+  const double v = k.fy * p.y() / p.z() + k.cy;
+  if (u < 0 || v < 0 || u > camera.width - 1 || v > camera.height - 1) return false;
+  out->x = static_cast<float>(u);
+  out->y = static_cast<float>(v);
+  *depth = p.z();
+  return true;
+}
+
+}  // namespace
+
+int FrameTracker::MatchLastFrame(const TrackingFrame& frame, const TrackingFrame& last,
+                                 const std::vector<TrackedPoint>& last_points,
+                                 const Rigid3d& cam_from_odom, const LocalMapSnapshot* snapshot,
+                                 float radius_px, Matches* matches) const {
+  // Candidates: the last frame's tracked points, then its keypoints with depth (close first).
+  std::vector<char> used(last.size(), 0);
+  std::vector<int> cand_kp;
+  std::vector<Eigen::Vector3d> cand_point;
+  for (const TrackedPoint& tp : last_points) {
+    used[tp.keypoint] = 1;
+    Eigen::Vector3d point = tp.point_in_odom;
+    const PointId id = last.point_ids[tp.keypoint];
+    if (id.valid() && snapshot != nullptr) {
+      const int index = snapshot->IndexOf(id);
+      if (index >= 0) point = snapshot->points[index].point_in_odom;
+    }
+    cand_kp.push_back(tp.keypoint);
+    cand_point.push_back(point);
+  }
+  const Rigid3d odom_from_last = last.cam_from_odom.Inverse();
+  std::vector<std::pair<float, int>> by_depth;
+  for (size_t i = 0; i < last.size(); ++i) {
+    if (!used[i] && last.has_depth(i)) by_depth.emplace_back(last.depth_m[i], static_cast<int>(i));
+  }
+  std::sort(by_depth.begin(), by_depth.end());
+  for (size_t k = 0; k < by_depth.size(); ++k) {
+    if (by_depth[k].first > camera_.close_depth_m && cand_kp.size() >= 100) break;
+    const int i = by_depth[k].second;
+    cand_kp.push_back(i);
+    cand_point.push_back(odom_from_last * last.PointInCam(i, camera_.intrinsics));
+  }
+
+  std::vector<ProjectedPoint> predictions;
+  std::vector<int> query_of;  // candidate index per query row
+  cv::Mat query(static_cast<int>(cand_kp.size()), last.features.descriptors.cols, CV_8U);
+  for (size_t c = 0; c < cand_kp.size(); ++c) {
+    ProjectedPoint pp;
+    double depth = 0;
+    if (!ProjectInto(camera_, cam_from_odom, cand_point[c], &pp, &depth)) continue;
+    pp.octave = last.features.keypoints[cand_kp[c]].octave;
+    last.features.descriptors.row(cand_kp[c]).copyTo(query.row(static_cast<int>(predictions.size())));
+    predictions.push_back(pp);
+    query_of.push_back(static_cast<int>(c));
+  }
+  if (predictions.empty()) return 0;
+  query = query.rowRange(0, static_cast<int>(predictions.size()));
+  ProjectionMatchOptions match_options;
+  match_options.radius_px = radius_px;
+  match_options.scale_factor = options_.scale_factor;
+  match_options.ratio = 1.0F;
+  match_options.max_distance = options_.max_descriptor_bits;
+  auto found = MatchByProjection(query, predictions, frame.features, *frame.grid, match_options);
+  if (!found.ok()) return 0;
+  for (const Match& m : *found) {
+    const int c = query_of[m.query];
+    matches->keypoint.push_back(m.train);
+    matches->point_in_odom.push_back(cand_point[c]);
+    matches->point_id.push_back(last.point_ids[cand_kp[c]]);
+  }
+  return static_cast<int>(found->size());
+}
+
+int FrameTracker::MatchLocalMap(const TrackingFrame& frame, const Rigid3d& cam_from_odom,
+                                const LocalMapSnapshot& snapshot, float radius_px,
+                                Matches* matches) const {
+  std::vector<char> keypoint_used(frame.size(), 0);
+  std::vector<char> point_used(snapshot.points.size(), 0);
+  for (size_t k = 0; k < matches->keypoint.size(); ++k) {
+    keypoint_used[matches->keypoint[k]] = 1;
+    if (matches->point_id[k].valid()) {
+      const int index = snapshot.IndexOf(matches->point_id[k]);
+      if (index >= 0) point_used[index] = 1;
+    }
+  }
+  const Eigen::Vector3d centre = cam_from_odom.Inverse().translation;
+  const float log_scale = std::log(options_.scale_factor);
+  std::vector<ProjectedPoint> predictions;
+  std::vector<int> query_of;
+  cv::Mat query(static_cast<int>(snapshot.points.size()), 32, CV_8U);
+  for (size_t i = 0; i < snapshot.points.size(); ++i) {
+    if (point_used[i]) continue;
+    const SnapshotPoint& sp = snapshot.points[i];
+    ProjectedPoint pp;
+    double depth = 0;
+    if (!ProjectInto(camera_, cam_from_odom, sp.point_in_odom, &pp, &depth)) continue;
+    const Eigen::Vector3d ray = sp.point_in_odom - centre;
+    const double distance = ray.norm();
+    if (sp.max_distance_m > 0.0F &&
+        (distance < 0.8 * sp.min_distance_m || distance > 1.2 * sp.max_distance_m)) {
+      continue;
+    }
+    if (ray.dot(sp.normal) < options_.min_view_cos * distance) continue;
+    int octave = -1;
+    if (sp.max_distance_m > 0.0F) {
+      octave = static_cast<int>(std::ceil(std::log(sp.max_distance_m / distance) / log_scale));
+      octave = std::clamp(octave, 0, options_.scale_levels - 1);
+    }
+    pp.octave = octave;
+    snapshot.descriptors.row(static_cast<int>(i)).copyTo(
+        query.row(static_cast<int>(predictions.size())));
+    predictions.push_back(pp);
+    query_of.push_back(static_cast<int>(i));
+  }
+  if (predictions.empty()) return 0;
+  query = query.rowRange(0, static_cast<int>(predictions.size()));
+  ProjectionMatchOptions match_options;
+  match_options.radius_px = radius_px;
+  match_options.scale_factor = options_.scale_factor;
+  match_options.ratio = options_.local_map_ratio;
+  match_options.max_distance = options_.max_descriptor_bits;
+  auto found = MatchByProjection(query, predictions, frame.features, *frame.grid, match_options);
+  if (!found.ok()) return 0;
+  int added = 0;
+  for (const Match& m : *found) {
+    if (keypoint_used[m.train]) continue;
+    keypoint_used[m.train] = 1;
+    const SnapshotPoint& sp = snapshot.points[query_of[m.query]];
+    matches->keypoint.push_back(m.train);
+    matches->point_in_odom.push_back(sp.point_in_odom);
+    matches->point_id.push_back(sp.id);
+    ++added;
+  }
+  return added;
+}
+
+optim::PoseRefinementResult FrameTracker::Optimise(const TrackingFrame& frame,
+                                                   const Matches& matches, const Rigid3d& initial,
+                                                   double* elapsed_ms) const {
+  Stopwatch watch;
+  std::vector<optim::PoseCorrespondence> correspondences(matches.keypoint.size());
+  for (size_t k = 0; k < matches.keypoint.size(); ++k) {
+    correspondences[k].point_in_world = matches.point_in_odom[k];
+    correspondences[k].observation = frame.Observation(matches.keypoint[k]);
+  }
+  optim::PoseRefinementResult result;
+  if (static_cast<int>(correspondences.size()) >= options_.min_inliers) {
+    result = optim::RefinePose(camera_.intrinsics, correspondences, initial, options_.refinement);
+  }
+  *elapsed_ms += watch.ElapsedMs();
+  return result;
+}
+
+void FrameTracker::Finish(const optim::PoseRefinementResult& result, const Matches& matches,
+                          TrackingFrame* frame, std::vector<TrackedPoint>* tracked) const {
+  std::fill(frame->point_ids.begin(), frame->point_ids.end(), PointId());
+  tracked->clear();
+  frame->num_tracked = 0;
+  if (!result.success) return;
+  frame->cam_from_odom = result.cam_from_world;
+  for (size_t k = 0; k < matches.keypoint.size(); ++k) {
+    if (!result.inliers[k]) continue;
+    const int kp = matches.keypoint[k];
+    tracked->push_back({kp, matches.point_in_odom[k]});
+    if (matches.point_id[k].valid()) {
+      frame->point_ids[kp] = matches.point_id[k];
+      ++frame->num_tracked;
+    }
+  }
+}
+
+TrackStats FrameTracker::Track(TrackingFrame* frame, const TrackingFrame& last,
+                               const std::vector<TrackedPoint>& last_points,
+                               const Rigid3d& cam_from_odom_prediction,
+                               const LocalMapSnapshot* snapshot,
+                               std::vector<TrackedPoint>* tracked) const {
+  TrackStats stats;
+  frame->cam_from_odom = cam_from_odom_prediction;
+  Matches matches;
+  stats.last_frame_matches = MatchLastFrame(*frame, last, last_points, cam_from_odom_prediction,
+                                            snapshot, options_.last_frame_radius_px, &matches);
+  if (stats.last_frame_matches < options_.min_last_frame_matches) {
+    matches = Matches();
+    stats.last_frame_matches =
+        MatchLastFrame(*frame, last, last_points, cam_from_odom_prediction, snapshot,
+                       2.0F * options_.last_frame_radius_px, &matches);
+  }
+  Rigid3d pose = cam_from_odom_prediction;
+  optim::PoseRefinementResult first =
+      Optimise(*frame, matches, pose, &stats.pose_optimisation_ms);
+  if (first.success) {
+    pose = first.cam_from_world;
+    // Keep only the inliers of the last-frame step before adding map matches.
+    Matches kept;
+    for (size_t k = 0; k < matches.keypoint.size(); ++k) {
+      if (!first.inliers[k]) continue;
+      kept.keypoint.push_back(matches.keypoint[k]);
+      kept.point_in_odom.push_back(matches.point_in_odom[k]);
+      kept.point_id.push_back(matches.point_id[k]);
+    }
+    matches = std::move(kept);
+  } else {
+    matches = Matches();
+  }
+  if (snapshot != nullptr) {
+    stats.local_map_matches = MatchLocalMap(*frame, pose, *snapshot,
+                                            first.success ? options_.local_map_radius_px
+                                                          : 3.0F * options_.local_map_radius_px,
+                                            &matches);
+  }
+  const optim::PoseRefinementResult final_result =
+      Optimise(*frame, matches, pose, &stats.pose_optimisation_ms);
+  Finish(final_result, matches, frame, tracked);
+  stats.num_inliers = final_result.success ? final_result.num_inliers : 0;
+  stats.success = final_result.success && stats.num_inliers >= options_.min_inliers;
+  if (!stats.success) frame->cam_from_odom = cam_from_odom_prediction;
+  return stats;
+}
+
+TrackStats FrameTracker::TrackLocalMapOnly(TrackingFrame* frame,
+                                           const Rigid3d& cam_from_odom_prediction,
+                                           const LocalMapSnapshot& snapshot, float radius_factor,
+                                           std::vector<TrackedPoint>* tracked) const {
+  TrackStats stats;
+  frame->cam_from_odom = cam_from_odom_prediction;
+  Matches matches;
+  stats.local_map_matches =
+      MatchLocalMap(*frame, cam_from_odom_prediction, snapshot,
+                    radius_factor * options_.local_map_radius_px, &matches);
+  optim::PoseRefinementResult result =
+      Optimise(*frame, matches, cam_from_odom_prediction, &stats.pose_optimisation_ms);
+  if (result.success) {
+    // Second pass at the normal radius from the refined pose.
+    Matches again;
+    stats.local_map_matches = MatchLocalMap(*frame, result.cam_from_world, snapshot,
+                                            options_.local_map_radius_px, &again);
+    optim::PoseRefinementResult second =
+        Optimise(*frame, again, result.cam_from_world, &stats.pose_optimisation_ms);
+    if (second.success) {
+      result = second;
+      matches = std::move(again);
+    }
+  }
+  Finish(result, matches, frame, tracked);
+  stats.num_inliers = result.success ? result.num_inliers : 0;
+  stats.success = result.success && stats.num_inliers >= options_.min_inliers;
+  if (!stats.success) frame->cam_from_odom = cam_from_odom_prediction;
+  return stats;
+}
+
+std::vector<TrackedPoint> FrameTracker::BackProjectedPoints(const TrackingFrame& frame) const {
+  std::vector<TrackedPoint> points;
+  const Rigid3d odom_from_cam = frame.cam_from_odom.Inverse();
+  for (size_t i = 0; i < frame.size(); ++i) {
+    if (!frame.has_depth(i)) continue;
+    points.push_back({static_cast<int>(i), odom_from_cam * frame.PointInCam(i, camera_.intrinsics)});
+  }
+  return points;
+}
+
+}  // namespace vloc::tracking

@@ -1,0 +1,99 @@
+#pragma once
+
+// Pose of one frame in the odom frame from a predicted pose (ORB-SLAM2's TrackWithMotionModel and
+// TrackLocalMap, split as stella_vslam's frame_tracker):
+//   1. project the last frame's 3D points (its tracked points, and back-projected keypoints with
+//      depth) with the prediction, match them by descriptor within an octave-scaled radius
+//      (matching/projection_matcher.h), and optimise the pose (optim/pose_refinement.h, paper
+//      eq. 1-2); with too few matches the radius is doubled once;
+//   2. project the local map's points (a LocalMapSnapshot) that are in view, at a distance the
+//      descriptor is valid for and at a viewing angle near their mean one, match the keypoints not
+//      yet matched, and optimise the pose again on all matches.
+// Observations are stereo (u, v, u_right) for keypoints with depth, mono otherwise, with
+// sigma = the keypoint's octave scale.
+
+#include <Eigen/Core>
+
+#include <utility>
+#include <vector>
+
+#include "vloc/matching/projection_matcher.h"
+#include "vloc/optim/pose_refinement.h"
+#include "vloc/tracking/local_map.h"
+#include "vloc/tracking/tracking_frame.h"
+
+namespace vloc::tracking {
+
+struct FrameTrackerOptions {
+  float last_frame_radius_px = 15.0F;  // octave-0 radius (ORB-SLAM2: 15 RGB-D, 7 stereo)
+  float local_map_radius_px = 6.0F;
+  float max_descriptor_bits = 100.0F;  // ORB-SLAM's TH_HIGH
+  float local_map_ratio = 0.8F;
+  float min_view_cos = 0.5F;           // local map points seen within 60 degrees of their normal
+  int min_last_frame_matches = 20;     // fewer: retry with twice the radius
+  int min_inliers = 30;                // fewer after the local map step: tracking failed
+  int scale_levels = 8;                // for the octave prediction of map points
+  float scale_factor = 1.2F;
+  optim::PoseRefinementOptions refinement;
+  Status Validate() const;
+};
+
+struct TrackStats {
+  int last_frame_matches = 0;
+  int local_map_matches = 0;
+  int num_inliers = 0;
+  double pose_optimisation_ms = 0.0;
+  bool success = false;
+};
+
+// The 3D points a frame hands to the next: the inliers of its final pose optimisation.
+struct TrackedPoint {
+  int keypoint = -1;
+  Eigen::Vector3d point_in_odom;
+};
+
+class FrameTracker {
+ public:
+  FrameTracker(const FrameTrackerOptions& options, const TrackingCamera& camera);
+
+  // Tracks `frame` from `cam_from_odom_prediction`. `last` is the previous tracked frame with its
+  // `last_points`; `snapshot` may be null (no local map yet). On return frame->cam_from_odom is the
+  // estimate (the prediction when it failed), frame->point_ids holds the inlier matches to local
+  // map points, `tracked` the inliers for the next frame.
+  TrackStats Track(TrackingFrame* frame, const TrackingFrame& last,
+                   const std::vector<TrackedPoint>& last_points,
+                   const Rigid3d& cam_from_odom_prediction, const LocalMapSnapshot* snapshot,
+                   std::vector<TrackedPoint>* tracked) const;
+
+  // Only the local-map step, from `cam_from_odom_prediction` with the radius multiplied by
+  // `radius_factor` (recovery after a short loss).
+  TrackStats TrackLocalMapOnly(TrackingFrame* frame, const Rigid3d& cam_from_odom_prediction,
+                               const LocalMapSnapshot& snapshot, float radius_factor,
+                               std::vector<TrackedPoint>* tracked) const;
+
+  // The points a frame passes on when it has no tracking result of its own (a new map): every
+  // keypoint with depth, back-projected with frame.cam_from_odom.
+  std::vector<TrackedPoint> BackProjectedPoints(const TrackingFrame& frame) const;
+
+ private:
+  struct Matches {
+    std::vector<int> keypoint;  // keypoint of the current frame
+    std::vector<Eigen::Vector3d> point_in_odom;
+    std::vector<PointId> point_id;  // invalid for temporary (last-frame depth) points
+  };
+  int MatchLastFrame(const TrackingFrame& frame, const TrackingFrame& last,
+                     const std::vector<TrackedPoint>& last_points, const Rigid3d& cam_from_odom,
+                     const LocalMapSnapshot* snapshot, float radius_px, Matches* matches) const;
+  int MatchLocalMap(const TrackingFrame& frame, const Rigid3d& cam_from_odom,
+                    const LocalMapSnapshot& snapshot, float radius_px, Matches* matches) const;
+  optim::PoseRefinementResult Optimise(const TrackingFrame& frame, const Matches& matches,
+                                       const Rigid3d& initial, double* elapsed_ms) const;
+  void Finish(const optim::PoseRefinementResult& result, const Matches& matches,
+              TrackingFrame* frame, std::vector<TrackedPoint>* tracked) const;
+
+  FrameTrackerOptions options_;
+  TrackingCamera camera_;
+  std::vector<float> level_scales_;
+};
+
+}  // namespace vloc::tracking

@@ -1,0 +1,358 @@
+#include "vloc/tracking/local_mapper.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <string>
+#include <utility>
+
+#include "vloc/matching/descriptor_matcher.h"
+#include "vloc/util/timer.h"
+
+namespace vloc::tracking {
+
+Status LocalMapperOptions::Validate() const {
+  if (min_new_points < 0 || covisible_keyframes < 1 || min_shared_points < 1) {
+    return InvalidArgument("mapper: need min_new_points >= 0, covisible_keyframes >= 1, "
+                           "min_shared_points >= 1");
+  }
+  if (!(search_radius_px > 0.0F) || max_descriptor_bits <= 0) {
+    return InvalidArgument("mapper: search_radius_px and max_descriptor_bits must be > 0");
+  }
+  if (max_keyframes < 2) return InvalidArgument("mapper: max_keyframes must be >= 2");
+  if (!(redundant_fraction > 0.0 && redundant_fraction <= 1.0)) {
+    return InvalidArgument("mapper: redundant_fraction must be in (0, 1]");
+  }
+  return bundle.Validate();
+}
+
+LocalMapper::LocalMapper(const LocalMapperOptions& options, const TrackingCamera& camera,
+                         std::vector<float> level_scales)
+    : options_(options), camera_(camera), level_scales_(std::move(level_scales)) {
+  if (level_scales_.empty()) level_scales_.push_back(1.0F);
+}
+
+std::shared_ptr<const LocalMapSnapshot> LocalMapper::Snapshot() const {
+  return MakeSnapshot(map_, map_epoch_, newest_);
+}
+
+std::vector<KeyframePose> LocalMapper::AllKeyframePoses() const {
+  std::map<KeyframeId, KeyframePose> all = retired_;
+  for (const auto& [id, kf] : map_.keyframes()) {
+    all[id] = KeyframePose{id, kf.timestamp_s, kf.cam_from_odom, false};
+  }
+  std::vector<KeyframePose> out;
+  out.reserve(all.size());
+  for (const auto& [id, pose] : all) out.push_back(pose);
+  return out;
+}
+
+void LocalMapper::Retire(KeyframeId id, bool culled) {
+  const MapKeyframe* kf = map_.keyframe(id);
+  if (kf == nullptr) return;
+  retired_[id] = KeyframePose{id, kf->timestamp_s, kf->cam_from_odom, culled};
+  map_.RemoveKeyframe(id);
+}
+
+MapperStats LocalMapper::Process(KeyframeRequest request) {
+  Stopwatch total;
+  MapperStats stats;
+  if (request.starts_new_map) {
+    std::vector<KeyframeId> ids;
+    for (const auto& [id, kf] : map_.keyframes()) ids.push_back(id);
+    for (const KeyframeId id : ids) Retire(id, false);
+    map_.Clear();
+    recent_points_.clear();
+    recent_created_at_.clear();
+    map_epoch_ = request.map_epoch;
+    oldest_of_map_ = request.id;
+  } else if (request.map_epoch != map_epoch_) {
+    return stats;  // a keyframe of a map that has been replaced
+  }
+  ++keyframes_processed_;
+  TrackingFrame& frame = request.frame;
+  MapKeyframe kf;
+  kf.id = request.id;
+  kf.frame_index = frame.index;
+  kf.timestamp_s = frame.timestamp_s;
+  kf.cam_from_odom = frame.cam_from_odom;
+  kf.features = std::move(frame.features);
+  kf.right_u = std::move(frame.right_u);
+  kf.depth_m = std::move(frame.depth_m);
+  kf.grid = frame.grid;
+  const KeyframeId id = kf.id;
+  map_.AddKeyframe(std::move(kf));
+  newest_ = id;
+  if (!oldest_of_map_.valid()) oldest_of_map_ = id;
+  for (size_t i = 0; i < frame.point_ids.size(); ++i) {
+    const PointId pid = frame.point_ids[i];
+    if (!pid.valid() || map_.point(pid) == nullptr) continue;
+    if (map_.AddObservation(pid, id, static_cast<int>(i))) {
+      map_.UpdatePointStats(pid, level_scales_);
+    }
+  }
+  stats.new_points = CreatePoints(*map_.keyframe(id));
+  stats.new_observations = AssociateWithNeighbours(id);
+  stats.culled_points = CullRecentPoints(id);
+  RunLocalBundle(id, &stats);
+  if (options_.cull_keyframes) stats.culled_keyframes = CullKeyframes(id);
+  while (static_cast<int>(map_.keyframes().size()) > options_.max_keyframes) {
+    const KeyframeId oldest = map_.keyframes().begin()->first;
+    Retire(oldest, false);
+    oldest_of_map_ = map_.keyframes().begin()->first;
+  }
+  stats.total_ms = total.ElapsedMs();
+  return stats;
+}
+
+int LocalMapper::CreatePoints(const MapKeyframe& keyframe) {
+  std::vector<std::pair<float, int>> by_depth;
+  for (size_t i = 0; i < keyframe.features.size(); ++i) {
+    if (keyframe.depth_m[i] > 0.0F && !keyframe.point_ids[i].valid()) {
+      by_depth.emplace_back(keyframe.depth_m[i], static_cast<int>(i));
+    }
+  }
+  std::sort(by_depth.begin(), by_depth.end());
+  const Rigid3d odom_from_cam = keyframe.cam_from_odom.Inverse();
+  const auto& k = camera_.intrinsics;
+  const KeyframeId id = keyframe.id;
+  int created = 0;
+  for (const auto& [depth, i] : by_depth) {
+    if (depth > camera_.close_depth_m && created >= options_.min_new_points) break;
+    const Keypoint& kp = keyframe.features.keypoints[i];
+    const Eigen::Vector3d in_cam((kp.x - k.cx) * depth / k.fx, (kp.y - k.cy) * depth / k.fy, depth);
+    const PointId pid = map_.AddPoint(odom_from_cam * in_cam, id, i);
+    map_.UpdatePointStats(pid, level_scales_);
+    recent_points_.push_back(pid);
+    recent_created_at_[pid] = id;
+    ++created;
+  }
+  return created;
+}
+
+namespace {
+
+// Projects `points` into keyframe `target` and adds an observation at the free keypoint of least
+// descriptor distance near the projection. Returns the number added.
+int AssociateInto(LocalMap* map, const std::vector<PointId>& points, KeyframeId target,
+                  const TrackingCamera& camera, const std::vector<float>& level_scales,
+                  float radius_px, int max_bits) {
+  const MapKeyframe* kf = map->keyframe(target);
+  if (kf == nullptr) return 0;
+  const Eigen::Vector3d centre = kf->CentreInOdom();
+  const auto& k = camera.intrinsics;
+  const int levels = static_cast<int>(level_scales.size());
+  const float log_scale = levels > 1 ? std::log(level_scales[1]) : 1.0F;
+  std::vector<int> candidates;
+  std::vector<std::pair<PointId, int>> to_add;
+  std::set<int> taken;
+  for (const PointId pid : points) {
+    const MapPoint* p = map->point(pid);
+    if (p == nullptr || p->KeypointIn(target) >= 0) continue;
+    const Eigen::Vector3d in_cam = kf->cam_from_odom * p->point_in_odom;
+    if (in_cam.z() <= 1e-3) continue;
+    const double u = k.fx * in_cam.x() / in_cam.z() + k.cx;
+    const double v = k.fy * in_cam.y() / in_cam.z() + k.cy;
+    if (u < 0 || v < 0 || u > camera.width - 1 || v > camera.height - 1) continue;
+    const Eigen::Vector3d ray = p->point_in_odom - centre;
+    const double distance = ray.norm();
+    if (p->max_distance_m > 0.0F &&
+        (distance < 0.8 * p->min_distance_m || distance > 1.2 * p->max_distance_m)) {
+      continue;
+    }
+    if (ray.dot(p->normal) < 0.5 * distance) continue;
+    int octave = 0;
+    if (p->max_distance_m > 0.0F && levels > 1) {
+      octave = static_cast<int>(std::ceil(std::log(p->max_distance_m / distance) / log_scale));
+      octave = std::clamp(octave, 0, levels - 1);
+    }
+    kf->grid->Query(static_cast<float>(u), static_cast<float>(v),
+                    radius_px * level_scales[octave], octave - 1, octave + 1, &candidates);
+    int best_bits = max_bits + 1;
+    int best = -1;
+    for (const int c : candidates) {
+      if (kf->point_ids[c].valid() || taken.count(c) > 0) continue;
+      const int bits = HammingDistance(p->descriptor.ptr<uchar>(),
+                                       kf->features.descriptors.ptr<uchar>(c), 32);
+      if (bits < best_bits) {
+        best_bits = bits;
+        best = c;
+      }
+    }
+    if (best < 0) continue;
+    taken.insert(best);
+    to_add.emplace_back(pid, best);
+  }
+  int added = 0;
+  for (const auto& [pid, kp] : to_add) {
+    if (map->AddObservation(pid, target, kp)) {
+      map->UpdatePointStats(pid, level_scales);
+      ++added;
+    }
+  }
+  return added;
+}
+
+std::vector<PointId> PointsOf(const MapKeyframe& kf) {
+  std::vector<PointId> ids;
+  for (const PointId& id : kf.point_ids) {
+    if (id.valid()) ids.push_back(id);
+  }
+  return ids;
+}
+
+}  // namespace
+
+int LocalMapper::AssociateWithNeighbours(KeyframeId id) {
+  std::vector<KeyframeId> neighbours;
+  for (const auto& [nb, n] : map_.Covisible(id, 1, options_.covisible_keyframes)) {
+    neighbours.push_back(nb);
+  }
+  int added = 0;
+  const std::vector<PointId> own = PointsOf(*map_.keyframe(id));
+  for (const KeyframeId nb : neighbours) {
+    added += AssociateInto(&map_, own, nb, camera_, level_scales_, options_.search_radius_px,
+                           options_.max_descriptor_bits);
+  }
+  for (const KeyframeId nb : neighbours) {
+    const MapKeyframe* other = map_.keyframe(nb);
+    if (other == nullptr) continue;
+    added += AssociateInto(&map_, PointsOf(*other), id, camera_, level_scales_,
+                           options_.search_radius_px, options_.max_descriptor_bits);
+  }
+  return added;
+}
+
+int LocalMapper::CullRecentPoints(KeyframeId id) {
+  int culled = 0;
+  std::vector<PointId> keep;
+  for (const PointId pid : recent_points_) {
+    const MapPoint* p = map_.point(pid);
+    if (p == nullptr) {
+      recent_created_at_.erase(pid);
+      continue;
+    }
+    // Keyframes inserted since the point's creation (ids grow with insertion order).
+    int age = 0;
+    const KeyframeId created = recent_created_at_[pid];
+    for (auto it = map_.keyframes().upper_bound(created); it != map_.keyframes().end(); ++it) {
+      ++age;
+      if (it->first == id) break;
+    }
+    if (age >= 2 && p->NumObservations() < 2) {
+      map_.RemovePoint(pid);
+      recent_created_at_.erase(pid);
+      ++culled;
+    } else if (age >= 3) {
+      recent_created_at_.erase(pid);
+    } else {
+      keep.push_back(pid);
+    }
+  }
+  recent_points_ = std::move(keep);
+  return culled;
+}
+
+void LocalMapper::RunLocalBundle(KeyframeId id, MapperStats* stats) {
+  if (map_.keyframes().size() < 2) return;
+  Stopwatch watch;
+  std::vector<KeyframeId> free_ids = {id};
+  for (const auto& [nb, n] : map_.Covisible(id, 1, options_.covisible_keyframes)) {
+    free_ids.push_back(nb);
+  }
+  std::map<KeyframeId, int> kf_index;
+  optim::BundleProblem problem;
+  problem.intrinsics = camera_.intrinsics;
+  for (const KeyframeId kid : free_ids) {
+    kf_index[kid] = static_cast<int>(problem.keyframes.size());
+    problem.keyframes.push_back({map_.keyframe(kid)->cam_from_odom, kid == oldest_of_map_});
+  }
+  std::map<PointId, int> point_index;
+  std::vector<PointId> point_ids;
+  for (const KeyframeId kid : free_ids) {
+    for (const PointId pid : map_.keyframe(kid)->point_ids) {
+      if (!pid.valid() || point_index.count(pid) > 0) continue;
+      point_index[pid] = static_cast<int>(point_ids.size());
+      point_ids.push_back(pid);
+      problem.points.push_back({map_.point(pid)->point_in_odom, false});
+    }
+  }
+  std::vector<std::pair<PointId, KeyframeId>> observation_keys;
+  bool any_fixed = false;
+  for (size_t pi = 0; pi < point_ids.size(); ++pi) {
+    const MapPoint* p = map_.point(point_ids[pi]);
+    for (const auto& [kid, kp] : p->observations) {
+      auto it = kf_index.find(kid);
+      if (it == kf_index.end()) {
+        const MapKeyframe* fixed = map_.keyframe(kid);
+        it = kf_index.emplace(kid, static_cast<int>(problem.keyframes.size())).first;
+        problem.keyframes.push_back({fixed->cam_from_odom, true});
+      }
+      const MapKeyframe* kf = map_.keyframe(kid);
+      optim::BundleObservation obs;
+      obs.keyframe = it->second;
+      obs.point = static_cast<int>(pi);
+      const Keypoint& key = kf->features.keypoints[kp];
+      obs.observation.pixel = Eigen::Vector2d(key.x, key.y);
+      obs.observation.right_u = kf->depth_m[kp] > 0.0F ? kf->right_u[kp] : -1.0;
+      obs.observation.sigma_px = key.scale;
+      problem.observations.push_back(obs);
+      observation_keys.emplace_back(point_ids[pi], kid);
+    }
+  }
+  for (const auto& kf : problem.keyframes) any_fixed = any_fixed || kf.fixed;
+  if (!any_fixed) problem.keyframes[kf_index[oldest_of_map_.valid() ? oldest_of_map_ : id]].fixed = true;
+  const optim::BundleResult result = optim::SolveBundle(problem, options_.bundle);
+  if (result.success) {
+    for (const auto& [kid, index] : kf_index) {
+      if (!problem.keyframes[index].fixed) {
+        map_.mutable_keyframe(kid)->cam_from_odom = result.cam_from_odom[index];
+      }
+    }
+    for (size_t pi = 0; pi < point_ids.size(); ++pi) {
+      map_.mutable_point(point_ids[pi])->point_in_odom = result.points_in_odom[pi];
+    }
+    for (size_t o = 0; o < observation_keys.size(); ++o) {
+      if (!result.observation_inliers[o]) {
+        map_.RemoveObservation(observation_keys[o].first, observation_keys[o].second);
+        ++stats->bundle_outliers;
+      }
+    }
+    for (const PointId pid : point_ids) map_.UpdatePointStats(pid, level_scales_);
+  }
+  stats->local_ba_ms = watch.ElapsedMs();
+}
+
+int LocalMapper::CullKeyframes(KeyframeId id) {
+  int culled = 0;
+  for (const auto& [kid, n] : map_.Covisible(id, 1, options_.covisible_keyframes)) {
+    if (kid == oldest_of_map_ || kid == id) continue;
+    const MapKeyframe* kf = map_.keyframe(kid);
+    if (kf == nullptr) continue;
+    int points = 0;
+    int redundant = 0;
+    for (size_t i = 0; i < kf->point_ids.size(); ++i) {
+      const PointId pid = kf->point_ids[i];
+      if (!pid.valid()) continue;
+      if (kf->depth_m[i] <= 0.0F || kf->depth_m[i] > camera_.close_depth_m) continue;
+      ++points;
+      const MapPoint* p = map_.point(pid);
+      const int octave = kf->features.keypoints[i].octave;
+      int seen = 0;
+      for (const auto& [other, kp] : p->observations) {
+        if (other == kid) continue;
+        const MapKeyframe* okf = map_.keyframe(other);
+        if (okf != nullptr && okf->features.keypoints[kp].octave <= octave + 1) ++seen;
+        if (seen >= 3) break;
+      }
+      if (seen >= 3) ++redundant;
+    }
+    if (points > 0 && redundant > options_.redundant_fraction * points) {
+      Retire(kid, true);
+      ++culled;
+    }
+  }
+  return culled;
+}
+
+}  // namespace vloc::tracking

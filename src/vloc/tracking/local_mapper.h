@@ -1,0 +1,108 @@
+#pragma once
+
+// The local mapper's algorithm, one keyframe at a time, as a plain class a test can drive on one
+// thread (the pipeline runs it on its own thread). Per keyframe (ORB-SLAM's LocalMapping, with
+// stereo/RGB-D points, Mur-Artal and Tardos, T-RO 2017):
+//   1. insert the keyframe with the associations tracking found (points that were removed in the
+//      meantime are skipped);
+//   2. new points from stereo/depth for keypoints without one: all within close_depth_m, and the
+//      nearest ones up to min_new_points;
+//   3. multi-view association: the keyframe's points are projected into its covisible keyframes
+//      and matched to their free keypoints, and theirs into it (paper Sec. III-D: "each keypoint
+//      is matched with the corresponding keypoints in adjacent frames");
+//   4. culling of recent points seen by fewer than two keyframes two keyframes after creation;
+//   5. local BA (optim/bundle_adjustment.h; paper eq. 4-5 for the points, with the window's
+//      poses): the keyframe and its covisible keyframes are free, other keyframes observing their
+//      points are fixed, and the oldest keyframe of a map is always fixed (it pins the odom
+//      frame); outlier observations are removed;
+//   6. culling of redundant keyframes (90 % of their points seen by >= 3 other keyframes at the
+//      same or a finer scale), and of keyframes beyond the window size (oldest first).
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <vector>
+
+#include "vloc/optim/bundle_adjustment.h"
+#include "vloc/tracking/local_map.h"
+#include "vloc/tracking/tracking_frame.h"
+
+namespace vloc::tracking {
+
+// A keyframe as tracking hands it to the mapper.
+struct KeyframeRequest {
+  KeyframeId id;               // assigned by the tracker
+  bool starts_new_map = false; // first keyframe, or the first after a tracking loss
+  uint64_t map_epoch = 0;
+  TrackingFrame frame;         // with cam_from_odom and point_ids of the tracked inliers
+};
+
+struct LocalMapperOptions {
+  int min_new_points = 100;
+  int covisible_keyframes = 10;   // neighbours for the association and the BA window
+  int min_shared_points = 15;
+  float search_radius_px = 3.0F;  // multi-view association, octave 0
+  int max_descriptor_bits = 50;   // ORB-SLAM's TH_LOW for fusing
+  int max_keyframes = 40;         // window of the local map; older keyframes leave it
+  bool cull_keyframes = true;
+  double redundant_fraction = 0.9;
+  optim::BundleOptions bundle;
+  Status Validate() const;
+};
+
+struct MapperStats {
+  int new_points = 0;
+  int new_observations = 0;  // multi-view association
+  int culled_points = 0;
+  int culled_keyframes = 0;
+  int bundle_outliers = 0;
+  double local_ba_ms = 0.0;
+  double total_ms = 0.0;
+};
+
+// Final pose of a keyframe that left the map (culled or beyond the window) or is still in it.
+struct KeyframePose {
+  KeyframeId id;
+  double timestamp_s = 0.0;
+  Rigid3d cam_from_odom;
+  bool culled = false;  // removed as redundant (not a keyframe of the output)
+};
+
+class LocalMapper {
+ public:
+  LocalMapper(const LocalMapperOptions& options, const TrackingCamera& camera,
+              std::vector<float> level_scales);
+
+  MapperStats Process(KeyframeRequest request);
+
+  const LocalMap& map() const { return map_; }
+  uint64_t map_epoch() const { return map_epoch_; }
+  KeyframeId newest_keyframe() const { return newest_; }
+  std::shared_ptr<const LocalMapSnapshot> Snapshot() const;
+
+  // Poses of every keyframe ever inserted: the last estimate of those that left the map, the
+  // current one of those in it. Ordered by id.
+  std::vector<KeyframePose> AllKeyframePoses() const;
+
+ private:
+  int CreatePoints(const MapKeyframe& keyframe);
+  int AssociateWithNeighbours(KeyframeId keyframe);
+  int CullRecentPoints(KeyframeId keyframe);
+  void RunLocalBundle(KeyframeId keyframe, MapperStats* stats);
+  int CullKeyframes(KeyframeId keyframe);
+  void Retire(KeyframeId keyframe, bool culled);
+
+  LocalMapperOptions options_;
+  TrackingCamera camera_;
+  std::vector<float> level_scales_;
+  LocalMap map_;
+  uint64_t map_epoch_ = 0;
+  KeyframeId newest_;
+  KeyframeId oldest_of_map_;
+  std::vector<PointId> recent_points_;
+  std::map<PointId, KeyframeId> recent_created_at_;
+  std::map<KeyframeId, KeyframePose> retired_;
+  int64_t keyframes_processed_ = 0;
+};
+
+}  // namespace vloc::tracking

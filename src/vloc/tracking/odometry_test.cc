@@ -1,0 +1,204 @@
+// The tracking algorithms end to end on one thread (FrameBuilder -> OdometryTracker ->
+// LocalMapper), on a rendered world of textured planes with known poses.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <optional>
+#include <vector>
+
+#include "vloc/tracking/local_mapper.h"
+#include "vloc/tracking/odometry_tracker.h"
+#include "vloc/tracking/synthetic_scene.h"
+#include "vloc/tracking/tracking_frame.h"
+
+namespace vloc::tracking {
+namespace {
+
+struct RunResult {
+  std::vector<FrameOutcome> outcomes;
+  int losses = 0;
+  int new_maps = 0;
+  int keyframes = 0;
+};
+
+// Frames to render: index k is the pose poses[k]; `black` frames are all zero.
+RunResult Track(const testing::SyntheticScene& scene, SensorType sensor,
+          const std::vector<Rigid3d>& poses, const std::vector<size_t>& frame_indices,
+          const std::vector<size_t>& black, bool recover_in_local_map = true) {
+  FrameBuilderOptions frame_options;
+  frame_options.orb.num_features = 800;
+  auto builder = FrameBuilder::Create(frame_options, scene.Calibration(sensor), sensor);
+  EXPECT_TRUE(builder.ok()) << builder.status().ToString();
+  OdometryTrackerOptions tracker_options;
+  tracker_options.recover_in_local_map = recover_in_local_map;
+  if (sensor == SensorType::kStereo) tracker_options.tracker.last_frame_radius_px = 7.0F;
+  OdometryTracker tracker(tracker_options, builder->camera());
+  std::vector<float> scales;
+  for (int l = 0; l < frame_options.orb.num_levels; ++l) {
+    scales.push_back(builder->extractor().LevelScale(l));
+  }
+  LocalMapper mapper(LocalMapperOptions{}, builder->camera(), scales);
+  std::shared_ptr<const LocalMapSnapshot> snapshot;
+  RunResult run;
+  for (const size_t k : frame_indices) {
+    Frame frame = scene.MakeFrame(k, 0.1 * static_cast<double>(k), poses[k], sensor);
+    if (std::find(black.begin(), black.end(), k) != black.end()) {
+      frame.left.setTo(0);
+      if (!frame.right.empty()) frame.right.setTo(0);
+      if (!frame.depth.empty()) frame.depth.setTo(0);
+    }
+    auto tf = builder->Build(frame);
+    EXPECT_TRUE(tf.ok()) << tf.status().ToString();
+    std::optional<KeyframeRequest> request;
+    run.outcomes.push_back(tracker.Track(std::move(*tf), snapshot.get(), 0, &request));
+    if (request.has_value()) {
+      ++run.keyframes;
+      mapper.Process(std::move(*request));
+      snapshot = mapper.Snapshot();
+    }
+  }
+  run.losses = tracker.losses();
+  run.new_maps = tracker.new_maps();
+  return run;
+}
+
+double TranslationError(const FrameOutcome& outcome, const Rigid3d& world_from_cam) {
+  return (outcome.cam_from_odom.Inverse().translation - world_from_cam.translation).norm();
+}
+
+double RotationErrorDeg(const FrameOutcome& outcome, const Rigid3d& world_from_cam) {
+  return (outcome.cam_from_odom * world_from_cam).RotationAngle() * 180.0 / M_PI;
+}
+
+std::vector<size_t> Range(size_t begin, size_t end) {
+  std::vector<size_t> out;
+  for (size_t k = begin; k < end; ++k) out.push_back(k);
+  return out;
+}
+
+class OdometryTest : public ::testing::Test {
+ protected:
+  OdometryTest() : scene_(testing::SyntheticCamera{}) {}
+  testing::SyntheticScene scene_;
+};
+
+TEST_F(OdometryTest, TracksSyntheticRgbdSequenceAccurately) {
+  const std::vector<Rigid3d> poses = testing::SmoothTrajectory(30);
+  const RunResult run = Track(scene_, SensorType::kRgbd, poses, Range(0, poses.size()), {});
+  ASSERT_EQ(run.outcomes.size(), poses.size());
+  EXPECT_EQ(run.outcomes[0].state, FrameState::kNewMap);
+  EXPECT_EQ(run.losses, 0);
+  EXPECT_GE(run.keyframes, 2) << "the camera turns 10 degrees: the map must grow";
+  double sum_sq = 0;
+  for (size_t k = 0; k < poses.size(); ++k) {
+    EXPECT_NE(run.outcomes[k].state, FrameState::kLost) << "frame " << k;
+    const double e = TranslationError(run.outcomes[k], poses[k]);
+    sum_sq += e * e;
+    EXPECT_LT(RotationErrorDeg(run.outcomes[k], poses[k]), 0.3) << "frame " << k;
+  }
+  const double ate = std::sqrt(sum_sq / poses.size());
+  EXPECT_LT(ate, 0.01) << "ATE RMSE over a 0.65 m path";
+}
+
+TEST_F(OdometryTest, TracksSyntheticStereoSequence) {
+  const std::vector<Rigid3d> poses = testing::SmoothTrajectory(16);
+  const RunResult run = Track(scene_, SensorType::kStereo, poses, Range(0, poses.size()), {});
+  EXPECT_EQ(run.outcomes[0].state, FrameState::kNewMap) << "initialises on the first frame";
+  EXPECT_EQ(run.losses, 0);
+  double sum_sq = 0;
+  for (size_t k = 0; k < poses.size(); ++k) {
+    const double e = TranslationError(run.outcomes[k], poses[k]);
+    sum_sq += e * e;
+  }
+  EXPECT_LT(std::sqrt(sum_sq / poses.size()), 0.015);
+}
+
+TEST_F(OdometryTest, StandsStillWhenTheCameraDoes) {
+  std::vector<Rigid3d> poses(12, Rigid3d());
+  const RunResult run = Track(scene_, SensorType::kStereo, poses, Range(0, poses.size()), {});
+  for (const FrameOutcome& outcome : run.outcomes) {
+    EXPECT_LT(outcome.cam_from_odom.translation.norm(), 1e-3);
+    EXPECT_LT(outcome.cam_from_odom.RotationAngle(), 1e-3);
+  }
+  EXPECT_EQ(run.keyframes, 1) << "no keyframes while nothing changes";
+}
+
+// Black frames: each is a loss (reported), poses are held, and the next frame is tracked again
+// in the same local map, so the trajectory continues without a jump.
+TEST_F(OdometryTest, RecoversAfterBlackFrames) {
+  const std::vector<Rigid3d> poses = testing::SmoothTrajectory(24);
+  const RunResult run = Track(scene_, SensorType::kRgbd, poses, Range(0, poses.size()), {10, 11, 12});
+  EXPECT_EQ(run.losses, 1) << "one loss for one run of black frames";
+  for (size_t k = 10; k <= 12; ++k) {
+    EXPECT_EQ(run.outcomes[k].state, FrameState::kLost) << "frame " << k;
+    EXPECT_LT((run.outcomes[k].cam_from_odom.Inverse().translation -
+               run.outcomes[9].cam_from_odom.Inverse().translation).norm(), 1e-9)
+        << "held at the last good pose";
+  }
+  EXPECT_EQ(run.outcomes[13].state, FrameState::kRecovered);
+  for (size_t k = 13; k < poses.size(); ++k) {
+    EXPECT_NE(run.outcomes[k].state, FrameState::kLost) << "frame " << k;
+    EXPECT_LT(TranslationError(run.outcomes[k], poses[k]), 0.02) << "frame " << k;
+  }
+}
+
+// Without local-map recovery a new map starts at the last good pose: the trajectory stays
+// continuous in odom, later motion is tracked correctly relative to it.
+TEST_F(OdometryTest, StartsNewMapAfterLossWhenRecoveryIsOff) {
+  const std::vector<Rigid3d> poses = testing::SmoothTrajectory(24);
+  const RunResult run = Track(scene_, SensorType::kRgbd, poses, Range(0, poses.size()), {10, 11},
+                        /*recover_in_local_map=*/false);
+  EXPECT_EQ(run.losses, 1);
+  EXPECT_EQ(run.new_maps, 2);
+  EXPECT_EQ(run.outcomes[12].state, FrameState::kNewMap);
+  const Rigid3d held = run.outcomes[9].cam_from_odom;
+  EXPECT_LT((run.outcomes[12].cam_from_odom.Inverse().translation -
+             held.Inverse().translation).norm(), 1e-9);
+  // Relative motion after the new map is right: compare 12 -> 23 with the truth.
+  const Rigid3d est = run.outcomes[23].cam_from_odom * run.outcomes[12].cam_from_odom.Inverse();
+  const Rigid3d truth = poses[23].Inverse() * poses[12];
+  EXPECT_LT((est.translation - truth.translation).norm(), 0.01);
+  for (size_t k = 12; k < poses.size(); ++k) {
+    EXPECT_NE(run.outcomes[k].state, FrameState::kLost) << "frame " << k;
+  }
+}
+
+// A dropped run of frames (a gap of 6 frames' motion): tracked through or recovered, never left
+// lost, and back on the true trajectory.
+TEST_F(OdometryTest, SurvivesDroppedRunOfFrames) {
+  const std::vector<Rigid3d> poses = testing::SmoothTrajectory(30);
+  std::vector<size_t> indices = Range(0, 12);
+  for (size_t k = 18; k < 30; ++k) indices.push_back(k);
+  const RunResult run = Track(scene_, SensorType::kRgbd, poses, indices, {});
+  ASSERT_EQ(run.outcomes.size(), indices.size());
+  for (size_t i = 0; i < indices.size(); ++i) {
+    if (i == 12) continue;  // the frame after the gap may be a reported loss
+    EXPECT_NE(run.outcomes[i].state, FrameState::kLost) << "frame " << indices[i];
+  }
+  EXPECT_LE(run.losses, 1);
+  EXPECT_LT(TranslationError(run.outcomes.back(), poses.back()), 0.03);
+}
+
+TEST(OdometryOptionsTest, RejectsBadOptionsAndMono) {
+  OdometryTrackerOptions options;
+  EXPECT_TRUE(options.Validate().ok());
+  options.tracker.min_inliers = 1;
+  EXPECT_FALSE(options.Validate().ok());
+  FrameBuilderOptions frame_options;
+  frame_options.min_depth_m = -1;
+  EXPECT_FALSE(frame_options.Validate().ok());
+  testing::SyntheticScene scene(testing::SyntheticCamera{});
+  EXPECT_FALSE(
+      FrameBuilder::Create(FrameBuilderOptions{}, scene.Calibration(SensorType::kRgbd),
+                           SensorType::kMono).ok());
+  auto builder = FrameBuilder::Create(FrameBuilderOptions{}, scene.Calibration(SensorType::kRgbd),
+                                      SensorType::kRgbd);
+  ASSERT_TRUE(builder.ok());
+  Frame frame = scene.MakeFrame(0, 0.0, Rigid3d(), SensorType::kRgbd);
+  frame.depth.release();
+  EXPECT_FALSE(builder->Build(frame).ok()) << "RGB-D frame without depth";
+}
+
+}  // namespace
+}  // namespace vloc::tracking

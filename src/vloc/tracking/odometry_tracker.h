@@ -1,0 +1,96 @@
+#pragma once
+
+// The tracking side of the odometry as one plain, single-threaded state machine: motion model,
+// frame tracking (frame_tracker.h), keyframe decision (keyframe_decision.h), tracking-loss
+// detection and recovery. It never waits for the local mapper: it reads whatever snapshot of the
+// local map it is given and returns keyframe requests for the mapper.
+//
+// States: before the first frame with enough keypoints with depth it is not initialised; that
+// frame starts a map at the identity (odom = the first good frame's camera). A frame that cannot
+// be tracked (too few inliers, e.g. a black or blurred frame) is a loss: its pose is held at the
+// last good pose, and the loss is counted. The next frame is first matched to the current local
+// map around the last good pose with a wider radius ("recovered"); failing that, a frame with
+// enough depth starts a new local map at the last good pose ("new map"), so the trajectory stays
+// continuous in odom.
+
+#include <optional>
+#include <vector>
+
+#include "vloc/tracking/frame_tracker.h"
+#include "vloc/tracking/keyframe_decision.h"
+#include "vloc/tracking/local_mapper.h"
+
+namespace vloc::tracking {
+
+struct OdometryTrackerOptions {
+  FrameTrackerOptions tracker;
+  KeyframeDecisionOptions keyframes;
+  int min_depth_keypoints_for_map = 100;  // keypoints with depth needed to start a map
+  bool recover_in_local_map = true;
+  float recovery_radius_factor = 3.0F;
+  Status Validate() const;
+};
+
+enum class FrameState {
+  kNotInitialized,  // no map yet; pose is the identity
+  kNewMap,          // this frame started a local map (first frame or after a loss)
+  kTracking,
+  kRecovered,       // the first frame after a loss, tracked again in the same local map
+  kLost,            // not tracked; pose held at the last good pose
+};
+const char* FrameStateName(FrameState state);
+
+struct FrameOutcome {
+  size_t index = 0;
+  double timestamp_s = 0.0;
+  FrameState state = FrameState::kNotInitialized;
+  Rigid3d cam_from_odom;
+  // Pose relative to the reference keyframe (the newest keyframe when tracked), so that the
+  // output can follow later refinements of that keyframe: cam_from_odom = cam_from_reference *
+  // reference.cam_from_odom.
+  KeyframeId reference_keyframe;
+  Rigid3d cam_from_reference;
+  bool is_keyframe = false;
+  TrackStats track;
+};
+
+class OdometryTracker {
+ public:
+  OdometryTracker(const OdometryTrackerOptions& options, const TrackingCamera& camera);
+
+  // Tracks `frame`. `snapshot` is the latest local map snapshot (null or of an older map epoch
+  // is fine: it is then ignored); `mapper_queue` the number of keyframes the mapper has not
+  // finished. When a keyframe is to be inserted, *request is set.
+  FrameOutcome Track(TrackingFrame frame, const LocalMapSnapshot* snapshot, int mapper_queue,
+                     std::optional<KeyframeRequest>* request);
+
+  int losses() const { return losses_; }
+  int new_maps() const { return new_maps_; }
+
+ private:
+  bool StartMap(TrackingFrame* frame, FrameOutcome* outcome,
+                std::optional<KeyframeRequest>* request);
+  void MakeKeyframe(TrackingFrame* frame, bool new_map, FrameOutcome* outcome,
+                    std::optional<KeyframeRequest>* request);
+  int NumWithDepth(const TrackingFrame& frame) const;
+
+  OdometryTrackerOptions options_;
+  TrackingCamera camera_;
+  FrameTracker tracker_;
+  bool initialised_ = false;
+  bool lost_ = false;
+  std::optional<TrackingFrame> last_;
+  std::vector<TrackedPoint> last_points_;
+  Rigid3d last_good_cam_from_odom_;
+  Rigid3d velocity_;  // cam_k_from_cam_{k-1}
+  uint64_t map_epoch_ = 0;
+  int64_t next_keyframe_id_ = 0;
+  KeyframeId reference_;
+  Rigid3d reference_cam_from_odom_;
+  int reference_points_ = 0;
+  int frames_since_keyframe_ = 0;
+  int losses_ = 0;
+  int new_maps_ = 0;
+};
+
+}  // namespace vloc::tracking

@@ -1,0 +1,164 @@
+#include "vloc/tracking/tracking_frame.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <string>
+#include <utility>
+
+#include "vloc/util/timer.h"
+
+namespace vloc::tracking {
+
+optim::PixelObservation TrackingFrame::Observation(size_t i) const {
+  const Keypoint& kp = features.keypoints[i];
+  optim::PixelObservation observation;
+  observation.pixel = Eigen::Vector2d(kp.x, kp.y);
+  observation.right_u = has_depth(i) ? right_u[i] : -1.0;
+  observation.sigma_px = kp.scale;
+  return observation;
+}
+
+Eigen::Vector3d TrackingFrame::PointInCam(size_t i,
+                                          const optim::PinholeIntrinsics& intrinsics) const {
+  const Keypoint& kp = features.keypoints[i];
+  const double z = depth_m[i];
+  return {(kp.x - intrinsics.cx) * z / intrinsics.fx, (kp.y - intrinsics.cy) * z / intrinsics.fy,
+          z};
+}
+
+Status FrameBuilderOptions::Validate() const {
+  VLOC_RETURN_IF_ERROR(orb.Validate());
+  VLOC_RETURN_IF_ERROR(stereo.Validate());
+  if (right_num_features < 0) return InvalidArgument("frame: right_num_features must be >= 0");
+  if (!(rgbd_virtual_baseline_m > 0.0) || !(close_depth_baselines > 0.0)) {
+    return InvalidArgument("frame: rgbd_virtual_baseline_m and close_depth_baselines must be > 0");
+  }
+  if (!(min_depth_m > 0.0) || !(max_depth_m > min_depth_m)) {
+    return InvalidArgument("frame: need 0 < min_depth_m < max_depth_m");
+  }
+  if (!(grid_cell_px > 0.0F)) return InvalidArgument("frame: grid_cell_px must be > 0");
+  return Status::Ok();
+}
+
+FrameBuilder::FrameBuilder(const FrameBuilderOptions& options, const TrackingCamera& camera,
+                           OrbExtractor left, OrbExtractor right)
+    : options_(options),
+      camera_(camera),
+      left_extractor_(std::move(left)),
+      right_extractor_(std::move(right)) {}
+
+Result<FrameBuilder> FrameBuilder::Create(const FrameBuilderOptions& options,
+                                          const SequenceCalibration& calibration,
+                                          SensorType sensor) {
+  VLOC_RETURN_IF_ERROR(options.Validate());
+  if (sensor == SensorType::kMono) {
+    return InvalidArgument("tracking: mono sequences are not supported (stereo or RGB-D needed)");
+  }
+  const Camera& cam = calibration.camera;
+  if (cam.model() != CameraModelId::kPinhole) {
+    return InvalidArgument(std::string("tracking: needs a rectified/undistorted pinhole camera, got ") +
+                           cam.model_name());
+  }
+  VLOC_RETURN_IF_ERROR(cam.Validate());
+  TrackingCamera camera;
+  camera.sensor = sensor;
+  camera.width = cam.width();
+  camera.height = cam.height();
+  camera.intrinsics.fx = cam.fx();
+  camera.intrinsics.fy = cam.fy();
+  camera.intrinsics.cx = cam.cx();
+  camera.intrinsics.cy = cam.cy();
+  if (sensor == SensorType::kStereo) {
+    if (!(calibration.baseline_m > 0.0)) {
+      return InvalidArgument("tracking: stereo calibration without a positive baseline");
+    }
+    camera.intrinsics.baseline_m = calibration.baseline_m;
+  } else {
+    camera.intrinsics.baseline_m = options.rgbd_virtual_baseline_m;
+  }
+  camera.close_depth_m = options.close_depth_baselines * camera.intrinsics.baseline_m;
+  VLOC_ASSIGN_OR_RETURN(OrbExtractor left, OrbExtractor::Create(options.orb));
+  OrbExtractorOptions right_options = options.orb;
+  if (options.right_num_features > 0) right_options.num_features = options.right_num_features;
+  VLOC_ASSIGN_OR_RETURN(OrbExtractor right, OrbExtractor::Create(right_options));
+  return FrameBuilder(options, camera, std::move(left), std::move(right));
+}
+
+namespace {
+
+cv::Mat ToGray(const cv::Mat& image) {
+  if (image.channels() == 1) return image;
+  cv::Mat gray;
+  cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
+  return gray;
+}
+
+}  // namespace
+
+Result<TrackingFrame> FrameBuilder::Build(const Frame& frame, FrameTimings* timings) const {
+  const cv::Size size(camera_.width, camera_.height);
+  if (frame.left.empty() || frame.left.size() != size) {
+    return InvalidArgument("frame " + std::to_string(frame.index) + ": image size differs from " +
+                           "the calibration's");
+  }
+  TrackingFrame out;
+  out.index = frame.index;
+  out.timestamp_s = frame.timestamp_s;
+  FrameTimings local_timings;
+  Stopwatch watch;
+  const cv::Mat left_gray = ToGray(frame.left);
+  VLOC_ASSIGN_OR_RETURN(out.features, left_extractor_.Extract(left_gray));
+  local_timings.extraction_ms = watch.ElapsedMs();
+  const size_t n = out.features.size();
+  out.right_u.assign(n, -1.0F);
+  out.depth_m.assign(n, 0.0F);
+
+  if (camera_.sensor == SensorType::kStereo) {
+    if (frame.right.empty() || frame.right.size() != size) {
+      return InvalidArgument("frame " + std::to_string(frame.index) +
+                             ": stereo frame without a right image of the calibration's size");
+    }
+    watch.Restart();
+    const cv::Mat right_gray = ToGray(frame.right);
+    VLOC_ASSIGN_OR_RETURN(const FeatureSet right, right_extractor_.Extract(right_gray));
+    local_timings.extraction_ms += watch.ElapsedMs();
+    watch.Restart();
+    if (n > 0) {
+      VLOC_ASSIGN_OR_RETURN(StereoMatchResult stereo,
+                            MatchStereo(left_gray, right_gray, out.features, right,
+                                        camera_.intrinsics.fx, camera_.intrinsics.baseline_m,
+                                        options_.stereo));
+      out.right_u = std::move(stereo.right_u);
+      out.depth_m = std::move(stereo.depth_m);
+    }
+    local_timings.stereo_ms = watch.ElapsedMs();
+  } else {
+    if (frame.depth.empty() || frame.depth.size() != size || frame.depth.type() != CV_32FC1) {
+      return InvalidArgument("frame " + std::to_string(frame.index) +
+                             ": RGB-D frame without a CV_32FC1 depth image of the image's size");
+    }
+    watch.Restart();
+    const double bf = camera_.intrinsics.fx * camera_.intrinsics.baseline_m;
+    for (size_t i = 0; i < n; ++i) {
+      const Keypoint& kp = out.features.keypoints[i];
+      const int u = static_cast<int>(std::lround(kp.x));
+      const int v = static_cast<int>(std::lround(kp.y));
+      if (u < 0 || v < 0 || u >= size.width || v >= size.height) continue;
+      const float z = frame.depth.at<float>(v, u);
+      if (!(z >= options_.min_depth_m && z <= options_.max_depth_m)) continue;
+      out.depth_m[i] = z;
+      out.right_u[i] = static_cast<float>(kp.x - bf / z);
+    }
+    local_timings.stereo_ms = watch.ElapsedMs();
+  }
+  out.grid = std::make_shared<const KeypointGrid>(out.features.keypoints, options_.grid_cell_px);
+  out.point_ids.assign(n, PointId());
+  out.level_sigma.resize(left_extractor_.options().num_levels);
+  for (int l = 0; l < left_extractor_.options().num_levels; ++l) {
+    out.level_sigma[l] = left_extractor_.LevelScale(l);
+  }
+  if (timings != nullptr) *timings = local_timings;
+  return out;
+}
+
+}  // namespace vloc::tracking
