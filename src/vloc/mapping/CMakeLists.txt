@@ -1,0 +1,15 @@
+# Map building: keyframes, depth, association, triangulation and refinement into a PriorMap;
+# COLMAP sparse-model reading for import.
+vloc_add_library(mapping
+  SOURCES colmap_model.cc global_descriptor.cc keyframe_depth.cc map_builder.cc sequence_mapper.cc
+  PUBLIC_DEPS vloc::map vloc::dataset vloc::features vloc::camera vloc::geometry vloc::util opencv_core Eigen3::Eigen
+  PRIVATE_DEPS vloc::matching vloc::optim)
+
+vloc_add_test(NAME vloc_mapping_test
+  SOURCES mapping_test.cc
+  DEPS vloc::mapping vloc::map vloc::testing)
+
+# Accuracy of a map built on the synthetic world against its exact geometry (a measurement tool).
+add_executable(vloc_mapping_synth_accuracy synth_map_accuracy.cc)
+target_link_libraries(vloc_mapping_synth_accuracy PRIVATE vloc::map vloc::synth)
+vloc_set_warnings(vloc_mapping_synth_accuracy)

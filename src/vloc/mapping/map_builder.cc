@@ -1,0 +1,405 @@
+#include "vloc/mapping/map_builder.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+#include <unordered_map>
+
+#include "vloc/geometry/triangulation.h"
+#include "vloc/mapping/global_descriptor.h"
+#include "vloc/matching/descriptor_matcher.h"
+#include "vloc/matching/keypoint_grid.h"
+#include "vloc/matching/projection_matcher.h"
+#include "vloc/optim/bundle_adjustment.h"
+#include "vloc/util/timer.h"
+
+namespace vloc {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / M_PI;
+
+// Union-find over global keypoint indices (offset of the keyframe + keypoint index).
+class DisjointSets {
+ public:
+  explicit DisjointSets(size_t n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0); }
+  size_t Find(size_t x) {
+    while (parent_[x] != x) {
+      parent_[x] = parent_[parent_[x]];
+      x = parent_[x];
+    }
+    return x;
+  }
+  void Union(size_t a, size_t b) {
+    a = Find(a);
+    b = Find(b);
+    if (a != b) parent_[std::max(a, b)] = std::min(a, b);
+  }
+
+ private:
+  std::vector<size_t> parent_;
+};
+
+struct Observation {
+  int keyframe = 0;
+  int keypoint = 0;
+};
+
+// Undistorted pixel (pinhole part of the camera) and normalised coordinates of every keypoint.
+struct UndistortedKeyframe {
+  std::vector<Eigen::Vector2d> normalized;  // x/z, y/z of the ray
+  std::vector<char> valid;                  // ray in front of the camera
+};
+
+UndistortedKeyframe Undistort(const Camera& camera, const FeatureSet& features) {
+  UndistortedKeyframe out;
+  out.normalized.resize(features.size());
+  out.valid.assign(features.size(), 0);
+  for (size_t k = 0; k < features.size(); ++k) {
+    const Eigen::Vector3d ray =
+        camera.Unproject(Eigen::Vector2d(features.keypoints[k].x, features.keypoints[k].y));
+    if (ray.z() > 1e-6 && ray.allFinite()) {
+      out.normalized[k] = ray.head<2>() / ray.z();
+      out.valid[k] = 1;
+    }
+  }
+  return out;
+}
+
+float DescriptorDistance(const cv::Mat& descriptors, int a, int b, DescriptorType type) {
+  if (type == DescriptorType::kBinary) {
+    return static_cast<float>(
+        HammingDistance(descriptors.ptr<uchar>(a), descriptors.ptr<uchar>(b), descriptors.cols));
+  }
+  return static_cast<float>(cv::norm(descriptors.row(a), descriptors.row(b), cv::NORM_L2));
+}
+
+}  // namespace
+
+Status MapBuildOptions::Validate() const {
+  if (association_window < 1) return InvalidArgument("map build: association_window must be >= 1");
+  if (!(projection_radius_px > 0)) return InvalidArgument("map build: projection_radius_px must be > 0");
+  if (!(ratio > 0 && ratio <= 1)) return InvalidArgument("map build: ratio must be in (0, 1]");
+  if (!(epipolar_max_px > 0)) return InvalidArgument("map build: epipolar_max_px must be > 0");
+  if (min_views < 2) return InvalidArgument("map build: min_views must be >= 2");
+  if (!(min_parallax_deg >= 0)) return InvalidArgument("map build: min_parallax_deg must be >= 0");
+  if (!(max_reprojection_error_px > 0))
+    return InvalidArgument("map build: max_reprojection_error_px must be > 0");
+  if (!(pixel_sigma_px > 0)) return InvalidArgument("map build: pixel_sigma_px must be > 0");
+  if (!(virtual_baseline_m > 0)) return InvalidArgument("map build: virtual_baseline_m must be > 0");
+  if (!(max_depth_m > 0)) return InvalidArgument("map build: max_depth_m must be > 0");
+  return Status::Ok();
+}
+
+Result<PriorMap> BuildMap(const Camera& camera, const std::vector<MappingKeyframe>& keyframes,
+                          const MapBuildOptions& options, MapBuildStats* stats) {
+  VLOC_RETURN_IF_ERROR(options.Validate());
+  VLOC_RETURN_IF_ERROR(camera.Validate());
+  if (keyframes.empty()) return InvalidArgument("map build: no keyframes");
+  const FeatureSet& first = keyframes.front().features;
+  const DescriptorType type = first.descriptor_type;
+  const int dim = first.descriptors.cols;
+  const int cv_type = type == DescriptorType::kFloat ? CV_32FC1 : CV_8UC1;
+  std::vector<size_t> offsets(keyframes.size() + 1, 0);
+  for (size_t i = 0; i < keyframes.size(); ++i) {
+    const MappingKeyframe& kf = keyframes[i];
+    const FeatureSet& f = kf.features;
+    if (f.descriptor_type != type || f.model != first.model ||
+        (f.size() > 0 && (f.descriptors.cols != dim || f.descriptors.type() != cv_type))) {
+      return InvalidArgument("map build: keyframe " + std::to_string(i) + " (" + kf.name +
+                             ") has features of another type or width than the first");
+    }
+    if (static_cast<size_t>(f.descriptors.rows) != f.size()) {
+      return InvalidArgument("map build: keyframe " + std::to_string(i) +
+                             ": descriptor rows differ from the keypoint count");
+    }
+    if (!kf.depth_m.empty() && kf.depth_m.size() != f.size()) {
+      return InvalidArgument("map build: keyframe " + std::to_string(i) +
+                             ": depth_m must be empty or have one value per keypoint");
+    }
+    offsets[i + 1] = offsets[i] + f.size();
+  }
+  MapBuildStats local_stats;
+  MapBuildStats& st = stats ? *stats : local_stats;
+  st = MapBuildStats();
+  st.keyframes = static_cast<int>(keyframes.size());
+
+  const double fx = camera.fx(), fy = camera.fy(), cx = camera.cx(), cy = camera.cy();
+  const bool is_binary = type == DescriptorType::kBinary;
+  std::vector<UndistortedKeyframe> undistorted;
+  undistorted.reserve(keyframes.size());
+  for (const MappingKeyframe& kf : keyframes) undistorted.push_back(Undistort(camera, kf.features));
+  auto depth_of = [&](size_t i, size_t k) -> double {
+    const auto& d = keyframes[i].depth_m;
+    if (d.empty() || !undistorted[i].valid[k]) return 0.0;
+    const double z = d[k];
+    return (z > 0 && z <= options.max_depth_m) ? z : 0.0;
+  };
+
+  // 1. Association.
+  Stopwatch association_clock;
+  DisjointSets sets(offsets.back());
+  std::vector<KeypointGrid> grids;
+  grids.reserve(keyframes.size());
+  for (const MappingKeyframe& kf : keyframes) grids.emplace_back(kf.features.keypoints, 16.0F);
+  ProjectionMatchOptions projection_options;
+  projection_options.radius_px = static_cast<float>(options.projection_radius_px);
+  projection_options.ratio = options.ratio;
+  projection_options.scale_factor = is_binary ? 1.2F : 1.0F;
+  projection_options.max_distance = is_binary ? options.max_binary_distance : options.max_float_distance;
+  DescriptorMatchOptions descriptor_options;
+  descriptor_options.ratio = options.ratio;
+  descriptor_options.mutual = true;
+  descriptor_options.max_distance = projection_options.max_distance;
+  for (size_t i = 1; i < keyframes.size(); ++i) {
+    const FeatureSet& target = keyframes[i].features;
+    if (target.empty()) continue;
+    const size_t j_begin = i > static_cast<size_t>(options.association_window)
+                               ? i - options.association_window : 0;
+    for (size_t j = j_begin; j < i; ++j) {
+      const FeatureSet& source = keyframes[j].features;
+      if (source.empty()) continue;
+      const Rigid3d i_from_j = keyframes[i].cam_from_map * keyframes[j].cam_from_map.Inverse();
+      std::vector<int> lifted;
+      std::vector<ProjectedPoint> predictions;
+      for (size_t k = 0; k < source.size(); ++k) {
+        const double z = depth_of(j, k);
+        if (z <= 0) continue;
+        const Eigen::Vector3d p_j(undistorted[j].normalized[k].x() * z,
+                                  undistorted[j].normalized[k].y() * z, z);
+        Eigen::Vector2d pixel;
+        if (camera.Project(i_from_j * p_j, &pixel) != ProjectionStatus::kSuccessful) continue;
+        lifted.push_back(static_cast<int>(k));
+        predictions.push_back({static_cast<float>(pixel.x()), static_cast<float>(pixel.y()),
+                               is_binary ? source.keypoints[k].octave : -1});
+      }
+      if (!lifted.empty()) {
+        cv::Mat query(static_cast<int>(lifted.size()), dim, cv_type);
+        for (size_t q = 0; q < lifted.size(); ++q) source.descriptors.row(lifted[q]).copyTo(query.row(static_cast<int>(q)));
+        VLOC_ASSIGN_OR_RETURN(const std::vector<Match> matches,
+                              MatchByProjection(query, predictions, target, grids[i], projection_options));
+        for (const Match& m : matches) sets.Union(offsets[j] + lifted[m.query], offsets[i] + m.train);
+        continue;
+      }
+      if (!keyframes[j].depth_m.empty()) continue;  // depth keyframe without usable depths
+      // Monocular: descriptor matches that satisfy the epipolar constraint.
+      VLOC_ASSIGN_OR_RETURN(const std::vector<Match> matches,
+                            MatchFeatures(source, target, descriptor_options));
+      const Eigen::Matrix3d essential = Skew(i_from_j.translation) * i_from_j.rotation.toRotationMatrix();
+      for (const Match& m : matches) {
+        if (!undistorted[j].valid[m.query] || !undistorted[i].valid[m.train]) continue;
+        const Eigen::Vector3d xj = undistorted[j].normalized[m.query].homogeneous();
+        const Eigen::Vector3d xi = undistorted[i].normalized[m.train].homogeneous();
+        const Eigen::Vector3d line = essential * xj;
+        const double norm = line.head<2>().norm();
+        if (!(norm > 0)) continue;
+        const double distance_px = std::abs(xi.dot(line)) / norm * 0.5 * (fx + fy);
+        if (distance_px <= options.epipolar_max_px) sets.Union(offsets[j] + m.query, offsets[i] + m.train);
+      }
+    }
+  }
+  // Tracks: keypoints grouped by root; tracks with two keypoints of one keyframe lose those.
+  std::unordered_map<size_t, std::vector<Observation>> by_root;
+  for (size_t i = 0; i < keyframes.size(); ++i) {
+    for (size_t k = 0; k < keyframes[i].features.size(); ++k) {
+      const size_t g = offsets[i] + k;
+      by_root[sets.Find(g)].push_back({static_cast<int>(i), static_cast<int>(k)});
+    }
+  }
+  std::vector<std::vector<Observation>> tracks;
+  std::vector<size_t> roots;
+  for (const auto& entry : by_root) {
+    if (entry.second.size() < 2) continue;
+    roots.push_back(entry.first);
+  }
+  std::sort(roots.begin(), roots.end());  // deterministic order
+  for (size_t root : roots) {
+    const std::vector<Observation>& all = by_root[root];
+    std::unordered_map<int, int> per_keyframe;
+    for (const Observation& o : all) ++per_keyframe[o.keyframe];
+    std::vector<Observation> track;
+    for (const Observation& o : all) {
+      if (per_keyframe[o.keyframe] == 1 && undistorted[o.keyframe].valid[o.keypoint]) track.push_back(o);
+    }
+    if (static_cast<int>(track.size()) >= options.min_views) tracks.push_back(std::move(track));
+  }
+  st.tracks = static_cast<long long>(tracks.size());
+  st.association_ms = association_clock.ElapsedMs();
+
+  // 2. Triangulation.
+  Stopwatch triangulation_clock;
+  TriangulationOptions tri_options;
+  tri_options.min_parallax_deg = 0.0;  // checked below, only for points without depth
+  optim::BundleProblem problem;
+  problem.intrinsics = {fx, fy, cx, cy, options.virtual_baseline_m};
+  for (const MappingKeyframe& kf : keyframes) problem.keyframes.push_back({kf.cam_from_map, true});
+  std::vector<int> track_of_point;
+  std::vector<size_t> first_observation;  // index into problem.observations per point
+  for (size_t t = 0; t < tracks.size(); ++t) {
+    const std::vector<Observation>& track = tracks[t];
+    std::vector<Rigid3d> poses;
+    std::vector<Eigen::Vector2d> rays;
+    Eigen::Vector3d depth_point = Eigen::Vector3d::Zero();
+    double best_depth = 0.0;
+    for (const Observation& o : track) {
+      poses.push_back(keyframes[o.keyframe].cam_from_map);
+      rays.push_back(undistorted[o.keyframe].normalized[o.keypoint]);
+      const double z = depth_of(o.keyframe, o.keypoint);
+      if (z > 0 && (best_depth == 0.0 || z < best_depth)) {
+        best_depth = z;
+        const Eigen::Vector3d p_cam(rays.back().x() * z, rays.back().y() * z, z);
+        depth_point = keyframes[o.keyframe].cam_from_map.Inverse() * p_cam;
+      }
+    }
+    const TriangulationResult tri = TriangulateLinearNormalized(poses, rays, tri_options);
+    Eigen::Vector3d point;
+    if (best_depth > 0) {
+      // A depth is a direct measurement; the linear solution is used only when it has parallax.
+      point = (tri.ok() && tri.parallax_deg >= options.min_parallax_deg) ? tri.point_in_world : depth_point;
+    } else {
+      if (!tri.ok() || tri.parallax_deg < options.min_parallax_deg) continue;
+      point = tri.point_in_world;
+    }
+    if (!point.allFinite()) continue;
+    first_observation.push_back(problem.observations.size());
+    track_of_point.push_back(static_cast<int>(t));
+    const int point_index = static_cast<int>(problem.points.size());
+    problem.points.push_back({point, false});
+    for (const Observation& o : track) {
+      optim::BundleObservation obs;
+      obs.keyframe = o.keyframe;
+      obs.point = point_index;
+      const Eigen::Vector2d& n = undistorted[o.keyframe].normalized[o.keypoint];
+      obs.observation.pixel = Eigen::Vector2d(fx * n.x() + cx, fy * n.y() + cy);
+      obs.observation.sigma_px = options.pixel_sigma_px;
+      const double z = depth_of(o.keyframe, o.keypoint);
+      if (z > 0) obs.observation.right_u = obs.observation.pixel.x() - fx * options.virtual_baseline_m / z;
+      if (obs.observation.right_u < 0 && z > 0) obs.observation.right_u = -1;  // off the image
+      problem.observations.push_back(obs);
+    }
+  }
+  first_observation.push_back(problem.observations.size());
+  st.triangulated = static_cast<long long>(problem.points.size());
+  st.triangulation_ms = triangulation_clock.ElapsedMs();
+
+  // Refinement with the poses fixed (paper eq. 4).
+  Stopwatch refinement_clock;
+  std::vector<Eigen::Vector3d> refined(problem.points.size());
+  std::vector<char> inlier(problem.observations.size(), 1);
+  for (size_t p = 0; p < problem.points.size(); ++p) refined[p] = problem.points[p].point_in_odom;
+  if (options.refine_points && !problem.points.empty()) {
+    const optim::BundleResult result = optim::SolveBundle(problem);
+    if (result.success) {
+      refined = result.points_in_odom;
+      inlier = result.observation_inliers;
+    }
+  }
+  st.refinement_ms = refinement_clock.ElapsedMs();
+
+  // 3./4. Filtering and the map.
+  MapMetadata metadata;
+  metadata.feature_model = first.model;
+  metadata.descriptor_type = type;
+  metadata.descriptor_dim = dim;
+  metadata.cameras = {camera};
+  std::ostringstream build_options;
+  build_options << "{\"builder\":\"vloc map build\",\"association_window\":" << options.association_window
+                << ",\"projection_radius_px\":" << options.projection_radius_px
+                << ",\"min_views\":" << options.min_views
+                << ",\"max_reprojection_error_px\":" << options.max_reprojection_error_px
+                << ",\"global_descriptor\":\"l2_normalised_mean\"}";
+  metadata.build_options = build_options.str();
+  PriorMap map(metadata);
+  for (size_t i = 0; i < keyframes.size(); ++i) {
+    MapKeyframe kf;
+    kf.id = MapKeyframeId(static_cast<uint32_t>(i));
+    kf.timestamp_s = keyframes[i].timestamp_s;
+    kf.name = keyframes[i].name;
+    kf.camera = 0;
+    kf.cam_from_map = keyframes[i].cam_from_map;
+    kf.keypoints = keyframes[i].features.keypoints;
+    kf.global_descriptor = ComputeGlobalDescriptor(keyframes[i].features.descriptors, type);
+    VLOC_RETURN_IF_ERROR(map.AddKeyframe(std::move(kf)));
+  }
+  std::vector<Eigen::Vector3d> centers;
+  for (const MappingKeyframe& kf : keyframes) centers.push_back(kf.cam_from_map.Inverse().translation);
+  uint32_t next_id = 0;
+  for (size_t p = 0; p < refined.size(); ++p) {
+    const Eigen::Vector3d& x = refined[p];
+    if (!x.allFinite()) continue;
+    std::vector<Observation> kept;
+    double squared_error = 0.0;
+    bool has_depth = false;
+    for (size_t o = first_observation[p]; o < first_observation[p + 1]; ++o) {
+      if (!inlier[o]) continue;
+      const optim::BundleObservation& obs = problem.observations[o];
+      const Eigen::Vector3d in_cam = keyframes[obs.keyframe].cam_from_map * x;
+      if (in_cam.z() <= 0) continue;
+      const Eigen::Vector2d pixel(fx * in_cam.x() / in_cam.z() + cx, fy * in_cam.y() / in_cam.z() + cy);
+      squared_error += (pixel - obs.observation.pixel).squaredNorm();
+      has_depth = has_depth || obs.observation.is_stereo();
+      kept.push_back(tracks[track_of_point[p]][o - first_observation[p]]);
+    }
+    if (static_cast<int>(kept.size()) < options.min_views) continue;
+    if (std::sqrt(squared_error / kept.size()) > options.max_reprojection_error_px) continue;
+    // Viewing geometry.
+    Eigen::Vector3d mean_direction = Eigen::Vector3d::Zero();
+    double min_distance = std::numeric_limits<double>::infinity(), max_distance = 0.0;
+    std::vector<Eigen::Vector3d> directions;
+    for (const Observation& o : kept) {
+      const Eigen::Vector3d d = centers[o.keyframe] - x;
+      const double distance = d.norm();
+      min_distance = std::min(min_distance, distance);
+      max_distance = std::max(max_distance, distance);
+      directions.push_back(d / distance);
+      mean_direction += directions.back();
+    }
+    if (!(mean_direction.norm() > 0)) continue;
+    mean_direction.normalize();
+    double max_angle = 0.0, parallax = 0.0;
+    for (size_t a = 0; a < directions.size(); ++a) {
+      max_angle = std::max(max_angle, std::acos(std::clamp(directions[a].dot(mean_direction), -1.0, 1.0)));
+      for (size_t b = a + 1; b < directions.size(); ++b) {
+        parallax = std::max(parallax, std::acos(std::clamp(directions[a].dot(directions[b]), -1.0, 1.0)));
+      }
+    }
+    if (!has_depth && parallax * kRadToDeg < options.min_parallax_deg) continue;
+    // Medoid descriptor (over at most 32 observations, evenly spaced, to bound the cost).
+    const size_t n = kept.size();
+    const size_t step = n > 32 ? (n + 31) / 32 : 1;
+    std::vector<Observation> sample;
+    for (size_t s = 0; s < n; s += step) sample.push_back(kept[s]);
+    cv::Mat rows(static_cast<int>(sample.size()), dim, cv_type);
+    for (size_t s = 0; s < sample.size(); ++s) {
+      keyframes[sample[s].keyframe].features.descriptors.row(sample[s].keypoint).copyTo(rows.row(static_cast<int>(s)));
+    }
+    int medoid = 0;
+    float best_sum = std::numeric_limits<float>::infinity();
+    for (int a = 0; a < rows.rows; ++a) {
+      float sum = 0.0F;
+      for (int b = 0; b < rows.rows; ++b) sum += a == b ? 0.0F : DescriptorDistance(rows, a, b, type);
+      if (sum < best_sum) {
+        best_sum = sum;
+        medoid = a;
+      }
+    }
+    MapPoint point;
+    point.id = MapPointId(next_id++);
+    point.position_in_map = x;
+    point.mean_viewing_direction = mean_direction.cast<float>();
+    point.max_viewing_angle_deg = static_cast<float>(max_angle * kRadToDeg);
+    point.min_distance_m = static_cast<float>(min_distance);
+    point.max_distance_m = static_cast<float>(max_distance);
+    for (const Observation& o : kept) {
+      point.observations.push_back({MapKeyframeId(static_cast<uint32_t>(o.keyframe)),
+                                    static_cast<uint32_t>(o.keypoint)});
+    }
+    st.observations += static_cast<long long>(kept.size());
+    VLOC_RETURN_IF_ERROR(map.AddPoint(std::move(point), rows.row(medoid)));
+  }
+  st.points = next_id;
+  VLOC_RETURN_IF_ERROR(map.LinkObservations());
+  return map;
+}
+
+}  // namespace vloc

@@ -1,0 +1,84 @@
+#pragma once
+
+// Map building from posed keyframes (paper Sec. III-A, "Mapping"): features of every keyframe,
+// optionally with a metric depth per keypoint (stereo matching or a depth image), are associated
+// across keyframes, triangulated over all their views, refined with the poses fixed and filtered.
+//
+// Algorithm (BuildMap):
+//   1. Association, for every keyframe i and each of the `association_window` keyframes before it:
+//      - keypoints of the earlier keyframe j with a depth are lifted to 3D, projected into i and
+//        matched there by descriptor within `projection_radius_px` (projection_matcher.h);
+//      - without depth (monocular image sets) descriptors are matched mutually with a ratio test
+//        and kept when the pair satisfies the epipolar constraint of the known poses (distance
+//        to the epipolar line below `epipolar_max_px`).
+//      Matches are merged into tracks (union-find); a track that holds two keypoints of one
+//      keyframe keeps neither of them.
+//   2. Every track seen by >= `min_views` keyframes is triangulated (geometry/triangulation.h,
+//      linear over all views, with parallax and ray-error checks), then refined with every pose
+//      fixed (optim::SolveBundle, robust, paper eq. 4); observations with a depth enter as stereo
+//      observations with a virtual baseline, so the depth measurement constrains the point too.
+//   3. Points with fewer than `min_views` inlier views, a reprojection RMS above
+//      `max_reprojection_error_px` or too little parallax (monocular points) are dropped.
+//   4. Per point: the medoid descriptor of its observations, the unit mean direction from the
+//      point to its cameras with the largest angle to it, the camera distance range. Per
+//      keyframe: a global descriptor (global_descriptor.h).
+//
+// Frames: keyframe poses are cam_from_map (the map frame is the frame of the given poses).
+// Keypoints are pixels of `camera` (any model: they are undistorted to its pinhole part for the
+// geometry). Deterministic: no randomness, single-threaded.
+
+#include <string>
+#include <vector>
+
+#include "vloc/camera/camera.h"
+#include "vloc/features/types.h"
+#include "vloc/geometry/rigid3d.h"
+#include "vloc/map/prior_map.h"
+#include "vloc/util/status.h"
+
+namespace vloc {
+
+struct MappingKeyframe {
+  double timestamp_s = 0.0;
+  std::string name;
+  Rigid3d cam_from_map;
+  FeatureSet features;
+  // Empty, or one metric depth (along the camera z axis) per keypoint; <= 0 where unknown.
+  std::vector<float> depth_m;
+};
+
+struct MapBuildOptions {
+  int association_window = 6;        // earlier keyframes each keyframe is matched against
+  double projection_radius_px = 10;  // search radius around a lifted keypoint's projection
+  float ratio = 0.9F;                // descriptor ratio test (projection and mono matching)
+  float max_float_distance = 1.0F;   // L2 between L2-normalised learned descriptors
+  float max_binary_distance = 64;    // Hamming bits for ORB
+  double epipolar_max_px = 2.0;      // monocular matches: distance to the epipolar line
+  int min_views = 2;                 // keyframes a point must be seen from
+  double min_parallax_deg = 1.0;     // monocular points (without depth) need this parallax
+  double max_reprojection_error_px = 2.0;  // RMS over a point's views after refinement
+  double pixel_sigma_px = 1.0;
+  double virtual_baseline_m = 0.08;  // depth observations as stereo ones: u_r = u - fx * b / z
+  double max_depth_m = 40.0;         // depths beyond this are ignored (unreliable)
+  bool refine_points = true;
+  Status Validate() const;
+};
+
+struct MapBuildStats {
+  int keyframes = 0;
+  long long tracks = 0;             // associated tracks before triangulation
+  long long triangulated = 0;       // passed triangulation checks
+  long long points = 0;             // kept after refinement and filtering
+  long long observations = 0;
+  double association_ms = 0.0;
+  double triangulation_ms = 0.0;
+  double refinement_ms = 0.0;
+};
+
+// All keyframes share `camera`; their features must have one descriptor type and width and be
+// named by one model. Failure: kInvalidArgument for bad options, an invalid camera, no
+// keyframes, inconsistent features or a depth vector of the wrong length.
+Result<PriorMap> BuildMap(const Camera& camera, const std::vector<MappingKeyframe>& keyframes,
+                          const MapBuildOptions& options = {}, MapBuildStats* stats = nullptr);
+
+}  // namespace vloc

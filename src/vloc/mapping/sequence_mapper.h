@@ -1,0 +1,53 @@
+#pragma once
+
+// Map building from a recorded sequence (`vloc map build`) or from posed images (COLMAP import):
+// keyframe selection on the poses, features per keyframe through a caller-given extractor, depth
+// from the rectified stereo pair (features of the right image matched along the row) or from the
+// depth image, then BuildMap (map_builder.h). Monocular sequences rely on multi-view
+// triangulation alone.
+//
+// Poses: the sequence's reference poses (ReferencePoseAt, within max_pose_time_difference_s), or
+// the given trajectory (nearest pose in time, same tolerance). They are world_from_cam; the map
+// frame is that world frame.
+
+#include <functional>
+#include <string>
+
+#include "vloc/dataset/sequence.h"
+#include "vloc/mapping/keyframe_depth.h"
+#include "vloc/mapping/map_builder.h"
+
+namespace vloc {
+
+// Features of one image (CV_8UC1 or CV_8UC3 as the sequence stores it).
+using FeatureFunction = std::function<Result<FeatureSet>(const cv::Mat& image)>;
+// Called after each keyframe's features, with (done, total).
+using ProgressFunction = std::function<void(size_t, size_t)>;
+
+struct SequenceMapOptions {
+  double keyframe_distance_m = 0.3;
+  double keyframe_angle_deg = 8.0;
+  size_t max_keyframes = 0;  // 0: no limit
+  double max_pose_time_difference_s = 0.02;
+  StereoDepthOptions stereo;
+  MapBuildOptions build;
+  Status Validate() const;
+};
+
+struct SequenceMapStats {
+  size_t frames = 0;
+  size_t frames_with_pose = 0;
+  MapBuildStats build;
+  double features_ms = 0.0;  // extraction and depth, all keyframes
+  double total_ms = 0.0;
+};
+
+// Failure: FailedPrecondition-like kInvalidArgument "... has no reference poses" when neither the
+// sequence nor `poses` gives a pose for any frame; the frame loader's and extractor's statuses.
+Result<PriorMap> BuildMapFromSequence(const Sequence& sequence, const Trajectory* poses,
+                                      const FeatureFunction& extract,
+                                      const SequenceMapOptions& options,
+                                      const ProgressFunction& progress = nullptr,
+                                      SequenceMapStats* stats = nullptr);
+
+}  // namespace vloc
