@@ -8,9 +8,10 @@ add_executable(vloc
   features_eval_command.cc
   features_match_command.cc
   synth_command.cc
-  odometry_command.cc)
+  odometry_command.cc
+  map_command.cc)
 target_link_libraries(vloc PRIVATE
-  vloc::util vloc::geometry vloc::camera vloc::dataset vloc::eval vloc::viz vloc::features vloc::matching vloc::synth vloc::pipeline
+  vloc::util vloc::geometry vloc::camera vloc::dataset vloc::eval vloc::viz vloc::features vloc::matching vloc::synth vloc::pipeline vloc::map vloc::mapping
   CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
 vloc_set_warnings(vloc)
 set_target_properties(vloc PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")

@@ -37,5 +37,7 @@ void RegisterFeaturesCommands(CLI::App& root, CommandTable& table);
 void RegisterFeaturesMatchCommand(CLI::App& features_group, CommandTable& table);
 void RegisterSynthCommands(CLI::App& root, CommandTable& table);
 void RegisterOdometryCommands(CLI::App& root, CommandTable& table);
+// `vloc map build|info|export-ply|import-colmap` (map_command.cc).
+void RegisterMapCommands(CLI::App& root, CommandTable& table);
 
 }  // namespace vloc::apps

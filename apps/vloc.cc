@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   vloc::apps::RegisterFeaturesCommands(root, table);
   vloc::apps::RegisterSynthCommands(root, table);
   vloc::apps::RegisterOdometryCommands(root, table);
+  vloc::apps::RegisterMapCommands(root, table);
 
   try {
     root.parse(argc, argv);

@@ -1,0 +1,323 @@
+// `vloc map ...`: build, inspect, export and import prior maps (issue 6, paper Sec. III-A).
+//   vloc map build --sequence DIR --features NAME --out MAP [--poses FILE] [--model-dir D]
+//                  [--max-keyframes N] [--keyframe-distance M] [--keyframe-angle DEG]
+//   vloc map info MAP [--json]
+//   vloc map export-ply MAP OUT.ply [--ascii]
+//   vloc map import-colmap --model DIR --images DIR --features NAME --out MAP [--model-dir D]
+// NAME is `orb` (the handcrafted baseline map) or a learned model (xfeat, superpoint, ...).
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "command_table.h"
+#include "vloc/dataset/open_sequence.h"
+#include "vloc/dataset/trajectory_io.h"
+#include "vloc/features/model_registry.h"
+#include "vloc/features/orb_extractor.h"
+#include "vloc/map/map_io.h"
+#include "vloc/mapping/colmap_model.h"
+#include "vloc/mapping/sequence_mapper.h"
+#include "vloc/util/file.h"
+#include "vloc/util/progress.h"
+#include "vloc/util/timer.h"
+
+namespace vloc::apps {
+namespace {
+
+struct FeatureFlags {
+  std::string features = "xfeat";
+  std::string model_dir;
+  std::string backend = "ort";
+  int max_keypoints = 1000;
+};
+
+// The extractor the flags name, as a FeatureFunction (holds the extractor).
+Result<FeatureFunction> MakeFeatureFunction(const FeatureFlags& flags) {
+  if (flags.features == "orb") {
+    OrbExtractorOptions options;
+    options.num_features = flags.max_keypoints;
+    VLOC_ASSIGN_OR_RETURN(OrbExtractor orb, OrbExtractor::Create(options));
+    auto shared = std::make_shared<OrbExtractor>(std::move(orb));
+    return FeatureFunction([shared](const cv::Mat& image) { return shared->Extract(image); });
+  }
+  Result<LearnedModel> model = ParseLearnedModel(flags.features);
+  if (!model.ok()) {
+    return InvalidArgument("--features: unknown feature '" + flags.features +
+                           "' (expected orb, xfeat, superpoint, alike_t, disk or d2net)");
+  }
+  VLOC_ASSIGN_OR_RETURN(const BackendType backend, ParseBackendType(flags.backend));
+  LearnedExtractorOptions options;
+  options.model = *model;
+  options.selection.max_keypoints = flags.max_keypoints;
+  VLOC_ASSIGN_OR_RETURN(std::unique_ptr<LearnedExtractor> extractor,
+                        CreateLearnedExtractor(options, backend, BackendOptions(), flags.model_dir));
+  std::shared_ptr<LearnedExtractor> shared(std::move(extractor));
+  return FeatureFunction([shared](const cv::Mat& image) { return shared->Extract(image); });
+}
+
+void AddFeatureFlags(CLI::App* app, FeatureFlags* flags) {
+  app->add_option("--features", flags->features, "orb | xfeat | superpoint | alike_t | disk | d2net")
+      ->capture_default_str();
+  app->add_option("--model-dir", flags->model_dir, "Folder of the ONNX models (default: $VLOC_MODEL_DIR)");
+  app->add_option("--backend", flags->backend, "ort | opencv")->capture_default_str();
+  app->add_option("--max-keypoints", flags->max_keypoints, "Keypoints per keyframe")->capture_default_str();
+}
+
+std::string FeatureTag(const std::string& name) {
+  const size_t slash = name.find_last_of('/');
+  return slash == std::string::npos ? name : name.substr(slash + 1);
+}
+
+Status SaveAndSummarize(const PriorMap& map, const std::string& out, const MapBuildStats& build,
+                        double features_ms, double total_ms) {
+  VLOC_RETURN_IF_ERROR(SaveMap(map, out));
+  std::error_code error;
+  const auto bytes = std::filesystem::file_size(out, error);
+  const size_t keyframes = map.keyframes().size();
+  std::printf("map: %zu keyframes, %zu points, %zu observations, %.1f KB (%.1f KB per keyframe) -> %s\n",
+              keyframes, map.points().size(), map.num_observations(), bytes / 1024.0,
+              keyframes ? bytes / 1024.0 / keyframes : 0.0, out.c_str());
+  std::printf("time: %.1f s total, %.0f ms per keyframe (features %.0f, association %.0f, "
+              "triangulation %.0f, refinement %.0f ms in all)\n",
+              total_ms / 1000.0, keyframes ? total_ms / keyframes : 0.0, features_ms,
+              build.association_ms, build.triangulation_ms, build.refinement_ms);
+  return Status::Ok();
+}
+
+struct BuildFlags {
+  std::string sequence;
+  std::string poses;
+  std::string out;
+  size_t max_keyframes = 0;
+  double keyframe_distance_m = 0.3;
+  double keyframe_angle_deg = 8.0;
+  FeatureFlags features;
+};
+
+Status RunBuild(const BuildFlags& flags) {
+  Stopwatch total;
+  VLOC_ASSIGN_OR_RETURN(const Sequence sequence, OpenSequence(flags.sequence));
+  std::optional<Trajectory> poses;
+  if (!flags.poses.empty()) {
+    VLOC_ASSIGN_OR_RETURN(poses, ReadTrajectory(flags.poses));
+  }
+  VLOC_ASSIGN_OR_RETURN(const FeatureFunction extract, MakeFeatureFunction(flags.features));
+  SequenceMapOptions options;
+  options.max_keyframes = flags.max_keyframes;
+  options.keyframe_distance_m = flags.keyframe_distance_m;
+  options.keyframe_angle_deg = flags.keyframe_angle_deg;
+  std::unique_ptr<ProgressBar> bar;
+  const ProgressFunction progress = [&bar](size_t done, size_t count) {
+    if (!bar) bar = std::make_unique<ProgressBar>("map build", static_cast<long long>(count));
+    bar->Update(static_cast<long long>(done));
+    if (done == count) bar->Finish();
+  };
+  SequenceMapStats stats;
+  VLOC_ASSIGN_OR_RETURN(PriorMap map, BuildMapFromSequence(sequence, poses ? &*poses : nullptr,
+                                                           extract, options, progress, &stats));
+  return SaveAndSummarize(map, flags.out, stats.build, stats.features_ms, total.ElapsedMs());
+}
+
+struct ImportFlags {
+  std::string model;
+  std::string images;
+  std::string out;
+  FeatureFlags features;
+};
+
+Status RunImportColmap(const ImportFlags& flags) {
+  Stopwatch total;
+  VLOC_ASSIGN_OR_RETURN(const ColmapModel model, ReadColmapModel(flags.model));
+  if (model.images.empty()) return InvalidArgument(flags.model + ": the COLMAP model has no images");
+  if (!IsDirectory(flags.images)) return NotFound("image folder " + flags.images + " does not exist");
+  const uint32_t camera_id = model.images.front().camera_id;
+  for (const ColmapImage& image : model.images) {
+    if (image.camera_id != camera_id) {
+      return InvalidArgument(flags.model + ": images of several cameras (" + image.name +
+                             " uses camera " + std::to_string(image.camera_id) +
+                             "); import supports one shared camera");
+    }
+  }
+  const Camera& camera = model.cameras.at(camera_id);
+  VLOC_ASSIGN_OR_RETURN(const FeatureFunction extract, MakeFeatureFunction(flags.features));
+  std::vector<MappingKeyframe> keyframes;
+  ProgressBar bar("import", static_cast<long long>(model.images.size()));
+  Stopwatch features_clock;
+  for (const ColmapImage& image : model.images) {
+    const std::string path = JoinPath(flags.images, image.name);
+    if (!FileExists(path)) return NotFound("image " + path + " (named in " + flags.model + ") not found");
+    const cv::Mat pixels = cv::imread(path, cv::IMREAD_UNCHANGED);
+    if (pixels.empty()) return DataLoss(path + ": does not decode as an image");
+    if (pixels.cols != camera.width() || pixels.rows != camera.height()) {
+      return InvalidArgument(path + ": size " + std::to_string(pixels.cols) + "x" +
+                             std::to_string(pixels.rows) + " differs from its COLMAP camera's " +
+                             std::to_string(camera.width()) + "x" + std::to_string(camera.height()));
+    }
+    MappingKeyframe kf;
+    kf.timestamp_s = image.image_id;
+    kf.name = image.name;
+    kf.cam_from_map = image.cam_from_world;
+    VLOC_ASSIGN_OR_RETURN(kf.features, extract(pixels));
+    keyframes.push_back(std::move(kf));
+    bar.Update(static_cast<long long>(keyframes.size()));
+  }
+  bar.Finish();
+  const double features_ms = features_clock.ElapsedMs();
+  MapBuildStats stats;
+  MapBuildOptions options;
+  options.association_window = 10;
+  VLOC_ASSIGN_OR_RETURN(PriorMap map, BuildMap(camera, keyframes, options, &stats));
+  return SaveAndSummarize(map, flags.out, stats, features_ms, total.ElapsedMs());
+}
+
+Status RunInfo(const std::string& path, bool json) {
+  Stopwatch clock;
+  VLOC_ASSIGN_OR_RETURN(const PriorMap map, LoadMap(path));
+  const double load_ms = clock.ElapsedMs();
+  std::error_code error;
+  const double bytes = static_cast<double>(std::filesystem::file_size(path, error));
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector3d hi = -lo;
+  for (const MapPoint& p : map.points()) {
+    lo = lo.cwiseMin(p.position_in_map);
+    hi = hi.cwiseMax(p.position_in_map);
+  }
+  for (const MapKeyframe& kf : map.keyframes()) {
+    lo = lo.cwiseMin(kf.center_in_map());
+    hi = hi.cwiseMax(kf.center_in_map());
+  }
+  const size_t keyframes = map.keyframes().size(), points = map.points().size();
+  const MapMetadata& meta = map.metadata();
+  const std::string type = meta.descriptor_type == DescriptorType::kFloat ? "float" : "binary";
+  const bool empty = keyframes == 0 && points == 0;
+  if (json) {
+    nlohmann::json j;
+    j["file"] = path;
+    j["keyframes"] = keyframes;
+    j["points"] = points;
+    j["observations"] = map.num_observations();
+    j["file_bytes"] = static_cast<long long>(bytes);
+    j["feature"] = meta.feature_model;
+    j["descriptor_type"] = type;
+    j["descriptor_dim"] = meta.descriptor_dim;
+    j["cameras"] = meta.cameras.size();
+    j["bytes_per_keyframe"] = keyframes ? bytes / keyframes : 0.0;
+    j["bytes_per_point"] = points ? bytes / points : 0.0;
+    j["extent_min"] = empty ? std::vector<double>{} : std::vector<double>{lo.x(), lo.y(), lo.z()};
+    j["extent_max"] = empty ? std::vector<double>{} : std::vector<double>{hi.x(), hi.y(), hi.z()};
+    j["load_ms"] = load_ms;
+    j["build_options"] = meta.build_options;
+    std::printf("%s\n", j.dump(2).c_str());
+    return Status::Ok();
+  }
+  std::printf("map %s\n", path.c_str());
+  std::printf("  feature      %s (%s, %d)\n", meta.feature_model.c_str(), type.c_str(), meta.descriptor_dim);
+  std::printf("  keyframes    %zu\n  points       %zu\n  observations %zu\n", keyframes, points,
+              map.num_observations());
+  std::printf("  file         %.0f bytes (%.1f KB per keyframe, %.0f bytes per point)\n", bytes,
+              keyframes ? bytes / 1024.0 / keyframes : 0.0, points ? bytes / points : 0.0);
+  if (!empty) {
+    std::printf("  extent       [%.2f %.2f %.2f] .. [%.2f %.2f %.2f] m\n", lo.x(), lo.y(), lo.z(),
+                hi.x(), hi.y(), hi.z());
+  }
+  for (const Camera& camera : meta.cameras) std::printf("  camera       %s\n", camera.ToString().c_str());
+  std::printf("  loaded in    %.1f ms\n", load_ms);
+  return Status::Ok();
+}
+
+// Points in grey (tinted by height), camera centres in red; binary little-endian unless ascii.
+Status RunExportPly(const std::string& map_path, const std::string& out, bool ascii) {
+  VLOC_ASSIGN_OR_RETURN(const PriorMap map, LoadMap(map_path));
+  struct Vertex {
+    float x, y, z;
+    uint8_t r, g, b;
+  };
+  std::vector<Vertex> vertices;
+  double z_lo = std::numeric_limits<double>::infinity(), z_hi = -z_lo;
+  for (const MapPoint& p : map.points()) {
+    z_lo = std::min(z_lo, p.position_in_map.z());
+    z_hi = std::max(z_hi, p.position_in_map.z());
+  }
+  for (const MapPoint& p : map.points()) {
+    const double t = z_hi > z_lo ? (p.position_in_map.z() - z_lo) / (z_hi - z_lo) : 0.5;
+    const auto level = static_cast<uint8_t>(90 + 140 * t);
+    vertices.push_back({static_cast<float>(p.position_in_map.x()), static_cast<float>(p.position_in_map.y()),
+                        static_cast<float>(p.position_in_map.z()), level, level, static_cast<uint8_t>(255 - level / 2)});
+  }
+  for (const MapKeyframe& kf : map.keyframes()) {
+    const Eigen::Vector3d c = kf.center_in_map();
+    vertices.push_back({static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z()), 255, 0, 0});
+  }
+  std::ostringstream ply;
+  ply << "ply\nformat " << (ascii ? "ascii" : "binary_little_endian") << " 1.0\n"
+      << "comment vloc map " << FeatureTag(map_path) << ": " << map.points().size()
+      << " points, then " << map.keyframes().size() << " camera centres (red)\n"
+      << "element vertex " << vertices.size() << "\n"
+      << "property float x\nproperty float y\nproperty float z\n"
+      << "property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n";
+  std::string contents = ply.str();
+  for (const Vertex& v : vertices) {
+    if (ascii) {
+      char line[128];
+      std::snprintf(line, sizeof(line), "%.6g %.6g %.6g %d %d %d\n", v.x, v.y, v.z, v.r, v.g, v.b);
+      contents += line;
+    } else {
+      contents.append(reinterpret_cast<const char*>(&v.x), 12);
+      contents.append(reinterpret_cast<const char*>(&v.r), 3);
+    }
+  }
+  VLOC_RETURN_IF_ERROR(WriteFileAtomically(out, contents));
+  std::printf("wrote %s: %zu points and %zu camera centres\n", out.c_str(), map.points().size(),
+              map.keyframes().size());
+  return Status::Ok();
+}
+
+}  // namespace
+
+void RegisterMapCommands(CLI::App& root, CommandTable& table) {
+  CLI::App* group = root.add_subcommand("map", "Build, inspect, export and import prior maps");
+  group->require_subcommand(1);
+
+  auto build = std::make_shared<BuildFlags>();
+  CLI::App* b = table.Add(*group, "build", "Build a prior map from a posed sequence",
+                          [build] { return RunBuild(*build); });
+  b->add_option("--sequence", build->sequence, "Sequence folder")->required();
+  b->add_option("--out", build->out, "Output map file (.vmap)")->required();
+  b->add_option("--poses", build->poses, "Poses file (TUM/EuRoC/KITTI) instead of the reference poses");
+  b->add_option("--max-keyframes", build->max_keyframes, "Keep at most N keyframes (0: all)");
+  b->add_option("--keyframe-distance", build->keyframe_distance_m, "New keyframe after this many metres")
+      ->capture_default_str();
+  b->add_option("--keyframe-angle", build->keyframe_angle_deg, "... or this many degrees of rotation")
+      ->capture_default_str();
+  AddFeatureFlags(b, &build->features);
+
+  auto info = std::make_shared<std::pair<std::string, bool>>("", false);
+  CLI::App* i = table.Add(*group, "info", "Counts, size and extent of a map",
+                          [info] { return RunInfo(info->first, info->second); });
+  i->add_option("map", info->first, "Map file")->required();
+  i->add_flag("--json", info->second, "Print JSON");
+
+  auto ply = std::make_shared<std::tuple<std::string, std::string, bool>>();
+  CLI::App* e = table.Add(*group, "export-ply", "Write points and camera centres as a PLY file",
+                          [ply] { return RunExportPly(std::get<0>(*ply), std::get<1>(*ply), std::get<2>(*ply)); });
+  e->add_option("map", std::get<0>(*ply), "Map file")->required();
+  e->add_option("out", std::get<1>(*ply), "Output .ply")->required();
+  e->add_flag("--ascii", std::get<2>(*ply), "ASCII PLY instead of binary");
+
+  auto import = std::make_shared<ImportFlags>();
+  CLI::App* c = table.Add(*group, "import-colmap",
+                          "Triangulate features on the cameras and poses of a COLMAP sparse model",
+                          [import] { return RunImportColmap(*import); });
+  c->add_option("--model", import->model, "COLMAP sparse model folder (text or binary)")->required();
+  c->add_option("--images", import->images, "Image folder")->required();
+  c->add_option("--out", import->out, "Output map file (.vmap)")->required();
+  AddFeatureFlags(c, &import->features);
+}
+
+}  // namespace vloc::apps
