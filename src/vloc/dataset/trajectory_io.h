@@ -35,6 +35,8 @@ Result<TrajectoryFormat> ParseTrajectoryFormatName(const std::string& name);
 
 // Format from the first non-comment line: comma-separated with >= 8 fields -> EuRoC; 12
 // blank-separated fields -> KITTI; 8 -> TUM. An empty file or any other shape is a kParseError.
+// (4Seasons' GNSSPoses.txt is CSV too but orders the quaternion x,y,z,w and needs a scale: read it
+// through fourseasons_reader.h, not as EuRoC.)
 Result<TrajectoryFormat> DetectTrajectoryFormat(const std::string& path);
 
 // Reads `path`. `times_path` is used for KITTI only (and must be empty for the other formats).
