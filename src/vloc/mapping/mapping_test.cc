@@ -145,7 +145,8 @@ TEST(BuildMapTest, DepthPointsAreAccurate) {
   ASSERT_TRUE(map.ok()) << map.status().ToString();
   const Accuracy a = Evaluate(*map, scene);
   EXPECT_GT(a.points, 300u);
-  EXPECT_LT(a.rms_m, 0.02);
+  // Depths with 0.5 % noise (2.5 cm at 5 m) over about six views each.
+  EXPECT_LT(a.rms_m, 0.04);
   EXPECT_LT(a.wrong_fraction, 0.02);
   for (const MapPoint& p : map->points()) {
     EXPECT_GE(p.observations.size(), 2u);
@@ -207,7 +208,8 @@ TEST(KeyframeSelectionTest, DistanceAndAngle) {
   poses[5] = std::nullopt;
   poses[12] = Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ())), Eigen::Vector3d(1.2, 0, 0));
   const std::vector<size_t> selected = SelectKeyframes(poses, 0.35, 10.0);
-  const std::vector<size_t> expected = {0, 4, 8, 11, 12, 13, 17};
+  // 11 is 0.3 m from 8; 12 turned 29 degrees; 13 turned back.
+  const std::vector<size_t> expected = {0, 4, 8, 12, 13, 17};
   EXPECT_EQ(selected, expected);
   EXPECT_EQ(SelectKeyframes(poses, 0.35, 10.0, 3).size(), 3u);
 }
@@ -307,8 +309,9 @@ void ExpectTinyModel(const ColmapModel& model) {
   EXPECT_EQ(model.images[0].point3d_ids[1], -1);
   EXPECT_TRUE(model.images[1].points2d.empty());
   EXPECT_EQ(model.images[1].camera_id, 2u);
-  const Eigen::Vector3d x = model.images[1].cam_from_world * Eigen::Vector3d(1, 0, 0);
+  const Eigen::Vector3d x = model.images[1].cam_from_world.rotation * Eigen::Vector3d(1, 0, 0);
   EXPECT_NEAR(x.z(), -1.0, 1e-9);  // 90 degrees about y
+  EXPECT_NEAR(model.images[1].cam_from_world.translation.z(), 1.0, 1e-12);
   ASSERT_EQ(model.points.size(), 1u);
   EXPECT_EQ(model.points[0].track.size(), 2u);
   EXPECT_DOUBLE_EQ(model.points[0].position.z(), 3.0);
