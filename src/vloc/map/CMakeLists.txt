@@ -13,3 +13,16 @@ vloc_add_test(NAME vloc_map_test
 vloc_add_benchmark(NAME vloc_map_benchmark
   SOURCES map_benchmark.cc
   DEPS vloc::map)
+
+# libFuzzer target for DeserializeMap (clang only).
+option(VLOC_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
+if(VLOC_BUILD_FUZZERS)
+  if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    add_executable(vloc_map_io_fuzzer map_io_fuzzer.cc)
+    target_link_libraries(vloc_map_io_fuzzer PRIVATE vloc::map)
+    target_compile_options(vloc_map_io_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_options(vloc_map_io_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
+  else()
+    message(WARNING "VLOC_BUILD_FUZZERS needs clang; the fuzzers are not built")
+  endif()
+endif()
