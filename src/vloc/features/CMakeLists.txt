@@ -1,4 +1,4 @@
-# vloc_features: keypoint/descriptor types, ORB (helper file orb_extractor.*), the unified learned
+# vloc_features: keypoint/descriptor types, ORB extraction, the unified learned
 # extractor and its inference backends. ONNX Runtime is linked PRIVATE here and nowhere else; no
 # public header names an ONNX Runtime type.
 
@@ -11,7 +11,8 @@ set(vloc_features_sources
   descriptor_sampling.cc
   learned_extractor.cc
   model_registry.cc
-  homography_eval.cc)
+  homography_eval.cc
+  orb_extractor.cc)
 set(vloc_features_tests
   model_adapter_test.cc
   keypoint_selection_test.cc
@@ -19,13 +20,8 @@ set(vloc_features_tests
   learned_extractor_test.cc
   backend_test.cc
   homography_eval_test.cc
-  onnx_test_model.cc)
-if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/orb_extractor.cc")
-  list(APPEND vloc_features_sources orb_extractor.cc)
-endif()
-if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/orb_extractor_test.cc")
-  list(APPEND vloc_features_tests orb_extractor_test.cc)
-endif()
+  onnx_test_model.cc
+  orb_extractor_test.cc)
 
 # ONNX Runtime: an imported target from VLOC_ONNXRUNTIME_ROOT; without it only OpenCV DNN is built.
 set(vloc_have_ort 0)
