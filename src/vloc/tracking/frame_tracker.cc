@@ -115,11 +115,18 @@ int FrameTracker::MatchLastFrame(const TrackingFrame& frame, const TrackingFrame
 int FrameTracker::MatchLocalMap(const TrackingFrame& frame, const Rigid3d& cam_from_odom,
                                 const LocalMapSnapshot& snapshot, float radius_px,
                                 Matches* matches) const {
+  // Keypoints matched to a local map point are taken; those matched to a temporary depth point
+  // of the last frame may be re-assigned to a map point (entry index + 1; 0: free).
   std::vector<char> keypoint_used(frame.size(), 0);
+  std::vector<int> temporary_entry(frame.size(), 0);
   std::vector<char> point_used(snapshot.points.size(), 0);
   for (size_t k = 0; k < matches->keypoint.size(); ++k) {
+    if (!matches->point_id[k].valid()) {
+      temporary_entry[matches->keypoint[k]] = static_cast<int>(k) + 1;
+      continue;
+    }
     keypoint_used[matches->keypoint[k]] = 1;
-    if (matches->point_id[k].valid()) {
+    {
       const int index = snapshot.IndexOf(matches->point_id[k]);
       if (index >= 0) point_used[index] = 1;
     }
@@ -167,9 +174,15 @@ int FrameTracker::MatchLocalMap(const TrackingFrame& frame, const Rigid3d& cam_f
     if (keypoint_used[m.train]) continue;
     keypoint_used[m.train] = 1;
     const SnapshotPoint& sp = snapshot.points[query_of[m.query]];
-    matches->keypoint.push_back(m.train);
-    matches->point_in_odom.push_back(sp.point_in_odom);
-    matches->point_id.push_back(sp.id);
+    if (temporary_entry[m.train] > 0) {
+      const int k = temporary_entry[m.train] - 1;
+      matches->point_in_odom[k] = sp.point_in_odom;
+      matches->point_id[k] = sp.id;
+    } else {
+      matches->keypoint.push_back(m.train);
+      matches->point_in_odom.push_back(sp.point_in_odom);
+      matches->point_id.push_back(sp.id);
+    }
     ++added;
   }
   return added;

@@ -24,6 +24,9 @@ TEST(KeyframeDecisionTest, FollowsOrbSlamRules) {
   busy.mapper_queue = 3;
   EXPECT_FALSE(NeedNewKeyframe(busy, options)) << "queue full: tracking never waits";
   busy.mapper_queue = 1;
+  EXPECT_FALSE(NeedNewKeyframe(busy, options)) << "busy mapper: only when c1a or c1c hold";
+  busy.tracked = 100;  // below 25 % of the reference (c1c)
+  busy.inliers = 100;
   EXPECT_TRUE(NeedNewKeyframe(busy, options));
   KeyframeDecisionInput few = Tracking(10, 450);
   EXPECT_FALSE(NeedNewKeyframe(few, options)) << "too few inliers for a keyframe";
