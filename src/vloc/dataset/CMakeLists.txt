@@ -1,6 +1,5 @@
 # Dataset readers (EuRoC, KITTI, TUM RGB-D, 4Seasons, vloc's own format), the Sequence they
 # return, and trajectory IO. OpenCV decodes and rectifies images; it stops at this module.
-# stereo_rectifier.* and depth.* are written by the camera helper.
 vloc_add_library(dataset
   SOURCES
     internal/text_parsing.cc
@@ -28,4 +27,4 @@ vloc_add_test(NAME vloc_dataset_test
     tum_reader_test.cc
     kitti_reader_test.cc
     fourseasons_reader_test.cc
-  DEPS vloc::dataset vloc::testing)
+  DEPS vloc::dataset vloc::testing opencv_imgproc opencv_imgcodecs yaml-cpp)
