@@ -10,8 +10,7 @@ packages=(
   build-essential cmake ninja-build pkg-config git ca-certificates
   libopencv-dev libeigen3-dev libceres-dev libyaml-cpp-dev libcli11-dev libspdlog-dev
   nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev libnanoflann-dev
-  libegl-dev libopengl-dev libgl1-mesa-dri
-  npm
+  libegl-dev libopengl-dev libgl1-mesa-dri libegl-mesa0
 )
 
 missing=()
@@ -19,6 +18,9 @@ for package in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" \
     || missing+=("$package")
 done
+# npm fetches ONNX Runtime; a Node.js installed outside Debian brings its own npm, and Debian's
+# npm package would conflict with it.
+command -v npm >/dev/null || missing+=(npm)
 if ((${#missing[@]} > 0)); then
   sudo=""
   if [[ $(id -u) -ne 0 ]]; then sudo=sudo; fi
