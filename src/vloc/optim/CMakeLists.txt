@@ -7,3 +7,7 @@ vloc_add_library(optim
 vloc_add_test(NAME vloc_optim_test
   SOURCES reprojection_costs_test.cc pose_refinement_test.cc bundle_adjustment_test.cc
   DEPS vloc::optim)
+
+vloc_add_benchmark(NAME vloc_optim_benchmark
+  SOURCES optim_benchmark.cc
+  DEPS vloc::optim)

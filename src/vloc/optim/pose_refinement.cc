@@ -36,7 +36,7 @@ PoseRefinementResult RefinePose(const PinholeIntrinsics& intrinsics,
   };
 
   ceres::Solver::Options solver_options;
-  solver_options.linear_solver_type = ceres::DENSE_QR;
+  solver_options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   solver_options.max_num_iterations = options.iterations_per_round;
   solver_options.logging_type = ceres::SILENT;
   solver_options.num_threads = 1;
@@ -46,17 +46,15 @@ PoseRefinementResult RefinePose(const PinholeIntrinsics& intrinsics,
     const bool robust = round + 1 < options.num_rounds;
     ceres::Problem problem;
     problem.AddParameterBlock(pose.data(), kPoseSize, new Se3LeftManifold);
-    std::vector<Eigen::Vector3d> points(n);
     int active = 0;
     for (size_t i = 0; i < n; ++i) {
       if (!result.inliers[i]) continue;
-      points[i] = correspondences[i].point_in_world;
-      const PixelObservation& observation = correspondences[i].observation;
+      const PoseCorrespondence& c = correspondences[i];
       ceres::LossFunction* loss =
-          robust ? new ceres::HuberLoss(std::sqrt(threshold(observation))) : nullptr;
-      problem.AddResidualBlock(ReprojectionCost::Create(intrinsics, observation), loss, pose.data(),
-                               points[i].data());
-      problem.SetParameterBlockConstant(points[i].data());
+          robust ? new ceres::HuberLoss(std::sqrt(threshold(c.observation))) : nullptr;
+      problem.AddResidualBlock(
+          PoseReprojectionCost::Create(intrinsics, c.observation, c.point_in_world), loss,
+          pose.data());
       ++active;
     }
     if (active < 3) break;

@@ -100,6 +100,36 @@ bool ReprojectionCost::Evaluate(double const* const* parameters, double* residua
   return true;
 }
 
+PoseReprojectionCost::PoseReprojectionCost(const PinholeIntrinsics& intrinsics,
+                                           const PixelObservation& observation,
+                                           const Eigen::Vector3d& point_in_world)
+    : intrinsics_(intrinsics), observation_(observation), point_in_world_(point_in_world) {
+  set_num_residuals(observation.residual_size());
+  mutable_parameter_block_sizes()->assign({kPoseSize});
+}
+
+ceres::CostFunction* PoseReprojectionCost::Create(const PinholeIntrinsics& intrinsics,
+                                                  const PixelObservation& observation,
+                                                  const Eigen::Vector3d& point_in_world) {
+  return new PoseReprojectionCost(intrinsics, observation, point_in_world);
+}
+
+bool PoseReprojectionCost::Evaluate(double const* const* parameters, double* residuals,
+                                    double** jacobians) const {
+  const Eigen::Vector3d point_in_cam = FromPoseBlock(parameters[0]) * point_in_world_;
+  Eigen::Matrix<double, 3, 3> d_residual_d_point;
+  const bool need_jacobian = jacobians != nullptr && jacobians[0] != nullptr;
+  if (!ProjectionResidual(intrinsics_, observation_, point_in_cam, residuals,
+                          need_jacobian ? &d_residual_d_point : nullptr)) {
+    return false;
+  }
+  if (need_jacobian) {
+    WritePoseJacobian(num_residuals(), d_residual_d_point * DPointDLeftDelta(point_in_cam),
+                      jacobians[0]);
+  }
+  return true;
+}
+
 MapReprojectionCost::MapReprojectionCost(const PinholeIntrinsics& intrinsics,
                                          const PixelObservation& observation,
                                          const Eigen::Vector3d& point_in_map)

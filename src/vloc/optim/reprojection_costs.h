@@ -2,6 +2,7 @@
 
 // Analytic reprojection costs for Ceres on rectified (pinhole) observations, one per concept:
 //   ReprojectionCost          z - pi(cam_from_world * point_in_world)        blocks: pose, point
+//   PoseReprojectionCost      the same with the point held inside the cost   block: pose
 //   MapReprojectionCost       z - pi(cam_from_odom * odom_from_map * point_in_map)
 //                                                                  blocks: cam pose, odom_from_map
 // The first is paper eq. 1 (pose only, with the point block held constant) and eq. 4 (point
@@ -56,6 +57,24 @@ class ReprojectionCost final : public ceres::CostFunction {
   ReprojectionCost(const PinholeIntrinsics& intrinsics, const PixelObservation& observation);
   PinholeIntrinsics intrinsics_;
   PixelObservation observation_;
+};
+
+// ReprojectionCost with the point fixed inside the cost: one parameter block (the pose), so a
+// pose-only problem has no constant point blocks to build and skip (paper eq. 1).
+class PoseReprojectionCost final : public ceres::CostFunction {
+ public:
+  static ceres::CostFunction* Create(const PinholeIntrinsics& intrinsics,
+                                     const PixelObservation& observation,
+                                     const Eigen::Vector3d& point_in_world);
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override;
+
+ private:
+  PoseReprojectionCost(const PinholeIntrinsics& intrinsics, const PixelObservation& observation,
+                       const Eigen::Vector3d& point_in_world);
+  PinholeIntrinsics intrinsics_;
+  PixelObservation observation_;
+  Eigen::Vector3d point_in_world_;
 };
 
 class MapReprojectionCost final : public ceres::CostFunction {

@@ -81,6 +81,27 @@ TEST(ReprojectionCost, JacobiansMatchNumericMonoAndStereo) {
   }
 }
 
+TEST(PoseReprojectionCost, AgreesWithReprojectionCost) {
+  std::mt19937 rng(3);
+  const PinholeIntrinsics k = test::TestIntrinsics();
+  for (int trial = 0; trial < 20; ++trial) {
+    const Rigid3d cam_from_world = test::Perturb(Rigid3d::Identity(), 0.3, 0.2, rng);
+    const Eigen::Vector3d point = test::PointsInFront(1, rng)[0];
+    const PixelObservation o = test::Observe(k, cam_from_world * point, 2.0, trial % 2 == 0, rng);
+    std::unique_ptr<ceres::CostFunction> pose_only(PoseReprojectionCost::Create(k, o, point));
+    std::unique_ptr<ceres::CostFunction> full(ReprojectionCost::Create(k, o));
+    const std::vector<double> pose = Block(cam_from_world);
+    ExpectJacobianMatchesNumeric(*pose_only, {pose}, 0);
+    const double* pose_parameters[1] = {pose.data()};
+    const double* full_parameters[2] = {pose.data(), point.data()};
+    double r_pose[3] = {0, 0, 0};
+    double r_full[3] = {0, 0, 0};
+    ASSERT_TRUE(pose_only->Evaluate(pose_parameters, r_pose, nullptr));
+    ASSERT_TRUE(full->Evaluate(full_parameters, r_full, nullptr));
+    for (int r = 0; r < o.residual_size(); ++r) EXPECT_DOUBLE_EQ(r_pose[r], r_full[r]);
+  }
+}
+
 TEST(MapReprojectionCost, JacobiansMatchNumeric) {
   std::mt19937 rng(2);
   const PinholeIntrinsics k = test::TestIntrinsics();
