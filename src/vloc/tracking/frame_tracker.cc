@@ -12,6 +12,9 @@ Status FrameTrackerOptions::Validate() const {
   if (!(last_frame_radius_px > 0.0F) || !(local_map_radius_px > 0.0F)) {
     return InvalidArgument("tracker: search radii must be > 0");
   }
+  if (!(wide_radius_px >= last_frame_radius_px) || !(wide_ratio > 0.0F && wide_ratio <= 1.0F)) {
+    return InvalidArgument("tracker: need wide_radius_px >= last_frame_radius_px, wide_ratio in (0, 1]");
+  }
   if (!(max_descriptor_bits > 0.0F) || !(local_map_ratio > 0.0F && local_map_ratio <= 1.0F)) {
     return InvalidArgument("tracker: need max_descriptor_bits > 0 and local_map_ratio in (0, 1]");
   }
@@ -53,7 +56,7 @@ bool ProjectInto(const TrackingCamera& camera, const Rigid3d& cam_from_odom,
 int FrameTracker::MatchLastFrame(const TrackingFrame& frame, const TrackingFrame& last,
                                  const std::vector<TrackedPoint>& last_points,
                                  const Rigid3d& cam_from_odom, const LocalMapSnapshot* snapshot,
-                                 float radius_px, Matches* matches) const {
+                                 float radius_px, float ratio, Matches* matches) const {
   // Candidates: the last frame's tracked points, then its keypoints with depth (close first).
   std::vector<char> used(last.size(), 0);
   std::vector<int> cand_kp;
@@ -99,7 +102,7 @@ int FrameTracker::MatchLastFrame(const TrackingFrame& frame, const TrackingFrame
   ProjectionMatchOptions match_options;
   match_options.radius_px = radius_px;
   match_options.scale_factor = options_.scale_factor;
-  match_options.ratio = 1.0F;
+  match_options.ratio = ratio;
   match_options.max_distance = options_.max_descriptor_bits;
   auto found = MatchByProjection(query, predictions, frame.features, *frame.grid, match_options);
   if (!found.ok()) return 0;
@@ -231,17 +234,37 @@ TrackStats FrameTracker::Track(TrackingFrame* frame, const TrackingFrame& last,
   TrackStats stats;
   frame->cam_from_odom = cam_from_odom_prediction;
   Matches matches;
-  stats.last_frame_matches = MatchLastFrame(*frame, last, last_points, cam_from_odom_prediction,
-                                            snapshot, options_.last_frame_radius_px, &matches);
+  stats.last_frame_matches =
+      MatchLastFrame(*frame, last, last_points, cam_from_odom_prediction, snapshot,
+                     options_.last_frame_radius_px, 1.0F, &matches);
   if (stats.last_frame_matches < options_.min_last_frame_matches) {
     matches = Matches();
     stats.last_frame_matches =
         MatchLastFrame(*frame, last, last_points, cam_from_odom_prediction, snapshot,
-                       2.0F * options_.last_frame_radius_px, &matches);
+                       2.0F * options_.last_frame_radius_px, 1.0F, &matches);
   }
   Rigid3d pose = cam_from_odom_prediction;
   optim::PoseRefinementResult first =
       Optimise(*frame, matches, pose, &stats.pose_optimisation_ms);
+  if (!first.success || first.num_inliers < options_.min_inliers) {
+    // The prediction is off by more than the radius (no velocity yet on the frame after a new
+    // map, or a sudden rotation): without a good prediction the nearest descriptor in a small
+    // radius is often wrong and the optimiser settles on a wrong pose. Match again in a wide
+    // radius with the ratio test, which keeps few but mostly right matches (ORB-SLAM falls back
+    // to TrackReferenceKeyFrame here).
+    Matches wide;
+    const int wide_matches =
+        MatchLastFrame(*frame, last, last_points, cam_from_odom_prediction, snapshot,
+                       options_.wide_radius_px, options_.wide_ratio, &wide);
+    optim::PoseRefinementResult second =
+        Optimise(*frame, wide, pose, &stats.pose_optimisation_ms);
+    if (second.success && second.num_inliers > first.num_inliers) {
+      first = std::move(second);
+      matches = std::move(wide);
+      stats.last_frame_matches = wide_matches;
+      stats.used_wide_search = true;
+    }
+  }
   if (first.success) {
     pose = first.cam_from_world;
     // Keep only the inliers of the last-frame step before adding map matches.

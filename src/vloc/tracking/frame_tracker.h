@@ -5,7 +5,8 @@
 //   1. project the last frame's 3D points (its tracked points, and back-projected keypoints with
 //      depth) with the prediction, match them by descriptor within an octave-scaled radius
 //      (matching/projection_matcher.h), and optimise the pose (optim/pose_refinement.h, paper
-//      eq. 1-2); with too few matches the radius is doubled once;
+//      eq. 1-2); with too few matches the radius is doubled once; with too few inliers the last
+//      frame is matched again in a wide radius with a ratio test;
 //   2. project the local map's points (a LocalMapSnapshot) that are in view, at a distance the
 //      descriptor is valid for and at a viewing angle near their mean one, match the keypoints not
 //      yet matched, and optimise the pose again on all matches.
@@ -27,6 +28,10 @@ namespace vloc::tracking {
 struct FrameTrackerOptions {
   float last_frame_radius_px = 15.0F;  // octave-0 radius (ORB-SLAM2: 15 RGB-D, 7 stereo)
   float local_map_radius_px = 6.0F;
+  // When the last-frame step leaves fewer than min_inliers inliers: match the last frame again in
+  // this radius with this ratio test (no usable prediction: first frame after a new map, jumps).
+  float wide_radius_px = 80.0F;
+  float wide_ratio = 0.75F;
   float max_descriptor_bits = 100.0F;  // ORB-SLAM's TH_HIGH
   float local_map_ratio = 0.8F;
   float min_view_cos = 0.5F;           // local map points seen within 60 degrees of their normal
@@ -43,6 +48,7 @@ struct TrackStats {
   int local_map_matches = 0;
   int num_inliers = 0;
   double pose_optimisation_ms = 0.0;
+  bool used_wide_search = false;  // the wide ratio-tested last-frame search gave the pose
   bool success = false;
 };
 
@@ -83,7 +89,8 @@ class FrameTracker {
   };
   int MatchLastFrame(const TrackingFrame& frame, const TrackingFrame& last,
                      const std::vector<TrackedPoint>& last_points, const Rigid3d& cam_from_odom,
-                     const LocalMapSnapshot* snapshot, float radius_px, Matches* matches) const;
+                     const LocalMapSnapshot* snapshot, float radius_px, float ratio,
+                     Matches* matches) const;
   int MatchLocalMap(const TrackingFrame& frame, const Rigid3d& cam_from_odom,
                     const LocalMapSnapshot& snapshot, float radius_px, Matches* matches) const;
   optim::PoseRefinementResult Optimise(const TrackingFrame& frame, const Matches& matches,
