@@ -285,8 +285,28 @@ TrackStats FrameTracker::Track(TrackingFrame* frame, const TrackingFrame& last,
                                                           : 3.0F * options_.local_map_radius_px,
                                             &matches);
   }
-  const optim::PoseRefinementResult final_result =
-      Optimise(*frame, matches, pose, &stats.pose_optimisation_ms);
+  // With enough local map inliers the pose comes from the map points alone: the last frame's
+  // temporary depth points only add frame-to-frame drift. Otherwise from all matches.
+  optim::PoseRefinementResult final_result;
+  bool have_final = false;
+  int map_matches = 0;
+  for (const PointId& id : matches.point_id) map_matches += id.valid() ? 1 : 0;
+  if (options_.min_map_inliers_alone > 0 && map_matches >= options_.min_map_inliers_alone &&
+      map_matches < static_cast<int>(matches.keypoint.size())) {
+    Matches map_only;
+    for (size_t k = 0; k < matches.keypoint.size(); ++k) {
+      if (!matches.point_id[k].valid()) continue;
+      map_only.keypoint.push_back(matches.keypoint[k]);
+      map_only.point_in_odom.push_back(matches.point_in_odom[k]);
+      map_only.point_id.push_back(matches.point_id[k]);
+    }
+    final_result = Optimise(*frame, map_only, pose, &stats.pose_optimisation_ms);
+    if (final_result.success && final_result.num_inliers >= options_.min_map_inliers_alone) {
+      matches = std::move(map_only);
+      have_final = true;
+    }
+  }
+  if (!have_final) final_result = Optimise(*frame, matches, pose, &stats.pose_optimisation_ms);
   Finish(final_result, matches, frame, tracked);
   stats.num_inliers = final_result.success ? final_result.num_inliers : 0;
   stats.success = final_result.success && stats.num_inliers >= options_.min_inliers;

@@ -36,6 +36,9 @@ struct FrameTrackerOptions {
   float local_map_ratio = 0.8F;
   float min_view_cos = 0.5F;           // local map points seen within 60 degrees of their normal
   int min_last_frame_matches = 20;     // fewer: retry with twice the radius
+  // When the local map points alone give at least this many inliers, the final optimisation
+  // uses only them, not the last frame's temporary depth points (0: always all matches).
+  int min_map_inliers_alone = 150;
   int min_inliers = 30;                // fewer after the local map step: tracking failed
   int scale_levels = 8;                // for the octave prediction of map points
   float scale_factor = 1.2F;

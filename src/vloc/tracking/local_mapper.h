@@ -43,7 +43,7 @@ struct LocalMapperOptions {
   int min_shared_points = 15;
   float search_radius_px = 3.0F;  // multi-view association, octave 0
   int max_descriptor_bits = 50;   // ORB-SLAM's TH_LOW for fusing
-  int max_keyframes = 40;         // window of the local map; older keyframes leave it
+  int max_keyframes = 200;        // window of the local map; older keyframes leave it
   bool cull_keyframes = true;
   double redundant_fraction = 0.9;
   optim::BundleOptions bundle;
