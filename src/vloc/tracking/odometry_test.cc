@@ -165,9 +165,9 @@ TEST_F(OdometryTest, StartsNewMapAfterLossWhenRecoveryIsOff) {
 }
 
 // A dropped run of frames (a gap of 6 frames' motion): tracked through or recovered, never left
-// lost, and back on the true trajectory. DISABLED: fails today (the frame after the gap is
-// tracked to a wrong pose, 15 cm off, instead of being detected as lost); see the issue notes.
-TEST_F(OdometryTest, DISABLED_SurvivesDroppedRunOfFrames) {
+// lost, and back on the true trajectory. Without the tracker's wide ratio-tested fallback search
+// the frame after the gap was tracked to a wrong pose, 15 cm off.
+TEST_F(OdometryTest, SurvivesDroppedRunOfFrames) {
   const std::vector<Rigid3d> poses = testing::SmoothTrajectory(30);
   std::vector<size_t> indices = Range(0, 12);
   for (size_t k = 18; k < 30; ++k) indices.push_back(k);
