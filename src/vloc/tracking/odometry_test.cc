@@ -164,6 +164,21 @@ TEST_F(OdometryTest, StartsNewMapAfterLossWhenRecoveryIsOff) {
   }
 }
 
+// A fast turn from the first frame on (as TUM fr1_rpy): frame 1 is 3 degrees (about 26 px) away
+// from the identity prediction, since there is no velocity yet. It must be tracked, not lost.
+TEST_F(OdometryTest, TracksFastTurnRightAfterInitialisation) {
+  const double step_rad = 3.0 * M_PI / 180.0;
+  const std::vector<Rigid3d> poses = testing::SmoothTrajectory(6, 0.005, step_rad);
+  const RunResult run = Track(scene_, SensorType::kRgbd, poses, Range(0, poses.size()), {});
+  ASSERT_EQ(run.outcomes.size(), poses.size());
+  EXPECT_EQ(run.outcomes[1].state, FrameState::kTracking);
+  EXPECT_EQ(run.losses, 0);
+  for (size_t k = 1; k < poses.size(); ++k) {
+    EXPECT_LT(RotationErrorDeg(run.outcomes[k], poses[k]), 0.5) << "frame " << k;
+    EXPECT_LT(TranslationError(run.outcomes[k], poses[k]), 0.02) << "frame " << k;
+  }
+}
+
 // A dropped run of frames (a gap of 6 frames' motion): tracked through or recovered, never left
 // lost, and back on the true trajectory. Without the tracker's wide ratio-tested fallback search
 // the frame after the gap was tracked to a wrong pose, 15 cm off.
