@@ -30,7 +30,7 @@ OdometryOptions OdometryOptions::ForSensor(SensorType sensor) {
   } else {
     options.frame.orb.num_features = 1000;
     options.tracker.tracker.last_frame_radius_px = 15.0F;
-    options.tracker.tracker.local_map_radius_px = 12.0F;
+    options.tracker.tracker.local_map_radius_px = 16.0F;
   }
   return options;
 }
