@@ -108,8 +108,22 @@ BundleResult SolveBundle(const BundleProblem& input, const BundleOptions& option
   if (input.odom_from_map) parameters.odom_from_map = ToPoseBlock(*input.odom_from_map);
 
   BundleResult result;
-  result.observation_inliers.assign(input.observations.size(), 1);
-  result.map_observation_inliers.assign(input.map_observations.size(), 1);
+  // Observations of points behind their camera at the start cannot be evaluated (Ceres would
+  // reject the whole problem): they start as outliers and are classified again after the robust
+  // pass.
+  const Rigid3d initial_odom_from_map = input.odom_from_map.value_or(Rigid3d());
+  for (const BundleObservation& o : input.observations) {
+    const Eigen::Vector3d point_in_cam =
+        input.keyframes[static_cast<size_t>(o.keyframe)].cam_from_odom *
+        input.points[static_cast<size_t>(o.point)].point_in_odom;
+    result.observation_inliers.push_back(point_in_cam.z() > 1e-9 ? 1 : 0);
+  }
+  for (const MapObservation& o : input.map_observations) {
+    const Eigen::Vector3d point_in_cam =
+        input.keyframes[static_cast<size_t>(o.keyframe)].cam_from_odom *
+        (initial_odom_from_map * o.point_in_map);
+    result.map_observation_inliers.push_back(point_in_cam.z() > 1e-9 ? 1 : 0);
+  }
 
   if (!input.observations.empty() || !input.map_observations.empty()) {
     bool converged_or_usable = true;

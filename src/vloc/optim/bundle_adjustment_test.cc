@@ -95,6 +95,36 @@ TEST(SolveBundle, RecoversFreeKeyframesAndPoints) {
   EXPECT_GE(result.num_outliers, 10);
 }
 
+TEST(SolveBundle, PointBehindItsCameraAtTheStartIsAnOutlierNotAFailure) {
+  std::mt19937 rng(8);
+  const World world = MakeWorld(rng, 40);
+  const PinholeIntrinsics k = test::TestIntrinsics();
+  BundleProblem problem;
+  problem.intrinsics = k;
+  for (size_t i = 0; i < world.cam_from_odom.size(); ++i) {
+    problem.keyframes.push_back({world.cam_from_odom[i], i == 0});
+  }
+  for (const Eigen::Vector3d& p : world.points_in_odom) problem.points.push_back({p, false});
+  for (size_t kf = 0; kf < world.cam_from_odom.size(); ++kf) {
+    for (size_t i = 0; i < world.points_in_odom.size(); ++i) {
+      const PixelObservation o =
+          test::Observe(k, world.cam_from_odom[kf] * world.points_in_odom[i], 0.3, true, rng);
+      problem.observations.push_back({static_cast<int>(kf), static_cast<int>(i), o});
+    }
+  }
+  // One extra point placed behind the keyframe that observes it.
+  problem.points.push_back(
+      {world.cam_from_odom[2].Inverse() * Eigen::Vector3d(0.0, 0.0, -3.0), false});
+  problem.observations.push_back(
+      {2, static_cast<int>(problem.points.size() - 1), problem.observations[0].observation});
+  const BundleResult result = SolveBundle(problem);
+  ASSERT_TRUE(result.success);
+  EXPECT_FALSE(result.observation_inliers.back());
+  for (size_t kf = 1; kf < world.cam_from_odom.size(); ++kf) {
+    EXPECT_LT(TranslationError(result.cam_from_odom[kf], world.cam_from_odom[kf]), 0.02);
+  }
+}
+
 TEST(SolveBundle, AllKeyframesFixedRefinesPointsOnly) {
   std::mt19937 rng(6);
   const World world = MakeWorld(rng, 50);

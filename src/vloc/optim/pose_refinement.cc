@@ -26,7 +26,13 @@ PoseRefinementResult RefinePose(const PinholeIntrinsics& intrinsics,
   PoseRefinementResult result;
   result.cam_from_world = initial_cam_from_world;
   const size_t n = correspondences.size();
-  result.inliers.assign(n, 1);
+  // A point behind the initial camera cannot be evaluated (Ceres would reject the whole problem):
+  // it starts as an outlier and may come back after the first round.
+  result.inliers.assign(n, 0);
+  for (size_t i = 0; i < n; ++i) {
+    const PoseCorrespondence& c = correspondences[i];
+    result.inliers[i] = (initial_cam_from_world * c.point_in_world).z() > 1e-9 ? 1 : 0;
+  }
   if (n < 3) {
     result.inliers.assign(n, 0);
     return result;

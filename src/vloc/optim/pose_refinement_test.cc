@@ -70,6 +70,22 @@ TEST_P(PoseRefinementTest, RecoversPoseAndRejectsOutliers) {
 
 INSTANTIATE_TEST_SUITE_P(MonoAndStereo, PoseRefinementTest, ::testing::Values(false, true));
 
+TEST(PoseRefinement, PointBehindTheInitialCameraDoesNotSpoilTheSolve) {
+  Scene scene = MakeScene(4, 200, 0.0, true);
+  std::mt19937 rng(9);
+  const Rigid3d initial = test::Perturb(scene.cam_from_world, 0.05, 0.02, rng);
+  // A (wrong) association with a point 5 m behind the camera.
+  PoseCorrespondence behind = scene.correspondences[0];
+  behind.point_in_world = scene.cam_from_world.Inverse() * Eigen::Vector3d(0.2, 0.1, -5.0);
+  scene.correspondences.push_back(behind);
+  const PoseRefinementResult result =
+      RefinePose(test::TestIntrinsics(), scene.correspondences, initial);
+  ASSERT_TRUE(result.success);
+  EXPECT_FALSE(result.inliers.back());
+  const Rigid3d error = result.cam_from_world * scene.cam_from_world.Inverse();
+  EXPECT_LT(error.translation.norm(), 0.02);
+}
+
 TEST(PoseRefinement, TooFewCorrespondencesIsNotASuccess) {
   const Scene scene = MakeScene(3, 5, 0.0, false);
   const PoseRefinementResult result =
