@@ -12,7 +12,7 @@ add_executable(vloc
   map_command.cc)
 target_link_libraries(vloc PRIVATE
   vloc::util vloc::geometry vloc::camera vloc::dataset vloc::eval vloc::viz vloc::features vloc::matching vloc::synth vloc::pipeline vloc::map vloc::mapping
-  CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
+  CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json glog::glog)
 vloc_set_warnings(vloc)
 set_target_properties(vloc PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
 if(VLOC_ONNXRUNTIME_LIB_DIR)

@@ -3,6 +3,7 @@
 // Exit codes: 0 success; 1 command-line usage error (CLI11); 2 invalid argument or option;
 // 3 bad input data (missing, malformed or corrupt file); 4 internal error.
 
+#include <glog/logging.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
@@ -36,6 +37,12 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& error) {
     return root.exit(error);
   }
+
+  // Ceres logs through glog; vloc reports solver outcomes itself, so only fatal glog messages
+  // are shown, on stderr, and glog writes no log files.
+  FLAGS_logtostderr = true;
+  FLAGS_minloglevel = google::GLOG_FATAL;
+  google::InitGoogleLogging(argv[0]);
 
   auto logger = spdlog::stderr_color_mt("vloc");
   spdlog::set_default_logger(logger);

@@ -1,0 +1,63 @@
+#!/usr/bin/env bash
+# The demo: sets up and builds vloc (scripts/setup.sh), then runs its main job on built-in data and
+# writes everything a person would look at into out/demo/ (or $VLOC_DEMO_OUT):
+#   1. renders the synthetic garage world in day and night conditions, with exact ground truth;
+#   2. measures how hard matching across those conditions is for ORB (the paper's Fig. 1);
+#   3. runs ORB visual odometry on real TUM RGB-D data (when ../shared is there) and evaluates it
+#      against the ground truth, with plots;
+#   4. builds a prior map of learned features from the day session and reports its size;
+#   5. matches a real night/morning pair with ORB and with XFeat, drawn side by side.
+# Steps whose inputs are absent (the shared data or models) are skipped with a message.
+set -euo pipefail
+repo=$(cd "$(dirname "$0")/.." && pwd)
+"$repo/scripts/setup.sh"
+build_dir=${VLOC_BUILD_DIR:-$repo/build}
+vloc="$build_dir/bin/vloc"
+out=${VLOC_DEMO_OUT:-$repo/out/demo}
+data=${VLOC_DATA_DIR:-$repo/../shared/data}
+models=${VLOC_MODEL_DIR:-$repo/../shared/models}
+mkdir -p "$out"
+step() { printf '\n== %s\n' "$*"; }
+
+step "1. Rendering the synthetic world (day, night; 60 frames each) into $out/world"
+"$vloc" synth --preset small --frames 60 --sessions day,night --out "$out/world"
+
+step "2. How well ORB matches within and across conditions"
+"$vloc" synth check "$out/world"
+
+if [[ -d "$data/tum_rgbd_fr1_rpy" ]]; then
+  step "3. ORB RGB-D odometry on TUM fr1_rpy (real images, fast rotation), scored against ground truth"
+  "$vloc" odometry --sequence "$data/tum_rgbd_fr1_rpy" --out "$out/fr1_rpy_odometry.txt" \
+    --stats "$out/fr1_rpy_odometry_stats.json"
+  "$vloc" eval ate --gt "$data/tum_rgbd_fr1_rpy/groundtruth.txt" \
+    --est "$out/fr1_rpy_odometry.txt" --align se3 --plot "$out/plots/fr1_rpy"
+  "$vloc" eval rpe --gt "$data/tum_rgbd_fr1_rpy/groundtruth.txt" \
+    --est "$out/fr1_rpy_odometry.txt" --delta 1 --unit frames
+else
+  echo "skipped: no TUM data in $data (set VLOC_DATA_DIR)"
+fi
+
+if [[ -f "$models/xfeat.onnx" ]]; then
+  step "4. A prior map of XFeat features from the day session"
+  "$vloc" map build --sequence "$out/world/day" --features xfeat --model-dir "$models" \
+    --out "$out/day_xfeat.vmap"
+  "$vloc" map info "$out/day_xfeat.vmap"
+  "$vloc" map export-ply "$out/day_xfeat.vmap" "$out/day_xfeat.ply"
+else
+  echo "skipped: no xfeat.onnx in $models (set VLOC_MODEL_DIR)"
+fi
+
+if [[ -f "$data/day_night_pair/1.jpg" ]]; then
+  step "5. Matching a real night/morning pair: ORB against XFeat"
+  "$vloc" features match "$data/day_night_pair/1.jpg" "$data/day_night_pair/2.jpg" --model orb \
+    --out "$out/day_night_orb.png"
+  if [[ -f "$models/xfeat.onnx" ]]; then
+    "$vloc" features match "$data/day_night_pair/1.jpg" "$data/day_night_pair/2.jpg" \
+      --model xfeat --model-dir "$models" --out "$out/day_night_xfeat.png"
+  fi
+else
+  echo "skipped: no day/night pair in $data (set VLOC_DATA_DIR)"
+fi
+
+step "Done: results in $out"
+ls "$out"
