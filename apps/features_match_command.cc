@@ -21,9 +21,8 @@
 #include <string>
 #include <vector>
 
+#include "extractor_by_name.h"
 #include "features_command.h"
-#include "vloc/features/model_registry.h"
-#include "vloc/features/orb_extractor.h"
 #include "vloc/matching/descriptor_matcher.h"
 #include "vloc/util/file.h"
 
@@ -54,43 +53,6 @@ Result<cv::Mat> ReadImage(const std::string& path) {
   if (image.empty()) return NotFound(path + ": cannot read image (missing or not an image)");
   return image;
 }
-
-// Extracts with the extractor the flags name; the learned extractor is created once for both.
-class FeatureSource {
- public:
-  static Result<FeatureSource> Create(const MatchFlags& flags) {
-    FeatureSource source;
-    if (flags.model == "orb") {
-      OrbExtractorOptions options;
-      options.num_features = flags.max_keypoints;
-      VLOC_ASSIGN_OR_RETURN(OrbExtractor orb, OrbExtractor::Create(options));
-      source.orb_ = std::make_unique<OrbExtractor>(std::move(orb));
-      return source;
-    }
-    Result<LearnedModel> model = ParseLearnedModel(flags.model);
-    if (!model.ok()) {
-      return InvalidArgument("--model: unknown model '" + flags.model +
-                             "' (expected orb, xfeat, superpoint, alike_t, disk or d2net)");
-    }
-    VLOC_ASSIGN_OR_RETURN(const BackendType backend, ParseBackendType(flags.backend));
-    LearnedExtractorOptions options;
-    options.model = *model;
-    options.selection.max_keypoints = flags.max_keypoints;
-    VLOC_ASSIGN_OR_RETURN(source.learned_, CreateLearnedExtractor(options, backend,
-                                                                  BackendOptions(),
-                                                                  flags.model_dir));
-    return source;
-  }
-
-  Result<FeatureSet> Extract(const cv::Mat& image) {
-    if (orb_ != nullptr) return orb_->Extract(image);
-    return learned_->Extract(image);
-  }
-
- private:
-  std::unique_ptr<OrbExtractor> orb_;
-  std::unique_ptr<LearnedExtractor> learned_;
-};
 
 // Inlier flags of the matches under a RANSAC fundamental matrix; all false below 8 matches.
 std::vector<bool> FundamentalInliers(const FeatureSet& a, const FeatureSet& b,
@@ -175,10 +137,15 @@ Status RunMatch(const MatchFlags& flags) {
   }
   VLOC_ASSIGN_OR_RETURN(const cv::Mat image1, ReadImage(flags.image1));
   VLOC_ASSIGN_OR_RETURN(const cv::Mat image2, ReadImage(flags.image2));
-  VLOC_ASSIGN_OR_RETURN(FeatureSource source, FeatureSource::Create(flags));
-  Result<FeatureSet> f1 = source.Extract(image1);
+  ExtractorFlags extractor_flags;
+  extractor_flags.name = flags.model;
+  extractor_flags.backend = flags.backend;
+  extractor_flags.model_dir = flags.model_dir;
+  extractor_flags.max_keypoints = flags.max_keypoints;
+  VLOC_ASSIGN_OR_RETURN(const ExtractorFunction extract, MakeExtractorByName(extractor_flags));
+  Result<FeatureSet> f1 = extract(image1);
   if (!f1.ok()) return f1.status().WithContext(flags.image1);
-  Result<FeatureSet> f2 = source.Extract(image2);
+  Result<FeatureSet> f2 = extract(image2);
   if (!f2.ok()) return f2.status().WithContext(flags.image2);
 
   DescriptorMatchOptions options;

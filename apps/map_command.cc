@@ -16,10 +16,9 @@
 #include <sstream>
 
 #include "command_table.h"
+#include "extractor_by_name.h"
 #include "vloc/dataset/open_sequence.h"
 #include "vloc/dataset/trajectory_io.h"
-#include "vloc/features/model_registry.h"
-#include "vloc/features/orb_extractor.h"
 #include "vloc/map/map_io.h"
 #include "vloc/mapping/colmap_model.h"
 #include "vloc/mapping/sequence_mapper.h"
@@ -39,26 +38,14 @@ struct FeatureFlags {
 
 // The extractor the flags name, as a FeatureFunction (holds the extractor).
 Result<FeatureFunction> MakeFeatureFunction(const FeatureFlags& flags) {
-  if (flags.features == "orb") {
-    OrbExtractorOptions options;
-    options.num_features = flags.max_keypoints;
-    VLOC_ASSIGN_OR_RETURN(OrbExtractor orb, OrbExtractor::Create(options));
-    auto shared = std::make_shared<OrbExtractor>(std::move(orb));
-    return FeatureFunction([shared](const cv::Mat& image) { return shared->Extract(image); });
-  }
-  Result<LearnedModel> model = ParseLearnedModel(flags.features);
-  if (!model.ok()) {
-    return InvalidArgument("--features: unknown feature '" + flags.features +
-                           "' (expected orb, xfeat, superpoint, alike_t, disk or d2net)");
-  }
-  VLOC_ASSIGN_OR_RETURN(const BackendType backend, ParseBackendType(flags.backend));
-  LearnedExtractorOptions options;
-  options.model = *model;
-  options.selection.max_keypoints = flags.max_keypoints;
-  VLOC_ASSIGN_OR_RETURN(std::unique_ptr<LearnedExtractor> extractor,
-                        CreateLearnedExtractor(options, backend, BackendOptions(), flags.model_dir));
-  std::shared_ptr<LearnedExtractor> shared(std::move(extractor));
-  return FeatureFunction([shared](const cv::Mat& image) { return shared->Extract(image); });
+  ExtractorFlags extractor_flags;
+  extractor_flags.name = flags.features;
+  extractor_flags.flag = "--features";
+  extractor_flags.backend = flags.backend;
+  extractor_flags.model_dir = flags.model_dir;
+  extractor_flags.max_keypoints = flags.max_keypoints;
+  VLOC_ASSIGN_OR_RETURN(ExtractorFunction extract, MakeExtractorByName(extractor_flags));
+  return FeatureFunction(std::move(extract));
 }
 
 void AddFeatureFlags(CLI::App* app, FeatureFlags* flags) {
