@@ -2,6 +2,7 @@ add_executable(vloc
   vloc.cc
   command_table.cc
   extractor_by_name.cc
+  flag_parsing.cc
   dataset_command.cc
   eval_command.cc
   features_command.cc

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "features_command.h"
+#include "flag_parsing.h"
 #include "vloc/features/model_registry.h"
 #include "vloc/util/file.h"
 #include "vloc/util/timer.h"
@@ -59,17 +60,6 @@ struct BenchResult {
   int keypoints = 0;
   LatencySummary preprocess, inference, decode, selection, description, total, post;
 };
-
-Result<cv::Size> ParseSize(const std::string& text) {
-  const size_t x = text.find('x');
-  long long w = 0;
-  long long h = 0;
-  if (x == std::string::npos || !ParseInt64(text.substr(0, x), &w) ||
-      !ParseInt64(text.substr(x + 1), &h) || w < 16 || h < 16 || w > 8192 || h > 8192) {
-    return InvalidArgument("--size must be WxH with 16 <= W, H <= 8192, got '" + text + "'");
-  }
-  return cv::Size(static_cast<int>(w), static_cast<int>(h));
-}
 
 // Blurred random rectangles and discs over noise: corners and blobs at many scales.
 cv::Mat SyntheticTexture(cv::Size size) {
@@ -198,7 +188,8 @@ Status RunBench(const BenchFlags& flags) {
   } else {
     VLOC_ASSIGN_OR_RETURN(const LearnedModel model, ParseLearnedModel(flags.model));
     VLOC_ASSIGN_OR_RETURN(const BackendType backend, ParseBackendType(flags.backend));
-    VLOC_ASSIGN_OR_RETURN(const cv::Size size, ParseSize(flags.size));
+    VLOC_ASSIGN_OR_RETURN(const ImageSize parsed, ParseImageSize(flags.size, 16, 8192));
+    const cv::Size size(parsed.width, parsed.height);
     cases.push_back({model, backend, size});
   }
   cv::Mat source;

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "command_table.h"
+#include "flag_parsing.h"
 #include "vloc/synth/check.h"
 #include "vloc/synth/synth.h"
 #include "vloc/util/file.h"
@@ -27,18 +28,6 @@ struct SynthArgs {
   int check_pairs = 12;
 };
 
-Status ParseSize(const std::string& text, int* width, int* height) {
-  const size_t x = text.find('x');
-  long long w = 0, h = 0;
-  if (x == std::string::npos || !ParseInt64(text.substr(0, x), &w) ||
-      !ParseInt64(text.substr(x + 1), &h)) {
-    return InvalidArgument("synth: --size must look like 640x480, got '" + text + "'");
-  }
-  *width = static_cast<int>(w);
-  *height = static_cast<int>(h);
-  return Status::Ok();
-}
-
 Status RunSynth(const SynthArgs& args) {
   VLOC_ASSIGN_OR_RETURN(synth::SynthOptions options, synth::PresetOptions(args.preset));
   options.out_dir = args.out_dir;
@@ -46,7 +35,12 @@ Status RunSynth(const SynthArgs& args) {
   options.seed = static_cast<std::uint64_t>(args.seed);
   if (args.frames != 0) options.num_frames = args.frames;
   if (!args.sessions.empty()) options.sessions = SplitFields(args.sessions, ",");
-  if (!args.size.empty()) VLOC_RETURN_IF_ERROR(ParseSize(args.size, &options.width, &options.height));
+  if (!args.size.empty()) {
+    // The range synth::RenderSynthDataset accepts.
+    VLOC_ASSIGN_OR_RETURN(const ImageSize size, ParseImageSize(args.size, 32, 4096));
+    options.width = size.width;
+    options.height = size.height;
+  }
   VLOC_ASSIGN_OR_RETURN(const synth::SynthStats stats, synth::RenderSynthDataset(options));
   spdlog::info("synth: {} frames in {:.1f} s ({:.1f} frames/s rendering, {:.1f} frames/s with "
                "writing) to {}",

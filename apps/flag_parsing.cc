@@ -1,0 +1,19 @@
+#include "flag_parsing.h"
+
+#include "vloc/util/file.h"
+
+namespace vloc::apps {
+
+Result<ImageSize> ParseImageSize(const std::string& text, int min_px, int max_px) {
+  const size_t x = text.find('x');
+  long long w = 0;
+  long long h = 0;
+  if (x == std::string::npos || !ParseInt64(text.substr(0, x), &w) ||
+      !ParseInt64(text.substr(x + 1), &h) || w < min_px || h < min_px || w > max_px || h > max_px) {
+    return InvalidArgument("--size must be WxH with " + std::to_string(min_px) +
+                           " <= W, H <= " + std::to_string(max_px) + ", got '" + text + "'");
+  }
+  return ImageSize{static_cast<int>(w), static_cast<int>(h)};
+}
+
+}  // namespace vloc::apps
