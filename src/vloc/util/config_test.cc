@@ -1,0 +1,111 @@
+#include "vloc/util/config.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+
+namespace vloc {
+namespace {
+
+struct Options {
+  double huber_px = 2.0;
+  float ratio = 0.8F;
+  int iterations = 10;
+  bool enabled = false;
+  std::string name = "orb";
+  std::vector<double> radii = {1.0};
+};
+
+Status ReadOptions(ConfigFile& config, Options* options) {
+  ConfigSection tracker = config.Section("tracker");
+  tracker.Read("huber_px", &options->huber_px);
+  tracker.Read("iterations", &options->iterations);
+  tracker.Section("matching").Read("ratio", &options->ratio);
+  tracker.Section("matching").Read("radii", &options->radii);
+  config.Section("").Read("enabled", &options->enabled);
+  config.Section("").Read("name", &options->name);
+  return config.Finish();
+}
+
+Result<Options> Parse(const std::string& text) {
+  VLOC_ASSIGN_OR_RETURN(ConfigFile config, ConfigFile::Parse(text, "test.yaml"));
+  Options options;
+  VLOC_RETURN_IF_ERROR(ReadOptions(config, &options));
+  return options;
+}
+
+TEST(ConfigTest, ReadsNestedValuesAndKeepsDefaultsForAbsentKeys) {
+  auto options = Parse(
+      "tracker:\n"
+      "  huber_px: 3.5\n"
+      "  matching: {ratio: 0.9, radii: [4, 8.5]}\n"
+      "enabled: yes\n");
+  ASSERT_TRUE(options.ok()) << options.status().ToString();
+  EXPECT_DOUBLE_EQ(options->huber_px, 3.5);
+  EXPECT_FLOAT_EQ(options->ratio, 0.9F);
+  EXPECT_EQ(options->radii, (std::vector<double>{4.0, 8.5}));
+  EXPECT_TRUE(options->enabled);
+  EXPECT_EQ(options->iterations, 10);
+  EXPECT_EQ(options->name, "orb");
+}
+
+TEST(ConfigTest, EmptyConfigKeepsEveryDefault) {
+  auto options = Parse("");
+  ASSERT_TRUE(options.ok()) << options.status().ToString();
+  EXPECT_DOUBLE_EQ(options->huber_px, 2.0);
+  ConfigFile none;
+  Options defaults;
+  EXPECT_TRUE(ReadOptions(none, &defaults).ok());
+}
+
+TEST(ConfigTest, BadValueNamesFileLineAndKey) {
+  auto options = Parse("tracker:\n  iterations: 2.5\n");
+  ASSERT_FALSE(options.ok());
+  EXPECT_EQ(options.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(options.status().message().find("test.yaml:2: tracker.iterations: expected an integer"),
+            std::string::npos)
+      << options.status().message();
+  EXPECT_FALSE(Parse("tracker: {huber_px: fast}\n").ok());
+  EXPECT_FALSE(Parse("enabled: maybe\n").ok());
+  EXPECT_FALSE(Parse("tracker: {huber_px: [1, 2]}\n").ok());
+  EXPECT_FALSE(Parse("tracker: {matching: {radii: [1, x]}}\n").ok());
+  EXPECT_FALSE(Parse("tracker: {huber_px: nan}\n").ok());
+}
+
+TEST(ConfigTest, UnknownKeyIsAnError) {
+  auto options = Parse("tracker:\n  huber: 3\n");
+  ASSERT_FALSE(options.ok());
+  EXPECT_NE(options.status().message().find("test.yaml:2: tracker.huber: unknown option"),
+            std::string::npos)
+      << options.status().message();
+}
+
+TEST(ConfigTest, MalformedFilesAreParseErrors) {
+  for (const char* text : {"tracker: [1, 2\n", "- 1\n- 2\n", "just a word\n", "a:\n", "a: {b: [[1]]}\n",
+                           "a.b: 1\n"}) {
+    auto config = ConfigFile::Parse(text, "bad.yaml");
+    ASSERT_FALSE(config.ok()) << text;
+    EXPECT_EQ(config.status().code(), StatusCode::kParseError) << text;
+    EXPECT_EQ(config.status().message().rfind("bad.yaml", 0), 0U) << config.status().message();
+  }
+}
+
+TEST(ConfigTest, LoadsFromDiskAndReportsMissingFile) {
+  EXPECT_EQ(ConfigFile::Load("/nonexistent/odometry.yaml").status().code(), StatusCode::kNotFound);
+  const std::string path = ::testing::TempDir() + "/vloc_config_test.yaml";
+  {
+    std::ofstream out(path);
+    out << "name: xfeat\n";
+  }
+  auto config = ConfigFile::Load(path);
+  ASSERT_TRUE(config.ok()) << config.status().ToString();
+  std::string name;
+  EXPECT_TRUE(config->Section("").Read("name", &name));
+  EXPECT_EQ(name, "xfeat");
+  EXPECT_TRUE(config->Finish().ok());
+  std::remove(path.c_str());
+}
+
+}  // namespace
+}  // namespace vloc
