@@ -6,7 +6,7 @@
 //
 // DIR holds 1.png .. 6.png and H_1_2 .. H_1_6 (H_1_k maps pixels of image 1 to image k). For each
 // pair 1-k: keypoints of both images at full resolution, repeatability at 3 px, and MMA at 1, 3
-// and 5 px of the mutual-nearest-neighbour matches (definitions in features/homography_eval.h).
+// and 5 px of the mutual-nearest-neighbour matches (definitions in matching/homography_eval.h).
 // JSON: {model, backend, sequence, max_keypoints, pairs: [{pair, keypoints_1, keypoints_k,
 //   repeatability_3px, matches, mma: {"1": x, "3": x, "5": x}}], mean: {repeatability_3px,
 //   matches, mma}}.
@@ -21,9 +21,10 @@
 #include <vector>
 
 #include "features_command.h"
-#include "vloc/features/homography_eval.h"
 #include "vloc/features/model_registry.h"
 #include "vloc/features/orb_extractor.h"
+#include "vloc/matching/descriptor_matcher.h"
+#include "vloc/matching/homography_eval.h"
 #include "vloc/util/file.h"
 
 namespace vloc::apps {
@@ -80,6 +81,10 @@ Status RunEval(const EvalFlags& flags) {
   if (flags.max_keypoints < 1) return InvalidArgument("--max-keypoints must be >= 1");
   if (!IsDirectory(flags.dir)) return NotFound(flags.dir + ": not a folder");
   VLOC_ASSIGN_OR_RETURN(const ExtractFn extract, MakeExtractFn(flags));
+  // The HPatches protocol (D2-Net, XFeat): mutual nearest neighbours, no ratio test.
+  DescriptorMatchOptions match_options;
+  match_options.ratio = 1.0F;
+  match_options.mutual = true;
   VLOC_ASSIGN_OR_RETURN(const cv::Mat image1, ReadImage(JoinPath(flags.dir, "1.png")));
   VLOC_ASSIGN_OR_RETURN(const FeatureSet features1, extract(image1));
   const bool learned = flags.model != "orb";
@@ -98,7 +103,8 @@ Status RunEval(const EvalFlags& flags) {
     VLOC_ASSIGN_OR_RETURN(const cv::Matx33d k_from_1, ReadHomography(h_path));
     VLOC_ASSIGN_OR_RETURN(const cv::Mat image_k, ReadImage(image_path));
     VLOC_ASSIGN_OR_RETURN(const FeatureSet features_k, extract(image_k));
-    const std::vector<IndexMatch> matches = MatchMutualNearestReference(features1, features_k);
+    VLOC_ASSIGN_OR_RETURN(const std::vector<Match> matches,
+                          MatchFeatures(features1, features_k, match_options));
     const HomographyPairMetrics m = EvaluateHomographyPair(
         features1, features_k, k_from_1, image1.size(), image_k.size(), matches);
     std::printf("1-%-3d %6d %6d %8.3f %7d %7.3f %7.3f %7.3f\n", k, m.num_keypoints_a,

@@ -11,7 +11,6 @@ set(vloc_features_sources
   descriptor_sampling.cc
   learned_extractor.cc
   model_registry.cc
-  homography_eval.cc
   orb_extractor.cc)
 set(vloc_features_tests
   model_adapter_test.cc
@@ -19,7 +18,6 @@ set(vloc_features_tests
   descriptor_sampling_test.cc
   learned_extractor_test.cc
   backend_test.cc
-  homography_eval_test.cc
   onnx_test_model.cc
   orb_extractor_test.cc)
 

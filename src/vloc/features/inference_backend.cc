@@ -54,6 +54,12 @@ int64_t TensorView::num_elements() const {
   return n;
 }
 
+Status InferenceBackend::RunNamed(const std::vector<NamedInput>& /*inputs*/,
+                                  std::vector<TensorView>* /*outputs*/) {
+  return Status(StatusCode::kUnimplemented, std::string("the ") + BackendTypeName(type()) +
+                                                " backend cannot run multi-input models");
+}
+
 Result<std::unique_ptr<InferenceBackend>> CreateInferenceBackend(BackendType type,
                                                                  const std::string& model_path,
                                                                  const BackendOptions& options) {

@@ -2,8 +2,10 @@
 
 // One interface over the engines that run the learned feature networks: ONNX Runtime (default,
 // when the build found it) and OpenCV DNN (fallback), plus a mock for unit tests (mock_backend.h).
-// A backend loads one model once and runs it on one NCHW float32 input; its outputs are views into
-// buffers the backend owns and reuses across calls with the same input shape.
+// A backend loads one model once. Run is the fast path for the feature networks: one NCHW float32
+// input, float32 outputs bound to buffers the backend owns and reuses across calls with the same
+// input shape. RunNamed serves models with several named inputs and outputs whose shapes change
+// from run to run (LighterGlue: keypoints and descriptors of two images in, a match list out).
 // No engine type appears in this header: ONNX Runtime is linked privately by vloc_features.
 
 #include <cstdint>
@@ -35,10 +37,15 @@ struct BackendOptions {
   Status Validate() const;
 };
 
-// A read-only view of a row-major float32 tensor. Valid until the next Run of the backend that made it.
+enum class TensorElement { kFloat32, kInt64 };
+
+// A read-only view of a row-major tensor: float32 in `data`, or int64 in `int64_data` (RunNamed
+// only). Valid until the next Run or RunNamed of the backend that made it.
 struct TensorView {
   const float* data = nullptr;
   std::vector<int64_t> shape;
+  TensorElement element = TensorElement::kFloat32;
+  const int64_t* int64_data = nullptr;
 
   int64_t num_elements() const;
   // Size of dimension i, or 1 past the rank (so NCHW accessors work on 3-D outputs too).
@@ -50,14 +57,28 @@ class InferenceBackend {
   virtual ~InferenceBackend() = default;
 
   virtual BackendType type() const = 0;
-  // The model's output names in the order Run fills `outputs`.
+  // The model's input names, and its output names in the order Run and RunNamed fill `outputs`.
+  virtual const std::vector<std::string>& input_names() const = 0;
   virtual const std::vector<std::string>& output_names() const = 0;
 
   // Runs the network on `input` (shape `shape`, NCHW, row-major, not retained after the call).
   // Fills `outputs` with one view per output_names() entry. Failure: kInvalidArgument when the
   // model rejects the shape, kInternal for engine errors; the message names the model file.
+  // Failure also: kInvalidArgument when the model has more than one input (use RunNamed).
   virtual Status Run(const float* input, const std::vector<int64_t>& shape,
                      std::vector<TensorView>* outputs) = 0;
+
+  // Runs the network on every input of input_names(), given by name in any order (float32,
+  // row-major, not retained). Outputs are float32 or int64 views, one per output_names() entry.
+  // Failure: kInvalidArgument naming the model file and the missing or unknown input, or the
+  // engine's rejection of a shape; kUnimplemented when the engine cannot run such a model.
+  struct NamedInput {
+    std::string name;
+    const float* data = nullptr;
+    std::vector<int64_t> shape;
+  };
+  virtual Status RunNamed(const std::vector<NamedInput>& inputs,
+                          std::vector<TensorView>* outputs);
 };
 
 // Loads `model_path` (ONNX) into a new backend of `type`. Failure: kNotFound when the file is

@@ -1,7 +1,8 @@
 #pragma once
 
 // A scripted InferenceBackend for unit tests: a function computes the outputs from the input, so
-// tests can place known peaks in score maps and check the geometry of every adapter.
+// tests can place known peaks in score maps and check the geometry of every adapter. It has one
+// input named "input" and float32 outputs; RunNamed keeps the base's kUnimplemented.
 
 #include <functional>
 #include <string>
@@ -30,6 +31,7 @@ class MockBackend final : public InferenceBackend {
   MockBackend(std::vector<std::string> output_names, Compute compute);
 
   BackendType type() const override { return BackendType::kMock; }
+  const std::vector<std::string>& input_names() const override { return input_names_; }
   const std::vector<std::string>& output_names() const override { return output_names_; }
   Status Run(const float* input, const std::vector<int64_t>& shape,
              std::vector<TensorView>* outputs) override;
@@ -39,6 +41,7 @@ class MockBackend final : public InferenceBackend {
   const Tensor& last_input() const { return last_input_; }
 
  private:
+  std::vector<std::string> input_names_ = {"input"};
   std::vector<std::string> output_names_;
   Compute compute_;
   std::vector<Tensor> results_;

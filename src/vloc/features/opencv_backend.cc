@@ -1,5 +1,8 @@
 // OpenCV DNN backend. cv::dnn::Net reuses its internal blobs across runs of one input size; the
-// output Mats are kept in this object and refilled in place.
+// output Mats are kept in this object and refilled in place. OpenCV 4.6 has no accessor for a
+// network's input names, so input_names() is empty and RunNamed passes the given names to
+// setInput, which rejects unknown ones. Outputs are float32 only (OpenCV 4.6 DNN cannot load the
+// models with int64 outputs, such as LighterGlue).
 
 #include <opencv2/core.hpp>
 #include <opencv2/dnn.hpp>
@@ -23,17 +26,25 @@ class OpenCvBackend final : public InferenceBackend {
   }
 
   BackendType type() const override { return BackendType::kOpenCvDnn; }
+  const std::vector<std::string>& input_names() const override { return input_names_; }
   const std::vector<std::string>& output_names() const override { return output_names_; }
 
   Status Run(const float* input, const std::vector<int64_t>& shape,
              std::vector<TensorView>* outputs) override {
-    std::vector<int> sizes(shape.begin(), shape.end());
-    // setInput copies the blob; the const_cast only wraps the caller's memory.
-    const cv::Mat blob(static_cast<int>(sizes.size()), sizes.data(), CV_32F,
-                       const_cast<float*>(input));
+    return RunNamed({{"", input, shape}}, outputs);
+  }
+
+  Status RunNamed(const std::vector<NamedInput>& inputs,
+                  std::vector<TensorView>* outputs) override {
     try {
       if (cv::getNumThreads() != num_threads_) cv::setNumThreads(num_threads_);
-      net_.setInput(blob);
+      for (const NamedInput& input : inputs) {
+        std::vector<int> sizes(input.shape.begin(), input.shape.end());
+        // setInput copies the blob; the const_cast only wraps the caller's memory.
+        const cv::Mat blob(static_cast<int>(sizes.size()), sizes.data(), CV_32F,
+                           const_cast<float*>(input.data));
+        net_.setInput(blob, input.name);
+      }
       net_.forward(results_, output_names_);
     } catch (const cv::Exception& e) {
       return InvalidArgument(model_path_ + ": OpenCV DNN run failed: " + OneLine(e.what()));
@@ -45,6 +56,7 @@ class OpenCvBackend final : public InferenceBackend {
         return Internal(model_path_ + ": OpenCV DNN output '" + output_names_[i] +
                         "' is not a continuous float32 tensor");
       }
+      (*outputs)[i] = TensorView();
       (*outputs)[i].data = m.ptr<float>();
       (*outputs)[i].shape.assign(m.size.p, m.size.p + m.dims);
     }
@@ -55,6 +67,7 @@ class OpenCvBackend final : public InferenceBackend {
   std::string model_path_;
   cv::dnn::Net net_;
   int num_threads_;
+  std::vector<std::string> input_names_;  // unknown in OpenCV 4.6
   std::vector<std::string> output_names_;
   std::vector<cv::Mat> results_;
 };

@@ -1,8 +1,11 @@
 // ONNX Runtime backend. Outputs are bound (IoBinding) to buffers this object owns, sized after the
-// first run with a given input shape, so repeated runs at one size allocate nothing.
+// first run with a given input shape, so repeated runs at one size allocate nothing. RunNamed
+// (multi-input models with data-dependent output shapes) lets the engine allocate its outputs and
+// keeps them until the next call.
 
 #include <onnxruntime_cxx_api.h>
 
+#include <algorithm>
 #include <string>
 #include <utility>
 #include <vector>
@@ -35,11 +38,16 @@ class OrtBackend final : public InferenceBackend {
   }
 
   BackendType type() const override { return BackendType::kOnnxRuntime; }
+  const std::vector<std::string>& input_names() const override { return input_names_; }
   const std::vector<std::string>& output_names() const override { return output_names_; }
-  size_t num_inputs() const { return input_names_.size(); }
 
   Status Run(const float* input, const std::vector<int64_t>& shape,
              std::vector<TensorView>* outputs) override {
+    if (input_names_.size() != 1) {
+      return InvalidArgument(model_path_ + ": the model has " +
+                             std::to_string(input_names_.size()) +
+                             " inputs; it needs named inputs (RunNamed)");
+    }
     try {
       int64_t count = 1;
       for (const int64_t d : shape) count *= d;
@@ -56,8 +64,65 @@ class OrtBackend final : public InferenceBackend {
     }
     outputs->resize(output_names_.size());
     for (size_t i = 0; i < output_names_.size(); ++i) {
+      (*outputs)[i] = TensorView();
       (*outputs)[i].data = buffers_[i].data();
       (*outputs)[i].shape = output_shapes_[i];
+    }
+    return Status::Ok();
+  }
+
+  Status RunNamed(const std::vector<NamedInput>& inputs,
+                  std::vector<TensorView>* outputs) override {
+    std::vector<const NamedInput*> ordered(input_names_.size(), nullptr);
+    for (const NamedInput& input : inputs) {
+      const auto it = std::find(input_names_.begin(), input_names_.end(), input.name);
+      if (it == input_names_.end()) {
+        return InvalidArgument(model_path_ + ": the model has no input '" + input.name + "'");
+      }
+      ordered[static_cast<size_t>(it - input_names_.begin())] = &input;
+    }
+    for (size_t i = 0; i < ordered.size(); ++i) {
+      if (ordered[i] == nullptr) {
+        return InvalidArgument(model_path_ + ": input '" + input_names_[i] + "' not given");
+      }
+    }
+    try {
+      std::vector<Ort::Value> values;
+      std::vector<const char*> in_names;
+      for (size_t i = 0; i < ordered.size(); ++i) {
+        int64_t count = 1;
+        for (const int64_t d : ordered[i]->shape) count *= d;
+        values.push_back(Ort::Value::CreateTensor<float>(
+            memory_info_, const_cast<float*>(ordered[i]->data), static_cast<size_t>(count),
+            ordered[i]->shape.data(), ordered[i]->shape.size()));
+        in_names.push_back(input_names_[i].c_str());
+      }
+      std::vector<const char*> out_names;
+      for (const auto& name : output_names_) out_names.push_back(name.c_str());
+      named_results_ = session_.Run(Ort::RunOptions{nullptr}, in_names.data(), values.data(),
+                                    values.size(), out_names.data(), out_names.size());
+      outputs->assign(named_results_.size(), TensorView());
+      for (size_t i = 0; i < named_results_.size(); ++i) {
+        const auto info = named_results_[i].GetTensorTypeAndShapeInfo();
+        TensorView& view = (*outputs)[i];
+        view.shape = info.GetShape();
+        switch (info.GetElementType()) {
+          case ONNX_TENSOR_ELEMENT_DATA_TYPE_FLOAT:
+            view.element = TensorElement::kFloat32;
+            view.data = named_results_[i].GetTensorData<float>();
+            break;
+          case ONNX_TENSOR_ELEMENT_DATA_TYPE_INT64:
+            view.element = TensorElement::kInt64;
+            view.int64_data = named_results_[i].GetTensorData<int64_t>();
+            break;
+          default:
+            return DataLoss(model_path_ + ": output '" + output_names_[i] +
+                            "' is neither float32 nor int64");
+        }
+      }
+    } catch (const Ort::Exception& e) {
+      named_results_.clear();
+      return InvalidArgument(model_path_ + ": ONNX Runtime run failed: " + OneLine(e.what()));
     }
     return Status::Ok();
   }
@@ -102,6 +167,7 @@ class OrtBackend final : public InferenceBackend {
   std::vector<std::vector<float>> buffers_;
   std::vector<std::vector<int64_t>> output_shapes_;
   std::vector<Ort::Value> bound_values_;
+  std::vector<Ort::Value> named_results_;  // outputs of the last RunNamed
 };
 
 }  // namespace
@@ -109,12 +175,7 @@ class OrtBackend final : public InferenceBackend {
 Result<std::unique_ptr<InferenceBackend>> CreateOrtBackend(const std::string& model_path,
                                                            const BackendOptions& options) {
   try {
-    auto backend = std::make_unique<OrtBackend>(model_path, options);
-    if (backend->num_inputs() != 1) {
-      return DataLoss(model_path + ": expected a model with one input, found " +
-                      std::to_string(backend->num_inputs()));
-    }
-    return std::unique_ptr<InferenceBackend>(std::move(backend));
+    return std::unique_ptr<InferenceBackend>(std::make_unique<OrtBackend>(model_path, options));
   } catch (const Ort::Exception& e) {
     return DataLoss(model_path + ": not a loadable ONNX model: " + OneLine(e.what()));
   }

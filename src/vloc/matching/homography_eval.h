@@ -4,10 +4,12 @@
 //   repeatability at eps: over the keypoints of each image whose warp lands inside the other image,
 //     the fraction with a keypoint of the other image within eps px after warping, counted in both
 //     directions: (n_a->b + n_b->a) / (visible_a + visible_b) (SuperPoint's definition);
-//   mean matching accuracy (MMA) at t: the fraction of mutual-nearest-neighbour matches whose
-//     reprojection error |H_b_from_a x_a - x_b| <= t px (D2-Net's definition).
-// Includes a reference mutual-nearest-neighbour matcher (float: L2 via one matrix product; binary:
-// Hamming) so the evaluation does not depend on the matching module.
+//   mean matching accuracy (MMA) at t: the fraction of the given matches whose reprojection error
+//     |H_b_from_a x_a - x_b| <= t px (D2-Net's definition; with mutual nearest neighbours and no
+//     ratio test it is the HPatches MMA of D2-Net and XFeat).
+// The matches come from the project's one matcher (descriptor_matcher.h, or LighterGlue): query
+// indexes the keypoints of image a, train those of image b. It lives in `matching` because it
+// scores matches; `features` knows nothing of matching.
 
 #include <opencv2/core.hpp>
 
@@ -16,17 +18,10 @@
 #include <vector>
 
 #include "vloc/features/types.h"
+#include "vloc/matching/descriptor_matcher.h"
 #include "vloc/util/status.h"
 
 namespace vloc {
-
-struct IndexMatch {
-  int a = 0;
-  int b = 0;
-};
-
-// Mutual nearest neighbours by descriptor distance. Precondition: both sets have one type and width.
-std::vector<IndexMatch> MatchMutualNearestReference(const FeatureSet& a, const FeatureSet& b);
 
 struct HomographyPairMetrics {
   int num_keypoints_a = 0;
@@ -42,11 +37,12 @@ struct HomographyEvalOptions {
   std::vector<double> thresholds_px = {1.0, 3.0, 5.0};
 };
 
-// `b_from_a` maps pixel coordinates of image a to image b (HPatches H_1_k).
+// `b_from_a` maps pixel coordinates of image a to image b (HPatches H_1_k). Precondition: every
+// match indexes valid keypoints (VLOC_CHECK).
 HomographyPairMetrics EvaluateHomographyPair(const FeatureSet& a, const FeatureSet& b,
                                              const cv::Matx33d& b_from_a, cv::Size size_a,
                                              cv::Size size_b,
-                                             const std::vector<IndexMatch>& matches,
+                                             const std::vector<Match>& matches,
                                              const HomographyEvalOptions& options = {});
 
 // Reads a 3x3 homography (HPatches text: 3 lines of 3 numbers). Failure: kNotFound, kParseError

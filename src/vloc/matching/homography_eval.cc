@@ -1,11 +1,10 @@
-#include "vloc/features/homography_eval.h"
+#include "vloc/matching/homography_eval.h"
 
 #include <opencv2/core.hpp>
-#include <opencv2/features2d.hpp>
 
 #include <cmath>
-#include <limits>
 
+#include "vloc/util/check.h"
 #include "vloc/util/file.h"
 
 namespace vloc {
@@ -45,48 +44,10 @@ std::pair<int, int> CountRepeated(const FeatureSet& from, const FeatureSet& to,
 
 }  // namespace
 
-std::vector<IndexMatch> MatchMutualNearestReference(const FeatureSet& a, const FeatureSet& b) {
-  std::vector<IndexMatch> matches;
-  if (a.empty() || b.empty()) return matches;
-  VLOC_CHECK(a.descriptor_type == b.descriptor_type && a.descriptors.cols == b.descriptors.cols)
-      << "MatchMutualNearestReference: descriptor types differ";
-  if (a.descriptor_type == DescriptorType::kBinary) {
-    cv::BFMatcher matcher(cv::NORM_HAMMING, /*crossCheck=*/true);
-    std::vector<cv::DMatch> found;
-    matcher.match(a.descriptors, b.descriptors, found);
-    for (const cv::DMatch& m : found) matches.push_back({m.queryIdx, m.trainIdx});
-    return matches;
-  }
-  // For unit vectors |x - y|^2 = 2 - 2 x.y: the nearest neighbour has the largest dot product.
-  cv::Mat similarity;
-  cv::gemm(a.descriptors, b.descriptors, 1.0, cv::noArray(), 0.0, similarity, cv::GEMM_2_T);
-  std::vector<int> best_b(similarity.rows, -1);
-  std::vector<int> best_a(similarity.cols, -1);
-  std::vector<float> best_a_value(similarity.cols, -std::numeric_limits<float>::infinity());
-  for (int i = 0; i < similarity.rows; ++i) {
-    const float* row = similarity.ptr<float>(i);
-    float best = -std::numeric_limits<float>::infinity();
-    for (int j = 0; j < similarity.cols; ++j) {
-      if (row[j] > best) {
-        best = row[j];
-        best_b[i] = j;
-      }
-      if (row[j] > best_a_value[j]) {
-        best_a_value[j] = row[j];
-        best_a[j] = i;
-      }
-    }
-  }
-  for (int i = 0; i < similarity.rows; ++i) {
-    if (best_b[i] >= 0 && best_a[best_b[i]] == i) matches.push_back({i, best_b[i]});
-  }
-  return matches;
-}
-
 HomographyPairMetrics EvaluateHomographyPair(const FeatureSet& a, const FeatureSet& b,
                                              const cv::Matx33d& b_from_a, cv::Size size_a,
                                              cv::Size size_b,
-                                             const std::vector<IndexMatch>& matches,
+                                             const std::vector<Match>& matches,
                                              const HomographyEvalOptions& options) {
   HomographyPairMetrics metrics;
   metrics.num_keypoints_a = static_cast<int>(a.size());
@@ -104,9 +65,12 @@ HomographyPairMetrics EvaluateHomographyPair(const FeatureSet& a, const FeatureS
   metrics.thresholds_px = options.thresholds_px;
   metrics.mma.assign(options.thresholds_px.size(), 0.0);
   if (matches.empty()) return metrics;
-  for (const IndexMatch& m : matches) {
-    const Keypoint& ka = a.keypoints[m.a];
-    const Keypoint& kb = b.keypoints[m.b];
+  for (const Match& m : matches) {
+    VLOC_CHECK(m.query >= 0 && m.query < static_cast<int>(a.size()) && m.train >= 0 &&
+               m.train < static_cast<int>(b.size()))
+        << "EvaluateHomographyPair: match (" << m.query << ", " << m.train << ") out of range";
+    const Keypoint& ka = a.keypoints[m.query];
+    const Keypoint& kb = b.keypoints[m.train];
     const cv::Point2d w = Warp(b_from_a, ka.x, ka.y);
     const double error = std::hypot(w.x - kb.x, w.y - kb.y);
     for (size_t t = 0; t < options.thresholds_px.size(); ++t) {

@@ -1,4 +1,4 @@
-#include "vloc/features/homography_eval.h"
+#include "vloc/matching/homography_eval.h"
 
 #include <gtest/gtest.h>
 
@@ -13,6 +13,16 @@
 
 namespace vloc {
 namespace {
+
+// Mutual nearest neighbours without a ratio test: the HPatches MMA protocol.
+std::vector<Match> MutualNearest(const FeatureSet& a, const FeatureSet& b) {
+  DescriptorMatchOptions options;
+  options.ratio = 1.0F;
+  options.mutual = true;
+  Result<std::vector<Match>> matches = MatchFeatures(a, b, options);
+  EXPECT_TRUE(matches.ok()) << matches.status().ToString();
+  return matches.ok() ? *matches : std::vector<Match>();
+}
 
 FeatureSet RandomFeatures(int n, unsigned seed) {
   std::mt19937 rng(seed);
@@ -37,17 +47,17 @@ TEST(HomographyEvalTest, PerfectWarpGivesFullScoresAndShuffledMatchesFail) {
     b.keypoints.push_back({a.keypoints[i].x + 5.0F, a.keypoints[i].y - 3.0F});
     a.descriptors.row(i).copyTo(b.descriptors.row(59 - i));
   }
-  const std::vector<IndexMatch> matches = MatchMutualNearestReference(a, b);
+  const std::vector<Match> matches = MutualNearest(a, b);
   ASSERT_EQ(matches.size(), 60U);
-  for (const IndexMatch& m : matches) EXPECT_EQ(m.b, 59 - m.a);
+  for (const Match& m : matches) EXPECT_EQ(m.train, 59 - m.query);
   const cv::Size size(200, 200);
   const HomographyPairMetrics m = EvaluateHomographyPair(a, b, b_from_a, size, size, matches);
   EXPECT_NEAR(m.repeatability, 1.0, 1e-12);
   ASSERT_EQ(m.mma.size(), 3U);
   for (const double v : m.mma) EXPECT_NEAR(v, 1.0, 1e-12);
 
-  std::vector<IndexMatch> wrong;
-  for (int i = 0; i < 60; ++i) wrong.push_back({i, i});  // wrong partners (b is reversed)
+  std::vector<Match> wrong;
+  for (int i = 0; i < 60; ++i) wrong.push_back({i, i, 0.0F});  // wrong partners (b is reversed)
   const HomographyPairMetrics bad = EvaluateHomographyPair(a, b, b_from_a, size, size, wrong);
   EXPECT_LT(bad.mma[2], 0.1);
 }
@@ -95,7 +105,7 @@ HomographyPairMetrics EvaluatePair(LearnedModel model, int k, int max_keypoints)
   EXPECT_TRUE(a.ok() && b.ok());
   if (!a.ok() || !b.ok()) return none;
   const HomographyPairMetrics m = EvaluateHomographyPair(*a, *b, *h, image1.size(), image_k.size(),
-                                                         MatchMutualNearestReference(*a, *b));
+                                                         MutualNearest(*a, *b));
   std::printf("%s 1-%d half resolution: repeatability %.3f, %d matches, MMA@1/3/5 %.3f %.3f %.3f\n",
               LearnedModelName(model), k, m.repeatability, m.num_matches, m.mma[0], m.mma[1],
               m.mma[2]);
