@@ -160,33 +160,44 @@ Result<Trajectory> ReadKitti(const std::string& path, const std::string& times_p
   return trajectory;
 }
 
-std::string FormatTum(const Trajectory& trajectory) {
-  std::string out = "# timestamp tx ty tz qx qy qz qw (world_from_cam)\n";
+namespace {
+
+// One line a pose: `format` gets the time, then tx ty tz and the quaternion in `order`.
+enum class QuaternionOrder { kXyzw, kWxyz };
+template <typename Stamp>
+std::string FormatPoses(const Trajectory& trajectory, std::string header, const char* format,
+                        QuaternionOrder order, Stamp stamp) {
   char buffer[320];
   for (const StampedPose& pose : trajectory) {
     const Eigen::Quaterniond q = pose.world_from_cam.rotation.normalized();
     const Eigen::Vector3d& t = pose.world_from_cam.translation;
-    std::snprintf(buffer, sizeof(buffer), "%.9f %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n",
-                  pose.timestamp_s, t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w());
-    out += buffer;
+    const Eigen::Vector4d q_ordered = order == QuaternionOrder::kXyzw
+                                          ? Eigen::Vector4d(q.x(), q.y(), q.z(), q.w())
+                                          : Eigen::Vector4d(q.w(), q.x(), q.y(), q.z());
+    std::snprintf(buffer, sizeof(buffer), format, stamp(pose.timestamp_s), t.x(), t.y(), t.z(),
+                  q_ordered[0], q_ordered[1], q_ordered[2], q_ordered[3]);
+    header += buffer;
   }
-  return out;
+  return header;
+}
+
+}  // namespace
+
+std::string FormatTum(const Trajectory& trajectory) {
+  return FormatPoses(trajectory, "# timestamp tx ty tz qx qy qz qw (world_from_cam)\n",
+                     "%.9f %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n", QuaternionOrder::kXyzw,
+                     [](double seconds) { return seconds; });
 }
 
 std::string FormatEuroc(const Trajectory& trajectory) {
-  std::string out = "#timestamp [ns],p_x [m],p_y [m],p_z [m],q_w [],q_x [],q_y [],q_z []\n";
-  char buffer[320];
-  for (const StampedPose& pose : trajectory) {
-    const Eigen::Quaterniond q = pose.world_from_cam.rotation.normalized();
-    const Eigen::Vector3d& t = pose.world_from_cam.translation;
-    const double whole = std::floor(pose.timestamp_s);
-    long long ns = static_cast<long long>(whole) * 1000000000LL +
-                   std::llround((pose.timestamp_s - whole) * 1e9);
-    std::snprintf(buffer, sizeof(buffer), "%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", ns,
-                  t.x(), t.y(), t.z(), q.w(), q.x(), q.y(), q.z());
-    out += buffer;
-  }
-  return out;
+  return FormatPoses(trajectory,
+                     "#timestamp [ns],p_x [m],p_y [m],p_z [m],q_w [],q_x [],q_y [],q_z []\n",
+                     "%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", QuaternionOrder::kWxyz,
+                     [](double seconds) {
+                       const double whole = std::floor(seconds);
+                       return static_cast<long long>(whole) * 1000000000LL +
+                              std::llround((seconds - whole) * 1e9);
+                     });
 }
 
 std::string FormatKitti(const Trajectory& trajectory) {

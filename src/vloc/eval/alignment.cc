@@ -56,6 +56,16 @@ Result<Sim3d> EstimateAlignment(const AssociatedTrajectories& pairs, AlignmentTy
   return *gt_from_est;
 }
 
+Result<AlignedTrajectories> AssociateAndAlign(const Trajectory& gt, const Trajectory& est,
+                                              const AssociationOptions& association,
+                                              AlignmentType alignment) {
+  AlignedTrajectories aligned;
+  VLOC_ASSIGN_OR_RETURN(aligned.pairs, AssociateTrajectories(gt, est, association));
+  VLOC_ASSIGN_OR_RETURN(aligned.gt_from_est, EstimateAlignment(aligned.pairs, alignment));
+  aligned.est_aligned = ApplyAlignment(aligned.gt_from_est, aligned.pairs.est);
+  return aligned;
+}
+
 Trajectory ApplyAlignment(const Sim3d& gt_from_est, const Trajectory& est) {
   Trajectory aligned = est;
   for (StampedPose& pose : aligned) {

@@ -32,4 +32,16 @@ Result<Sim3d> EstimateAlignment(const AssociatedTrajectories& pairs, AlignmentTy
 // with the scale applied to the camera centre only (geometry's TransformPose).
 Trajectory ApplyAlignment(const Sim3d& gt_from_est, const Trajectory& est);
 
+// The common start of ATE and RPE: the estimate associated with the ground truth and aligned onto it.
+struct AlignedTrajectories {
+  AssociatedTrajectories pairs;  // the associated poses, before alignment
+  Sim3d gt_from_est;             // identity when not aligned
+  Trajectory est_aligned;        // pairs.est moved by gt_from_est
+};
+
+// AssociateTrajectories, then EstimateAlignment and ApplyAlignment; fails as they do.
+Result<AlignedTrajectories> AssociateAndAlign(const Trajectory& gt, const Trajectory& est,
+                                              const AssociationOptions& association,
+                                              AlignmentType alignment);
+
 }  // namespace vloc

@@ -32,9 +32,8 @@ Result<AteResult> ComputeAte(const Trajectory& gt, const Trajectory& est,
                              const AteOptions& options) {
   VLOC_RETURN_IF_ERROR(options.Validate());
   AteResult result;
-  VLOC_ASSIGN_OR_RETURN(result.pairs, AssociateTrajectories(gt, est, options.association));
-  VLOC_ASSIGN_OR_RETURN(result.gt_from_est, EstimateAlignment(result.pairs, options.alignment));
-  result.est_aligned = ApplyAlignment(result.gt_from_est, result.pairs.est);
+  VLOC_ASSIGN_OR_RETURN(static_cast<AlignedTrajectories&>(result),
+                        AssociateAndAlign(gt, est, options.association, options.alignment));
   result.errors = ComputeAbsoluteErrors(result.pairs.gt, result.est_aligned);
   return result;
 }

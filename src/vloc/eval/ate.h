@@ -25,11 +25,8 @@ struct AteOptions {
   Status Validate() const { return association.Validate(); }
 };
 
-struct AteResult {
-  AssociatedTrajectories pairs;  // the associated poses, before alignment
-  Sim3d gt_from_est;             // identity when not aligned
-  Trajectory est_aligned;        // pairs.est moved by gt_from_est
-  PoseErrors errors;             // one per pair
+struct AteResult : AlignedTrajectories {
+  PoseErrors errors;  // one per pair
 };
 
 // Errors of equally long, pairwise associated trajectories (no association, no alignment).

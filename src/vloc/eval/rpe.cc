@@ -107,9 +107,8 @@ Result<RpeResult> ComputeRpe(const Trajectory& gt, const Trajectory& est,
                              const RpeOptions& options) {
   VLOC_RETURN_IF_ERROR(options.Validate());
   RpeResult result;
-  VLOC_ASSIGN_OR_RETURN(result.pairs, AssociateTrajectories(gt, est, options.association));
-  VLOC_ASSIGN_OR_RETURN(result.gt_from_est, EstimateAlignment(result.pairs, options.alignment));
-  result.est_aligned = ApplyAlignment(result.gt_from_est, result.pairs.est);
+  VLOC_ASSIGN_OR_RETURN(static_cast<AlignedTrajectories&>(result),
+                        AssociateAndAlign(gt, est, options.association, options.alignment));
   result.id_pairs =
       options.delta_unit == DeltaUnit::kFrames
           ? PairsByIndex(result.est_aligned.size(), static_cast<size_t>(options.delta),

@@ -57,11 +57,8 @@ IdPairs PairsByPath(const Trajectory& trajectory, double delta_m, double tol_m, 
 // non-empty pairs (checked).
 PoseErrors ComputeRelativeErrors(const Trajectory& gt, const Trajectory& est, const IdPairs& pairs);
 
-struct RpeResult {
-  AssociatedTrajectories pairs;  // the associated poses, before alignment
-  Sim3d gt_from_est;
-  Trajectory est_aligned;
-  IdPairs id_pairs;  // indices into pairs.gt / est_aligned
+struct RpeResult : AlignedTrajectories {
+  IdPairs id_pairs;   // indices into pairs.gt / est_aligned
   PoseErrors errors;  // one per id pair
 };
 
