@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -173,6 +174,61 @@ TEST(BackendTest, ModelNamesResolveInTheModelFolder) {
   auto extractor =
       CreateLearnedExtractor(LearnedExtractorOptions(), BackendType::kOpenCvDnn, {}, dir);
   EXPECT_EQ(extractor.status().code(), StatusCode::kDataLoss);
+}
+
+// A multi-input model (LighterGlue): ONNX Runtime runs it by named inputs, with an int64 output;
+// the single-input Run and a missing or unknown input fail with a Status naming the problem.
+TEST(BackendTest, NamedInputsAndInt64OutputsOnLighterGlue) {
+  VLOC_MODEL_OR_SKIP(path, "lighterglue_xfeat_L3.onnx");
+  if (!BackendAvailable(BackendType::kOnnxRuntime)) GTEST_SKIP() << "no ONNX Runtime in this build";
+  auto backend = CreateInferenceBackend(BackendType::kOnnxRuntime, path, BackendOptions());
+  ASSERT_TRUE(backend.ok()) << backend.status().ToString();
+  InferenceBackend& glue = **backend;
+  EXPECT_EQ(glue.input_names().size(), 4U);
+  // Identical keypoint sets with distinct descriptors: LighterGlue pairs each point with itself.
+  constexpr int kPoints = 64;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-0.9F, 0.9F);
+  std::vector<float> kpts(2 * kPoints);
+  for (float& v : kpts) v = u(rng);
+  cv::Mat desc(kPoints, 64, CV_32F);
+  cv::randn(desc, 0.0, 1.0);
+  for (int i = 0; i < kPoints; ++i) cv::normalize(desc.row(i), desc.row(i));
+  const std::vector<int64_t> kpts_shape = {1, kPoints, 2};
+  const std::vector<int64_t> desc_shape = {1, kPoints, 64};
+  std::vector<InferenceBackend::NamedInput> inputs = {{"desc1", desc.ptr<float>(), desc_shape},
+                                                      {"kpts0", kpts.data(), kpts_shape},
+                                                      {"desc0", desc.ptr<float>(), desc_shape},
+                                                      {"kpts1", kpts.data(), kpts_shape}};
+  std::vector<TensorView> outputs;
+  const Status run = glue.RunNamed(inputs, &outputs);
+  ASSERT_TRUE(run.ok()) << run.ToString();
+  ASSERT_EQ(outputs.size(), glue.output_names().size());
+  const size_t mi = static_cast<size_t>(
+      std::find(glue.output_names().begin(), glue.output_names().end(), "matches") -
+      glue.output_names().begin());
+  ASSERT_LT(mi, outputs.size());
+  const TensorView& matches = outputs[mi];
+  ASSERT_EQ(matches.element, TensorElement::kInt64);
+  ASSERT_EQ(matches.shape.back(), 2);
+  const int64_t m = matches.num_elements() / 2;
+  EXPECT_GT(m, kPoints / 2);
+  int identical = 0;
+  for (int64_t i = 0; i < m; ++i) identical += matches.int64_data[2 * i] == matches.int64_data[2 * i + 1];
+  EXPECT_EQ(identical, m);
+
+  std::vector<TensorView> unused;
+  const Status single = glue.Run(kpts.data(), kpts_shape, &unused);
+  EXPECT_EQ(single.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(single.message().find("4 inputs"), std::string::npos) << single.ToString();
+  inputs.pop_back();
+  const Status missing = glue.RunNamed(inputs, &unused);
+  EXPECT_EQ(missing.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(missing.message().find("'kpts1' not given"), std::string::npos) << missing.ToString();
+  inputs.push_back({"keypoints", kpts.data(), kpts_shape});
+  const Status unknown = glue.RunNamed(inputs, &unused);
+  EXPECT_NE(unknown.message().find("no input 'keypoints'"), std::string::npos)
+      << unknown.ToString();
 }
 
 // Real models: both backends give the same keypoints and close descriptors at a small size.
