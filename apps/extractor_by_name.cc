@@ -5,6 +5,7 @@
 
 #include "vloc/features/model_registry.h"
 #include "vloc/features/orb_extractor.h"
+#include "vloc/matching/lighterglue_matcher.h"
 
 namespace vloc::apps {
 
@@ -25,11 +26,49 @@ Result<ExtractorFunction> MakeExtractorByName(const ExtractorFlags& flags) {
   LearnedExtractorOptions options;
   options.model = *model;
   options.selection.max_keypoints = flags.max_keypoints;
+  BackendOptions backend_options;
+  backend_options.num_threads = flags.threads;
   VLOC_ASSIGN_OR_RETURN(
       std::unique_ptr<LearnedExtractor> extractor,
-      CreateLearnedExtractor(options, backend, BackendOptions(), flags.model_dir));
+      CreateLearnedExtractor(options, backend, backend_options, flags.model_dir));
   std::shared_ptr<LearnedExtractor> shared(std::move(extractor));
   return ExtractorFunction([shared](const cv::Mat& image) { return shared->Extract(image); });
+}
+
+Result<PairMatcherFunction> MakeMatcherByName(const MatcherFlags& flags,
+                                              const std::string& features_name,
+                                              double* last_inference_ms) {
+  if (flags.name == "mnn") {
+    VLOC_RETURN_IF_ERROR(flags.mnn.Validate());
+    const DescriptorMatchOptions options = flags.mnn;
+    return PairMatcherFunction(
+        [options, last_inference_ms](const FeatureSet& a, cv::Size, const FeatureSet& b,
+                                     cv::Size) -> Result<std::vector<Match>> {
+          if (last_inference_ms != nullptr) *last_inference_ms = 0.0;
+          return MatchFeatures(a, b, options);
+        });
+  }
+  if (flags.name != "lighterglue") {
+    return InvalidArgument(flags.flag + ": unknown matcher '" + flags.name +
+                           "' (expected mnn or lighterglue)");
+  }
+  if (features_name != "xfeat") {
+    return InvalidArgument(flags.flag + " lighterglue matches xfeat features only, not '" +
+                           features_name + "'");
+  }
+  VLOC_ASSIGN_OR_RETURN(const BackendType backend, ParseBackendType(flags.backend));
+  BackendOptions backend_options;
+  backend_options.num_threads = flags.threads;
+  VLOC_ASSIGN_OR_RETURN(std::unique_ptr<LighterGlueMatcher> glue,
+                        LighterGlueMatcher::CreateFromModelDir(LighterGlueOptions(), backend,
+                                                               backend_options, flags.model_dir));
+  std::shared_ptr<LighterGlueMatcher> shared(std::move(glue));
+  return PairMatcherFunction([shared, last_inference_ms](const FeatureSet& a, cv::Size size_a,
+                                                         const FeatureSet& b, cv::Size size_b) {
+    Result<std::vector<Match>> matches = shared->MatchPair(a, size_a, b, size_b);
+    if (last_inference_ms != nullptr) *last_inference_ms = shared->last_inference_ms();
+    return matches;
+  });
 }
 
 }  // namespace vloc::apps

@@ -9,6 +9,9 @@
 // of keypoints. --all runs every model on every backend at 512x512 and 640x480 and reports
 // combinations that cannot run (missing model, backend not built, engine refusal) as unsupported.
 // The input is --image resized to the size, else a deterministic synthetic texture.
+// --model lighterglue (also in --all) times the LighterGlue matcher on XFeat features of the image
+// and of a copy rotated by 5 degrees: inference is the network run, total the whole MatchPair
+// call, keypoints the features per image.
 //
 // JSON (--json): a list of objects {model, backend, width, height, threads, runs, keypoints,
 //   status ("ok" | "unsupported"), reason (when unsupported), and for each of preprocess_ms,
@@ -18,6 +21,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -27,6 +31,7 @@
 #include "features_command.h"
 #include "flag_parsing.h"
 #include "vloc/features/model_registry.h"
+#include "vloc/matching/lighterglue_matcher.h"
 #include "vloc/util/file.h"
 #include "vloc/util/timer.h"
 
@@ -48,6 +53,7 @@ struct BenchFlags {
 };
 
 struct BenchCase {
+  bool lighterglue = false;  // time the LighterGlue matcher instead of an extractor
   LearnedModel model = LearnedModel::kXFeat;
   BackendType backend = BackendType::kOnnxRuntime;
   cv::Size size;
@@ -128,12 +134,71 @@ BenchResult RunCase(const BenchCase& which, const cv::Mat& image, const BenchFla
   return result;
 }
 
+// LighterGlue on XFeat features of `image` and of the image rotated by 5 degrees.
+BenchResult RunGlueCase(const BenchCase& which, const cv::Mat& image, const BenchFlags& flags) {
+  BenchResult result;
+  result.which = which;
+  BackendOptions backend_options;
+  backend_options.num_threads = flags.threads;
+  auto glue = LighterGlueMatcher::CreateFromModelDir(LighterGlueOptions(), which.backend,
+                                                     backend_options, flags.model_dir);
+  if (!glue.ok()) {
+    result.reason = glue.status().ToString();
+    return result;
+  }
+  LearnedExtractorOptions options;
+  options.selection.max_keypoints = flags.max_keypoints;
+  auto extractor = CreateLearnedExtractor(options, BackendType::kOnnxRuntime, backend_options,
+                                          flags.model_dir);
+  if (!extractor.ok()) {
+    result.reason = extractor.status().ToString();
+    return result;
+  }
+  cv::Mat rotated;
+  const cv::Point2f centre(0.5F * image.cols, 0.5F * image.rows);
+  cv::warpAffine(image, rotated, cv::getRotationMatrix2D(centre, 5.0, 1.0), image.size(),
+                 cv::INTER_LINEAR, cv::BORDER_REFLECT);
+  auto a = (*extractor)->Extract(image);
+  auto b = (*extractor)->Extract(rotated);
+  if (!a.ok() || !b.ok()) {
+    result.reason = (a.ok() ? b.status() : a.status()).ToString();
+    return result;
+  }
+  std::vector<double> inf, tot;
+  for (int i = 0; i < flags.warmup + flags.runs; ++i) {
+    const Stopwatch watch;
+    auto matches = (*glue)->MatchPair(*a, image.size(), *b, rotated.size());
+    const double total_ms = watch.ElapsedMs();
+    if (!matches.ok()) {
+      result.reason = matches.status().ToString();
+      return result;
+    }
+    if (i < flags.warmup) continue;
+    inf.push_back((*glue)->last_inference_ms());
+    tot.push_back(total_ms);
+  }
+  result.ok = true;
+  result.keypoints = static_cast<int>(std::min(a->size(), b->size()));
+  result.inference = Summarize(inf);
+  result.total = Summarize(tot);
+  std::vector<double> zeros(inf.size(), 0.0);
+  result.preprocess = result.decode = result.selection = result.description = Summarize(zeros);
+  std::vector<double> post;
+  for (size_t i = 0; i < inf.size(); ++i) post.push_back(tot[i] - inf[i]);
+  result.post = Summarize(post);
+  return result;
+}
+
+const char* CaseName(const BenchCase& which) {
+  return which.lighterglue ? "lighterglue" : LearnedModelName(which.model);
+}
+
 nlohmann::json SummaryJson(const LatencySummary& s) {
   return {{"median", s.median}, {"min", s.min}, {"max", s.max}};
 }
 
 nlohmann::json ResultJson(const BenchResult& r, const BenchFlags& flags) {
-  nlohmann::json j = {{"model", LearnedModelName(r.which.model)},
+  nlohmann::json j = {{"model", CaseName(r.which)},
                       {"backend", BackendTypeName(r.which.backend)},
                       {"width", r.which.size.width},
                       {"height", r.which.size.height},
@@ -156,7 +221,7 @@ nlohmann::json ResultJson(const BenchResult& r, const BenchFlags& flags) {
 }
 
 void PrintResult(const BenchResult& r) {
-  std::printf("%-10s %-7s %4dx%-4d ", LearnedModelName(r.which.model),
+  std::printf("%-11s %-7s %4dx%-4d ", CaseName(r.which),
               BackendTypeName(r.which.backend), r.which.size.width, r.which.size.height);
   if (!r.ok) {
     std::printf("unsupported: %s\n", r.reason.c_str());
@@ -181,16 +246,25 @@ Status RunBench(const BenchFlags& flags) {
     for (const LearnedModel model : AllLearnedModels()) {
       for (const BackendType backend : {BackendType::kOnnxRuntime, BackendType::kOpenCvDnn}) {
         for (const cv::Size size : {cv::Size(512, 512), cv::Size(640, 480)}) {
-          cases.push_back({model, backend, size});
+          cases.push_back({false, model, backend, size});
         }
       }
     }
+    for (const BackendType backend : {BackendType::kOnnxRuntime, BackendType::kOpenCvDnn}) {
+      for (const cv::Size size : {cv::Size(512, 512), cv::Size(640, 480)}) {
+        cases.push_back({true, LearnedModel::kXFeat, backend, size});
+      }
+    }
   } else {
-    VLOC_ASSIGN_OR_RETURN(const LearnedModel model, ParseLearnedModel(flags.model));
+    const bool lighterglue = flags.model == "lighterglue";
+    LearnedModel model = LearnedModel::kXFeat;
+    if (!lighterglue) {
+      VLOC_ASSIGN_OR_RETURN(model, ParseLearnedModel(flags.model));
+    }
     VLOC_ASSIGN_OR_RETURN(const BackendType backend, ParseBackendType(flags.backend));
     VLOC_ASSIGN_OR_RETURN(const ImageSize parsed, ParseImageSize(flags.size, 16, 8192));
     const cv::Size size(parsed.width, parsed.height);
-    cases.push_back({model, backend, size});
+    cases.push_back({lighterglue, model, backend, size});
   }
   cv::Mat source;
   if (!flags.image_path.empty()) {
@@ -199,7 +273,7 @@ Status RunBench(const BenchFlags& flags) {
   }
   std::printf("%d runs after %d warm-up, %d threads, up to %d keypoints; ms as median [min, max]\n",
               flags.runs, flags.warmup, flags.threads, flags.max_keypoints);
-  std::printf("%-10s %-7s %-9s %5s %27s %6s %6s %6s %27s %6s\n", "model", "backend", "size", "kpts",
+  std::printf("%-11s %-7s %-9s %5s %27s %6s %6s %6s %27s %6s\n", "model", "backend", "size", "kpts",
               "inference", "decode", "select", "descr", "total", "post");
   nlohmann::json all = nlohmann::json::array();
   bool any_ok = false;
@@ -210,7 +284,8 @@ Status RunBench(const BenchFlags& flags) {
     } else {
       cv::resize(source, image, which.size, 0, 0, cv::INTER_AREA);
     }
-    const BenchResult result = RunCase(which, image, flags);
+    const BenchResult result =
+        which.lighterglue ? RunGlueCase(which, image, flags) : RunCase(which, image, flags);
     PrintResult(result);
     std::fflush(stdout);
     any_ok = any_ok || result.ok;
@@ -231,7 +306,8 @@ void RegisterFeaturesBenchCommand(CLI::App& features_group, CommandTable& table)
   CLI::App* cmd = table.Add(features_group, "bench",
                             "Time the learned extractors: inference, decode, selection, description",
                             [flags]() { return RunBench(*flags); });
-  cmd->add_option("--model", flags->model, "xfeat, superpoint, alike_t, disk or d2net")
+  cmd->add_option("--model", flags->model,
+                  "xfeat, superpoint, alike_t, disk, d2net, or lighterglue (the matcher)")
       ->capture_default_str();
   cmd->add_option("--backend", flags->backend, "ort or opencv")->capture_default_str();
   cmd->add_option("--size", flags->size, "Input size WxH")->capture_default_str();

@@ -2,28 +2,27 @@
 //
 //   vloc features eval-hpatches DIR [--model xfeat|superpoint|alike_t|disk|d2net|orb]
 //                               [--backend ort|opencv] [--threads T] [--max-keypoints N]
-//                               [--model-dir DIR] [--json FILE]
+//                               [--model-dir DIR] [--matcher mnn|lighterglue] [--json FILE]
 //
 // DIR holds 1.png .. 6.png and H_1_2 .. H_1_6 (H_1_k maps pixels of image 1 to image k). For each
 // pair 1-k: keypoints of both images at full resolution, repeatability at 3 px, and MMA at 1, 3
-// and 5 px of the mutual-nearest-neighbour matches (definitions in matching/homography_eval.h).
-// JSON: {model, backend, sequence, max_keypoints, pairs: [{pair, keypoints_1, keypoints_k,
-//   repeatability_3px, matches, mma: {"1": x, "3": x, "5": x}}], mean: {repeatability_3px,
-//   matches, mma}}.
+// and 5 px of the matches (definitions in matching/homography_eval.h). --matcher mnn (default) is
+// the HPatches protocol of D2-Net and XFeat: mutual nearest neighbours, no ratio test;
+// lighterglue (xfeat only) uses LighterGlue's matches and also reports its latency.
+// JSON: {model, backend, matcher, sequence, max_keypoints, pairs: [{pair, keypoints_1,
+//   keypoints_k, repeatability_3px, matches, mma: {"1": x, "3": x, "5": x}, matcher_ms}],
+//   mean: {repeatability_3px, matches, mma}}.
 
 #include <opencv2/imgcodecs.hpp>
 
 #include <cstdio>
 #include <filesystem>
-#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "extractor_by_name.h"
 #include "features_command.h"
-#include "vloc/features/model_registry.h"
-#include "vloc/features/orb_extractor.h"
-#include "vloc/matching/descriptor_matcher.h"
 #include "vloc/matching/homography_eval.h"
 #include "vloc/util/file.h"
 
@@ -37,30 +36,9 @@ struct EvalFlags {
   int threads = 2;
   int max_keypoints = 1000;
   std::string model_dir;
+  std::string matcher = "mnn";
   std::string json_path;
 };
-
-using ExtractFn = std::function<Result<FeatureSet>(const cv::Mat&)>;
-
-Result<ExtractFn> MakeExtractFn(const EvalFlags& flags) {
-  if (flags.model == "orb") {
-    OrbExtractorOptions options;
-    options.num_features = flags.max_keypoints;
-    VLOC_ASSIGN_OR_RETURN(OrbExtractor orb, OrbExtractor::Create(options));
-    return ExtractFn([orb](const cv::Mat& image) { return orb.Extract(image); });
-  }
-  VLOC_ASSIGN_OR_RETURN(const LearnedModel model, ParseLearnedModel(flags.model));
-  VLOC_ASSIGN_OR_RETURN(const BackendType backend, ParseBackendType(flags.backend));
-  LearnedExtractorOptions options;
-  options.model = model;
-  options.selection.max_keypoints = flags.max_keypoints;
-  BackendOptions backend_options;
-  backend_options.num_threads = flags.threads;
-  VLOC_ASSIGN_OR_RETURN(std::unique_ptr<LearnedExtractor> extractor,
-                        CreateLearnedExtractor(options, backend, backend_options, flags.model_dir));
-  std::shared_ptr<LearnedExtractor> shared = std::move(extractor);
-  return ExtractFn([shared](const cv::Mat& image) { return shared->Extract(image); });
-}
 
 Result<cv::Mat> ReadImage(const std::string& path) {
   if (!FileExists(path)) return NotFound(path + ": no such image");
@@ -80,19 +58,33 @@ nlohmann::json MmaJson(const HomographyPairMetrics& m) {
 Status RunEval(const EvalFlags& flags) {
   if (flags.max_keypoints < 1) return InvalidArgument("--max-keypoints must be >= 1");
   if (!IsDirectory(flags.dir)) return NotFound(flags.dir + ": not a folder");
-  VLOC_ASSIGN_OR_RETURN(const ExtractFn extract, MakeExtractFn(flags));
+  ExtractorFlags extractor_flags;
+  extractor_flags.name = flags.model;
+  extractor_flags.backend = flags.backend;
+  extractor_flags.model_dir = flags.model_dir;
+  extractor_flags.max_keypoints = flags.max_keypoints;
+  extractor_flags.threads = flags.threads;
+  VLOC_ASSIGN_OR_RETURN(const ExtractorFunction extract, MakeExtractorByName(extractor_flags));
   // The HPatches protocol (D2-Net, XFeat): mutual nearest neighbours, no ratio test.
-  DescriptorMatchOptions match_options;
-  match_options.ratio = 1.0F;
-  match_options.mutual = true;
+  MatcherFlags matcher_flags;
+  matcher_flags.name = flags.matcher;
+  matcher_flags.mnn.ratio = 1.0F;
+  matcher_flags.mnn.mutual = true;
+  matcher_flags.backend = flags.backend;
+  matcher_flags.model_dir = flags.model_dir;
+  matcher_flags.threads = flags.threads;
+  double matcher_ms = 0.0;
+  VLOC_ASSIGN_OR_RETURN(const PairMatcherFunction match,
+                        MakeMatcherByName(matcher_flags, flags.model, &matcher_ms));
   VLOC_ASSIGN_OR_RETURN(const cv::Mat image1, ReadImage(JoinPath(flags.dir, "1.png")));
   VLOC_ASSIGN_OR_RETURN(const FeatureSet features1, extract(image1));
   const bool learned = flags.model != "orb";
-  std::printf("HPatches %s: %s%s%s, up to %d keypoints, mutual nearest neighbours\n",
+  std::printf("HPatches %s: %s%s%s, up to %d keypoints, %s\n",
               std::filesystem::path(flags.dir).filename().c_str(), flags.model.c_str(),
-              learned ? " on " : "", learned ? flags.backend.c_str() : "", flags.max_keypoints);
-  std::printf("%-5s %6s %6s %8s %7s %7s %7s %7s\n", "pair", "kp1", "kpk", "rep@3", "matches",
-              "MMA@1", "MMA@3", "MMA@5");
+              learned ? " on " : "", learned ? flags.backend.c_str() : "", flags.max_keypoints,
+              flags.matcher == "mnn" ? "mutual nearest neighbours" : flags.matcher.c_str());
+  std::printf("%-5s %6s %6s %8s %7s %7s %7s %7s %9s\n", "pair", "kp1", "kpk", "rep@3", "matches",
+              "MMA@1", "MMA@3", "MMA@5", "match_ms");
   nlohmann::json pairs = nlohmann::json::array();
   HomographyPairMetrics sum;
   int num_pairs = 0;
@@ -104,17 +96,19 @@ Status RunEval(const EvalFlags& flags) {
     VLOC_ASSIGN_OR_RETURN(const cv::Mat image_k, ReadImage(image_path));
     VLOC_ASSIGN_OR_RETURN(const FeatureSet features_k, extract(image_k));
     VLOC_ASSIGN_OR_RETURN(const std::vector<Match> matches,
-                          MatchFeatures(features1, features_k, match_options));
+                          match(features1, image1.size(), features_k, image_k.size()));
     const HomographyPairMetrics m = EvaluateHomographyPair(
         features1, features_k, k_from_1, image1.size(), image_k.size(), matches);
-    std::printf("1-%-3d %6d %6d %8.3f %7d %7.3f %7.3f %7.3f\n", k, m.num_keypoints_a,
-                m.num_keypoints_b, m.repeatability, m.num_matches, m.mma[0], m.mma[1], m.mma[2]);
+    std::printf("1-%-3d %6d %6d %8.3f %7d %7.3f %7.3f %7.3f %9.2f\n", k, m.num_keypoints_a,
+                m.num_keypoints_b, m.repeatability, m.num_matches, m.mma[0], m.mma[1], m.mma[2],
+                matcher_ms);
     pairs.push_back({{"pair", "1-" + std::to_string(k)},
                      {"keypoints_1", m.num_keypoints_a},
                      {"keypoints_k", m.num_keypoints_b},
                      {"repeatability_3px", m.repeatability},
                      {"matches", m.num_matches},
-                     {"mma", MmaJson(m)}});
+                     {"mma", MmaJson(m)},
+                     {"matcher_ms", matcher_ms}});
     if (num_pairs == 0) {
       sum = m;
     } else {
@@ -134,6 +128,7 @@ Status RunEval(const EvalFlags& flags) {
     const nlohmann::json j = {
         {"model", flags.model},
         {"backend", learned ? flags.backend : "none"},
+        {"matcher", flags.matcher},
         {"sequence", std::filesystem::path(flags.dir).filename().string()},
         {"max_keypoints", flags.max_keypoints},
         {"pairs", pairs},
@@ -161,6 +156,8 @@ void RegisterFeaturesEvalHpatchesCommand(CLI::App& features_group, CommandTable&
       ->capture_default_str();
   cmd->add_option("--model-dir", flags->model_dir,
                   "Model folder (default: $VLOC_MODEL_DIR, else ../shared/models)");
+  cmd->add_option("--matcher", flags->matcher, "mnn (the protocol), or lighterglue (xfeat only)")
+      ->capture_default_str();
   cmd->add_option("--json", flags->json_path, "Write the results as JSON");
 }
 

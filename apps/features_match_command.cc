@@ -1,11 +1,13 @@
 // vloc features match: extract features in two images, match them and draw the matches.
 //
 //   vloc features match IMG1 IMG2 --model NAME --out match.png [--max-keypoints N]
-//                       [--model-dir DIR] [--backend ort|opencv] [--ratio R] [--no-mutual]
+//                       [--model-dir DIR] [--backend ort|opencv] [--threads T]
+//                       [--matcher mnn|lighterglue] [--ratio R] [--no-mutual]
 //
 // NAME is `orb` (vloc's ORB extractor, Hamming distance) or a learned model (xfeat, superpoint,
-// alike_t, disk, d2net; L2 distance of normalised descriptors). Matches are mutual nearest
-// neighbours passing the ratio test; a fundamental matrix fitted by RANSAC (3 px) splits them
+// alike_t, disk, d2net; L2 distance of normalised descriptors). With --matcher mnn (default) the
+// matches are mutual nearest neighbours passing the ratio test; with --matcher lighterglue (XFeat
+// only, ONNX Runtime) LighterGlue's. A fundamental matrix fitted by RANSAC (3 px) splits them
 // into inliers (green lines) and outliers (red). The PNG shows both images side by side under a
 // title with the model, keypoint, match and inlier counts; one summary line goes to stdout.
 // Errors (unreadable image, unknown model, missing model file, unwritable output) are one line
@@ -37,6 +39,8 @@ struct MatchFlags {
   int max_keypoints = 1000;
   std::string model_dir;
   std::string backend = "ort";
+  int threads = 2;
+  std::string matcher = "mnn";
   float ratio = 0.9F;
   bool no_mutual = false;
 };
@@ -142,25 +146,39 @@ Status RunMatch(const MatchFlags& flags) {
   extractor_flags.backend = flags.backend;
   extractor_flags.model_dir = flags.model_dir;
   extractor_flags.max_keypoints = flags.max_keypoints;
+  extractor_flags.threads = flags.threads;
   VLOC_ASSIGN_OR_RETURN(const ExtractorFunction extract, MakeExtractorByName(extractor_flags));
+  MatcherFlags matcher_flags;
+  matcher_flags.name = flags.matcher;
+  matcher_flags.mnn.ratio = flags.ratio;
+  matcher_flags.mnn.mutual = !flags.no_mutual;
+  matcher_flags.backend = flags.backend;
+  matcher_flags.model_dir = flags.model_dir;
+  matcher_flags.threads = flags.threads;
+  VLOC_ASSIGN_OR_RETURN(const PairMatcherFunction match,
+                        MakeMatcherByName(matcher_flags, flags.model));
   Result<FeatureSet> f1 = extract(image1);
   if (!f1.ok()) return f1.status().WithContext(flags.image1);
   Result<FeatureSet> f2 = extract(image2);
   if (!f2.ok()) return f2.status().WithContext(flags.image2);
 
-  DescriptorMatchOptions options;
-  options.ratio = flags.ratio;
-  options.mutual = !flags.no_mutual;
-  VLOC_ASSIGN_OR_RETURN(const std::vector<Match> matches, MatchFeatures(*f1, *f2, options));
+  VLOC_ASSIGN_OR_RETURN(const std::vector<Match> matches,
+                        match(*f1, image1.size(), *f2, image2.size()));
   const std::vector<bool> inlier = FundamentalInliers(*f1, *f2, matches);
   const auto num_inliers = std::count(inlier.begin(), inlier.end(), true);
 
+  char how[64];
+  if (flags.matcher == "mnn") {
+    std::snprintf(how, sizeof(how), "mutual%s, ratio %.2f", flags.no_mutual ? " off" : "",
+                  flags.ratio);
+  } else {
+    std::snprintf(how, sizeof(how), "%s", flags.matcher.c_str());
+  }
   char title[256];
   std::snprintf(title, sizeof(title),
-                "%s | keypoints %zu / %zu | matches %zu (mutual%s, ratio %.2f) | F-RANSAC inliers "
-                "%ld (green)",
-                flags.model.c_str(), f1->size(), f2->size(), matches.size(),
-                options.mutual ? "" : " off", options.ratio, static_cast<long>(num_inliers));
+                "%s | keypoints %zu / %zu | matches %zu (%s) | F-RANSAC inliers %ld (green)",
+                flags.model.c_str(), f1->size(), f2->size(), matches.size(), how,
+                static_cast<long>(num_inliers));
   const cv::Mat canvas = DrawMatchImage(image1, image2, *f1, *f2, matches, inlier, title);
   bool written = false;
   try {
@@ -191,7 +209,11 @@ void RegisterFeaturesMatchCommand(CLI::App& features_group, CommandTable& table)
                   "Model folder (default: $VLOC_MODEL_DIR, else ../shared/models)");
   cmd->add_option("--backend", flags->backend, "Learned models: ort or opencv")
       ->capture_default_str();
-  cmd->add_option("--ratio", flags->ratio, "Ratio test: best < ratio * second best (1: off)")
+  cmd->add_option("--threads", flags->threads, "Inference threads")->capture_default_str();
+  cmd->add_option("--matcher", flags->matcher, "mnn, or lighterglue (xfeat, ort only)")
+      ->capture_default_str();
+  cmd->add_option("--ratio", flags->ratio,
+                  "mnn ratio test: best < ratio * second best (1: off)")
       ->capture_default_str();
   cmd->add_flag("--no-mutual", flags->no_mutual, "Keep matches that are not mutual");
 }

@@ -134,5 +134,54 @@ TEST(HomographyEvalTest, SuperPointOnHpatchesPair) {
   EXPECT_GT(m.mma[1], 0.65);
 }
 
+// The target on the hardest pair, 1-6 (strongest viewpoint change), at full resolution and
+// 1000 keypoints with the HPatches protocol: the learned features beat ORB at 3 px. (On 1-5 XFeat
+// at 1000 keypoints does not: measured 0.59 against ORB's 0.70; see the eval-hpatches report.)
+double FullResolutionMma3(const std::string& name, int k) {
+  const std::string dir = testing::DataPath("hpatches_v_churchill");
+  const cv::Mat image1 = cv::imread(dir + "/1.png", cv::IMREAD_COLOR);
+  const cv::Mat image_k = cv::imread(dir + "/" + std::to_string(k) + ".png", cv::IMREAD_COLOR);
+  auto h = ReadHomography(dir + "/H_1_" + std::to_string(k));
+  EXPECT_TRUE(h.ok() && !image1.empty() && !image_k.empty());
+  if (!h.ok() || image1.empty() || image_k.empty()) return 0.0;
+  Result<FeatureSet> a = FeatureSet();
+  Result<FeatureSet> b = FeatureSet();
+  if (name == "orb") {
+    auto orb = OrbExtractor::Create(OrbExtractorOptions());
+    EXPECT_TRUE(orb.ok());
+    if (!orb.ok()) return 0.0;
+    a = orb->Extract(image1);
+    b = orb->Extract(image_k);
+  } else {
+    LearnedExtractorOptions options;
+    options.model = *ParseLearnedModel(name);
+    const BackendType backend = BackendAvailable(BackendType::kOnnxRuntime)
+                                    ? BackendType::kOnnxRuntime
+                                    : BackendType::kOpenCvDnn;
+    auto extractor = CreateLearnedExtractor(options, backend, BackendOptions());
+    EXPECT_TRUE(extractor.ok()) << extractor.status().ToString();
+    if (!extractor.ok()) return 0.0;
+    a = (*extractor)->Extract(image1);
+    b = (*extractor)->Extract(image_k);
+  }
+  EXPECT_TRUE(a.ok() && b.ok());
+  if (!a.ok() || !b.ok()) return 0.0;
+  const HomographyPairMetrics m =
+      EvaluateHomographyPair(*a, *b, *h, image1.size(), image_k.size(), MutualNearest(*a, *b));
+  std::printf("%s 1-%d full resolution: %d matches, MMA@3 %.3f\n", name.c_str(), k,
+              m.num_matches, m.mma[1]);
+  return m.mma[1];
+}
+
+TEST(HomographyEvalTest, LearnedFeaturesBeatOrbOnTheHardestPair) {
+  VLOC_DATA_OR_SKIP(dir, "hpatches_v_churchill/H_1_6");
+  VLOC_MODEL_OR_SKIP(xfeat, "xfeat.onnx");
+  VLOC_MODEL_OR_SKIP(superpoint, "superpoint.onnx");
+  const double orb = FullResolutionMma3("orb", 6);
+  // Measured: ORB 0.09, XFeat 0.41, SuperPoint 0.59.
+  EXPECT_GT(FullResolutionMma3("xfeat", 6), orb + 0.1);
+  EXPECT_GT(FullResolutionMma3("superpoint", 6), orb + 0.1);
+}
+
 }  // namespace
 }  // namespace vloc
