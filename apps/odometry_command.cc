@@ -2,7 +2,7 @@
 //
 //   vloc odometry --sequence DIR --out traj.txt [--keyframes kf.txt] [--stats stats.json]
 //                 [--format auto|euroc|kitti|tum|4seasons|vloc] [--max-frames N]
-//                 [--features N] [--single-thread] [--log frames.csv]
+//                 [--features N] [--single-thread] [--log frames.csv] [--config FILE]
 //
 // --out: the pose of every frame, TUM format, camera-to-odom where odom is the camera of the
 // first frame that could start a map. --keyframes: the keyframes' final poses, same format.
@@ -14,6 +14,7 @@
 //                    "mapper": {median, p99, mean, max, count} } }
 // tracking_ms is the whole per-frame time on the tracking thread (extraction to keyframe
 // decision); local_ba and mapper run on the mapper thread, per keyframe.
+// --config: YAML read into the options (pipeline/odometry_config.h); unknown keys are errors.
 
 #include <cstdio>
 #include <memory>
@@ -24,6 +25,7 @@
 #include "command_table.h"
 #include "vloc/dataset/open_sequence.h"
 #include "vloc/dataset/trajectory_io.h"
+#include "vloc/pipeline/odometry_config.h"
 #include "vloc/pipeline/odometry_pipeline.h"
 #include "vloc/util/file.h"
 #include "vloc/util/progress.h"
@@ -38,6 +40,7 @@ struct OdometryFlags {
   std::string keyframes_path;
   std::string stats_path;
   std::string log_path;
+  std::string config_path;
   std::string format = "auto";
   long long max_frames = -1;
   int features = 0;
@@ -62,9 +65,12 @@ Status RunOdometry(const OdometryFlags& flags) {
     return InvalidArgument(flags.sequence_dir + ": odometry needs a stereo or RGB-D sequence");
   }
   pipeline::OdometryOptions options = pipeline::OdometryOptions::ForSensor(sequence.sensor());
+  if (!flags.config_path.empty()) {
+    VLOC_RETURN_IF_ERROR(pipeline::LoadOdometryConfig(flags.config_path, &options));
+  }
   if (flags.features < 0) return InvalidArgument("--features must be > 0");
   if (flags.features > 0) options.frame.orb.num_features = flags.features;
-  options.threaded = !flags.single_thread;
+  if (flags.single_thread) options.threaded = false;
   VLOC_ASSIGN_OR_RETURN(std::unique_ptr<pipeline::OdometryPipeline> odometry,
                         pipeline::OdometryPipeline::Create(options, sequence.calibration(),
                                                            sequence.sensor()));
@@ -73,7 +79,9 @@ Status RunOdometry(const OdometryFlags& flags) {
     count = static_cast<size_t>(flags.max_frames);
   }
   int lost_frames = 0;
-  std::string log = "index,timestamp_s,state,last_frame_matches,local_map_matches,inliers,keyframe\n";
+  std::string log = "index,timestamp_s,state,last_frame_matches,local_map_in_view,local_map_matches,"
+                    "inliers,map_inliers,reference_points,close_tracked,close_untracked,mapper_queue,"
+                    "keyframe\n";
   {
     ProgressBar progress("odometry", static_cast<long long>(count));
     for (size_t i = 0; i < count; ++i) {
@@ -83,11 +91,14 @@ Status RunOdometry(const OdometryFlags& flags) {
           outcome.state == tracking::FrameState::kNotInitialized) {
         ++lost_frames;
       }
-      char line[160];
-      std::snprintf(line, sizeof(line), "%zu,%.6f,%s,%d,%d,%d,%d\n", outcome.index,
+      char line[200];
+      const tracking::KeyframeDecisionInput& kf = outcome.keyframe_input;
+      std::snprintf(line, sizeof(line), "%zu,%.6f,%s,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d\n", outcome.index,
                     outcome.timestamp_s, tracking::FrameStateName(outcome.state),
-                    outcome.track.last_frame_matches, outcome.track.local_map_matches,
-                    outcome.track.num_inliers, outcome.is_keyframe ? 1 : 0);
+                    outcome.track.last_frame_matches, outcome.track.local_map_in_view,
+                    outcome.track.local_map_matches, outcome.track.num_inliers,
+                    outcome.track.map_inliers, kf.reference_points, kf.close_tracked,
+                    kf.close_untracked, kf.mapper_queue, outcome.is_keyframe ? 1 : 0);
       log += line;
       progress.Update(static_cast<long long>(i + 1));
     }
@@ -142,10 +153,14 @@ void RegisterOdometryCommands(CLI::App& root, CommandTable& table) {
   command->add_option("--sequence", flags->sequence_dir, "Sequence folder")->required();
   command->add_option("--out", flags->out_path, "Trajectory of every frame (TUM)")->required();
   command->add_option("--keyframes", flags->keyframes_path, "Keyframe poses (TUM)");
+  command->add_option("--config", flags->config_path,
+                      "YAML options over the sensor's defaults (configs/odometry_*.yaml); "
+                      "--features and --single-thread override it");
   command->add_option("--stats", flags->stats_path, "Statistics and latencies (JSON)");
   command->add_option("--log", flags->log_path,
                       "Per-frame CSV: index, timestamp_s, state, last_frame_matches, "
-                      "local_map_matches, inliers, keyframe");
+                      "local_map_in_view, local_map_matches, inliers, map_inliers, "
+                      "reference_points, close_tracked, close_untracked, mapper_queue, keyframe");
   command->add_option("--format", flags->format,
                       "auto, euroc, kitti, tum, 4seasons or vloc (default auto: detect)");
   command->add_option("--max-frames", flags->max_frames, "Process at most N frames");

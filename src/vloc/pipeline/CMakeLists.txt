@@ -1,5 +1,9 @@
 # vloc_pipeline: wires the algorithm modules over a sequence; the only module that owns threads.
 vloc_add_library(pipeline
-  SOURCES odometry_pipeline.cc
+  SOURCES odometry_pipeline.cc odometry_config.cc
   PUBLIC_DEPS vloc::tracking vloc::dataset vloc::geometry vloc::util
   PRIVATE_DEPS Threads::Threads)
+
+vloc_add_test(NAME vloc_pipeline_test
+  SOURCES odometry_config_test.cc
+  DEPS vloc::pipeline vloc::testing)

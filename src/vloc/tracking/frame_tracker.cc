@@ -18,8 +18,9 @@ Status FrameTrackerOptions::Validate() const {
   if (!(max_descriptor_bits > 0.0F) || !(local_map_ratio > 0.0F && local_map_ratio <= 1.0F)) {
     return InvalidArgument("tracker: need max_descriptor_bits > 0 and local_map_ratio in (0, 1]");
   }
-  if (min_inliers < 3 || min_last_frame_matches < 0) {
-    return InvalidArgument("tracker: min_inliers must be >= 3, min_last_frame_matches >= 0");
+  if (min_inliers < 3 || min_last_frame_matches < 0 || last_frame_min_candidates < 0) {
+    return InvalidArgument("tracker: min_inliers must be >= 3, min_last_frame_matches and "
+                           "last_frame_min_candidates >= 0");
   }
   if (scale_levels < 1 || !(scale_factor >= 1.0F)) {
     return InvalidArgument("tracker: need scale_levels >= 1 and scale_factor >= 1");
@@ -57,7 +58,8 @@ int FrameTracker::MatchLastFrame(const TrackingFrame& frame, const TrackingFrame
                                  const std::vector<TrackedPoint>& last_points,
                                  const Rigid3d& cam_from_odom, const LocalMapSnapshot* snapshot,
                                  float radius_px, float ratio, Matches* matches) const {
-  // Candidates: the last frame's tracked points, then its keypoints with depth (close first).
+  // Candidates: the last frame's tracked points, then its keypoints with depth (close first; far
+  // ones only until there are last_frame_min_candidates).
   std::vector<char> used(last.size(), 0);
   std::vector<int> cand_kp;
   std::vector<Eigen::Vector3d> cand_point;
@@ -79,7 +81,10 @@ int FrameTracker::MatchLastFrame(const TrackingFrame& frame, const TrackingFrame
   }
   std::sort(by_depth.begin(), by_depth.end());
   for (size_t k = 0; k < by_depth.size(); ++k) {
-    if (by_depth[k].first > camera_.close_depth_m && cand_kp.size() >= 100) break;
+    if (by_depth[k].first > camera_.close_depth_m &&
+        static_cast<int>(cand_kp.size()) >= options_.last_frame_min_candidates) {
+      break;
+    }
     const int i = by_depth[k].second;
     cand_kp.push_back(i);
     cand_point.push_back(odom_from_last * last.PointInCam(i, camera_.intrinsics));
@@ -117,7 +122,7 @@ int FrameTracker::MatchLastFrame(const TrackingFrame& frame, const TrackingFrame
 
 int FrameTracker::MatchLocalMap(const TrackingFrame& frame, const Rigid3d& cam_from_odom,
                                 const LocalMapSnapshot& snapshot, float radius_px,
-                                Matches* matches) const {
+                                Matches* matches, int* in_view) const {
   // Keypoints matched to a local map point are taken; those matched to a temporary depth point
   // of the last frame may be re-assigned to a map point (entry index + 1; 0: free).
   std::vector<char> keypoint_used(frame.size(), 0);
@@ -163,6 +168,7 @@ int FrameTracker::MatchLocalMap(const TrackingFrame& frame, const Rigid3d& cam_f
     predictions.push_back(pp);
     query_of.push_back(static_cast<int>(i));
   }
+  if (in_view != nullptr) *in_view = static_cast<int>(predictions.size());
   if (predictions.empty()) return 0;
   query = query.rowRange(0, static_cast<int>(predictions.size()));
   ProjectionMatchOptions match_options;
@@ -230,20 +236,36 @@ TrackStats FrameTracker::Track(TrackingFrame* frame, const TrackingFrame& last,
                                const std::vector<TrackedPoint>& last_points,
                                const Rigid3d& cam_from_odom_prediction,
                                const LocalMapSnapshot* snapshot,
-                               std::vector<TrackedPoint>* tracked) const {
+                               std::vector<TrackedPoint>* tracked, bool motion_known) const {
   TrackStats stats;
   frame->cam_from_odom = cam_from_odom_prediction;
+  Rigid3d prediction = cam_from_odom_prediction;
+  if (!motion_known) {
+    // No velocity (the frame after a new map or a recovery): a nearest-descriptor search in the
+    // normal radius around the last pose finds matches that agree with a wrong pose near the
+    // prediction (far points barely move, near ones are matched wrongly), so the pose comes
+    // first from the wide ratio-tested search and is then refined by the guided search below.
+    Matches wide;
+    MatchLastFrame(*frame, last, last_points, prediction, snapshot, options_.wide_radius_px,
+                   options_.wide_ratio, &wide);
+    const optim::PoseRefinementResult coarse =
+        Optimise(*frame, wide, prediction, &stats.pose_optimisation_ms);
+    if (coarse.success && coarse.num_inliers >= options_.min_inliers) {
+      prediction = coarse.cam_from_world;
+      stats.used_wide_search = true;
+    }
+  }
   Matches matches;
   stats.last_frame_matches =
-      MatchLastFrame(*frame, last, last_points, cam_from_odom_prediction, snapshot,
+      MatchLastFrame(*frame, last, last_points, prediction, snapshot,
                      options_.last_frame_radius_px, 1.0F, &matches);
   if (stats.last_frame_matches < options_.min_last_frame_matches) {
     matches = Matches();
     stats.last_frame_matches =
-        MatchLastFrame(*frame, last, last_points, cam_from_odom_prediction, snapshot,
+        MatchLastFrame(*frame, last, last_points, prediction, snapshot,
                        2.0F * options_.last_frame_radius_px, 1.0F, &matches);
   }
-  Rigid3d pose = cam_from_odom_prediction;
+  Rigid3d pose = prediction;
   optim::PoseRefinementResult first =
       Optimise(*frame, matches, pose, &stats.pose_optimisation_ms);
   if (!first.success || first.num_inliers < options_.min_inliers) {
@@ -254,7 +276,7 @@ TrackStats FrameTracker::Track(TrackingFrame* frame, const TrackingFrame& last,
     // to TrackReferenceKeyFrame here).
     Matches wide;
     const int wide_matches =
-        MatchLastFrame(*frame, last, last_points, cam_from_odom_prediction, snapshot,
+        MatchLastFrame(*frame, last, last_points, prediction, snapshot,
                        options_.wide_radius_px, options_.wide_ratio, &wide);
     optim::PoseRefinementResult second =
         Optimise(*frame, wide, pose, &stats.pose_optimisation_ms);
@@ -283,7 +305,7 @@ TrackStats FrameTracker::Track(TrackingFrame* frame, const TrackingFrame& last,
     stats.local_map_matches = MatchLocalMap(*frame, pose, *snapshot,
                                             first.success ? options_.local_map_radius_px
                                                           : 3.0F * options_.local_map_radius_px,
-                                            &matches);
+                                            &matches, &stats.local_map_in_view);
   }
   // With enough local map inliers the pose comes from the map points alone: the last frame's
   // temporary depth points only add frame-to-frame drift. Otherwise from all matches.
@@ -309,6 +331,7 @@ TrackStats FrameTracker::Track(TrackingFrame* frame, const TrackingFrame& last,
   if (!have_final) final_result = Optimise(*frame, matches, pose, &stats.pose_optimisation_ms);
   Finish(final_result, matches, frame, tracked);
   stats.num_inliers = final_result.success ? final_result.num_inliers : 0;
+  stats.map_inliers = frame->num_tracked;
   stats.success = final_result.success && stats.num_inliers >= options_.min_inliers;
   if (!stats.success) frame->cam_from_odom = cam_from_odom_prediction;
   return stats;
@@ -340,6 +363,7 @@ TrackStats FrameTracker::TrackLocalMapOnly(TrackingFrame* frame,
   }
   Finish(result, matches, frame, tracked);
   stats.num_inliers = result.success ? result.num_inliers : 0;
+  stats.map_inliers = frame->num_tracked;
   stats.success = result.success && stats.num_inliers >= options_.min_inliers;
   if (!stats.success) frame->cam_from_odom = cam_from_odom_prediction;
   return stats;

@@ -36,6 +36,10 @@ struct FrameTrackerOptions {
   float local_map_ratio = 0.8F;
   float min_view_cos = 0.5F;           // local map points seen within 60 degrees of their normal
   int min_last_frame_matches = 20;     // fewer: retry with twice the radius
+  // The last frame's keypoints with depth beyond close_depth_m join the candidates until there
+  // are this many (ORB-SLAM2: 100). Far stereo depths are noisy, but in deep scenes (the test
+  // world's garage, where most keypoints are beyond 40 baselines) they carry the rotation.
+  int last_frame_min_candidates = 100000;
   // When the local map points alone give at least this many inliers, the final optimisation
   // uses only them, not the last frame's temporary depth points (0: always all matches).
   int min_map_inliers_alone = 150;
@@ -49,7 +53,9 @@ struct FrameTrackerOptions {
 struct TrackStats {
   int last_frame_matches = 0;
   int local_map_matches = 0;
+  int local_map_in_view = 0;  // local map points projected into the frame that passed the filters
   int num_inliers = 0;
+  int map_inliers = 0;        // inliers that are local map points (frame->num_tracked)
   double pose_optimisation_ms = 0.0;
   bool used_wide_search = false;  // the wide ratio-tested last-frame search gave the pose
   bool success = false;
@@ -68,11 +74,12 @@ class FrameTracker {
   // Tracks `frame` from `cam_from_odom_prediction`. `last` is the previous tracked frame with its
   // `last_points`; `snapshot` may be null (no local map yet). On return frame->cam_from_odom is the
   // estimate (the prediction when it failed), frame->point_ids holds the inlier matches to local
-  // map points, `tracked` the inliers for the next frame.
+  // map points, `tracked` the inliers for the next frame. `motion_known` false: the prediction is
+  // only the last pose (no velocity yet), so the pose is first found by the wide search.
   TrackStats Track(TrackingFrame* frame, const TrackingFrame& last,
                    const std::vector<TrackedPoint>& last_points,
                    const Rigid3d& cam_from_odom_prediction, const LocalMapSnapshot* snapshot,
-                   std::vector<TrackedPoint>* tracked) const;
+                   std::vector<TrackedPoint>* tracked, bool motion_known = true) const;
 
   // Only the local-map step, from `cam_from_odom_prediction` with the radius multiplied by
   // `radius_factor` (recovery after a short loss).
@@ -95,7 +102,8 @@ class FrameTracker {
                      const LocalMapSnapshot* snapshot, float radius_px, float ratio,
                      Matches* matches) const;
   int MatchLocalMap(const TrackingFrame& frame, const Rigid3d& cam_from_odom,
-                    const LocalMapSnapshot& snapshot, float radius_px, Matches* matches) const;
+                    const LocalMapSnapshot& snapshot, float radius_px, Matches* matches,
+                    int* in_view = nullptr) const;
   optim::PoseRefinementResult Optimise(const TrackingFrame& frame, const Matches& matches,
                                        const Rigid3d& initial, double* elapsed_ms) const;
   void Finish(const optim::PoseRefinementResult& result, const Matches& matches,

@@ -31,20 +31,27 @@ void LocalMap::AddKeyframe(MapKeyframe keyframe) {
 
 PointId LocalMap::AddPoint(const Eigen::Vector3d& point_in_odom, KeyframeId keyframe,
                            int keypoint) {
+  const PointId id(next_point_id_);
+  AddPointWithId(id, point_in_odom, keyframe, keypoint);
+  return id;
+}
+
+void LocalMap::AddPointWithId(PointId id, const Eigen::Vector3d& point_in_odom,
+                              KeyframeId keyframe, int keypoint) {
+  VLOC_CHECK(id.valid() && points_.count(id) == 0) << "point id invalid or taken";
   MapKeyframe* kf = mutable_keyframe(keyframe);
   VLOC_CHECK(kf != nullptr) << "unknown keyframe " << keyframe.value;
   VLOC_CHECK(keypoint >= 0 && keypoint < static_cast<int>(kf->point_ids.size()));
   VLOC_CHECK(!kf->point_ids[keypoint].valid()) << "keypoint already has a point";
   MapPoint point;
-  point.id = PointId(next_point_id_++);
+  point.id = id;
+  next_point_id_ = std::max(next_point_id_, id.value + 1);
   point.point_in_odom = point_in_odom;
   point.first_keyframe = keyframe;
   point.observations.emplace_back(keyframe, keypoint);
   point.descriptor = kf->features.descriptors.row(keypoint).clone();
   kf->point_ids[keypoint] = point.id;
-  const PointId id = point.id;
   points_.emplace(id, std::move(point));
-  return id;
 }
 
 bool LocalMap::AddObservation(PointId point, KeyframeId keyframe, int keypoint) {

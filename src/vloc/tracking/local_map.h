@@ -58,6 +58,11 @@ class LocalMap {
   void AddKeyframe(MapKeyframe keyframe);
   // A new point first observed by keypoint `keypoint` of `keyframe`.
   PointId AddPoint(const Eigen::Vector3d& point_in_odom, KeyframeId keyframe, int keypoint);
+  // The same with an id chosen by the caller (the tracker assigns the ids of a keyframe's new
+  // points so that the frames after it track them before the mapper has run). The id must be
+  // valid and new (checked); later automatic ids are larger.
+  void AddPointWithId(PointId id, const Eigen::Vector3d& point_in_odom, KeyframeId keyframe,
+                      int keypoint);
   // False (and nothing changes) when the keyframe already observes the point or its keypoint
   // already has a point.
   bool AddObservation(PointId point, KeyframeId keyframe, int keypoint);

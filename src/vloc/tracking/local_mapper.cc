@@ -26,6 +26,13 @@ Status LocalMapperOptions::Validate() const {
   return bundle.Validate();
 }
 
+Eigen::Vector3d LocalMapper::PointInCamera(const MapKeyframe& keyframe, int keypoint) const {
+  const Keypoint& kp = keyframe.features.keypoints[keypoint];
+  const double depth = keyframe.depth_m[keypoint];
+  const auto& k = camera_.intrinsics;
+  return {(kp.x - k.cx) * depth / k.fx, (kp.y - k.cy) * depth / k.fy, depth};
+}
+
 LocalMapper::LocalMapper(const LocalMapperOptions& options, const TrackingCamera& camera,
                          std::vector<float> level_scales)
     : options_(options), camera_(camera), level_scales_(std::move(level_scales)) {
@@ -84,14 +91,30 @@ MapperStats LocalMapper::Process(KeyframeRequest request) {
   map_.AddKeyframe(std::move(kf));
   newest_ = id;
   if (!oldest_of_map_.valid()) oldest_of_map_ = id;
+  std::vector<char> is_new(frame.point_ids.size(), 0);
+  for (const int i : request.new_point_keypoints) {
+    if (i >= 0 && i < static_cast<int>(is_new.size())) is_new[i] = 1;
+  }
+  const MapKeyframe& inserted = *map_.keyframe(id);
+  const Rigid3d odom_from_cam = inserted.cam_from_odom.Inverse();
   for (size_t i = 0; i < frame.point_ids.size(); ++i) {
     const PointId pid = frame.point_ids[i];
-    if (!pid.valid() || map_.point(pid) == nullptr) continue;
+    if (!pid.valid()) continue;
+    if (is_new[i] && inserted.depth_m[i] > 0.0F && map_.point(pid) == nullptr) {
+      map_.AddPointWithId(pid, odom_from_cam * PointInCamera(inserted, static_cast<int>(i)), id,
+                          static_cast<int>(i));
+      map_.UpdatePointStats(pid, level_scales_);
+      recent_points_.push_back(pid);
+      recent_created_at_[pid] = id;
+      ++stats.new_points;
+      continue;
+    }
+    if (map_.point(pid) == nullptr) continue;  // culled in the meantime
     if (map_.AddObservation(pid, id, static_cast<int>(i))) {
       map_.UpdatePointStats(pid, level_scales_);
     }
   }
-  stats.new_points = CreatePoints(*map_.keyframe(id));
+  if (!request.tracker_chose_new_points) stats.new_points = CreatePoints(*map_.keyframe(id));
   stats.new_observations = AssociateWithNeighbours(id);
   stats.culled_points = CullRecentPoints(id);
   RunLocalBundle(id, &stats);
@@ -114,14 +137,11 @@ int LocalMapper::CreatePoints(const MapKeyframe& keyframe) {
   }
   std::sort(by_depth.begin(), by_depth.end());
   const Rigid3d odom_from_cam = keyframe.cam_from_odom.Inverse();
-  const auto& k = camera_.intrinsics;
   const KeyframeId id = keyframe.id;
   int created = 0;
   for (const auto& [depth, i] : by_depth) {
     if (depth > camera_.close_depth_m && created >= options_.min_new_points) break;
-    const Keypoint& kp = keyframe.features.keypoints[i];
-    const Eigen::Vector3d in_cam((kp.x - k.cx) * depth / k.fx, (kp.y - k.cy) * depth / k.fy, depth);
-    const PointId pid = map_.AddPoint(odom_from_cam * in_cam, id, i);
+    const PointId pid = map_.AddPoint(odom_from_cam * PointInCamera(keyframe, i), id, i);
     map_.UpdatePointStats(pid, level_scales_);
     recent_points_.push_back(pid);
     recent_created_at_[pid] = id;

@@ -5,8 +5,8 @@
 // stereo/RGB-D points, Mur-Artal and Tardos, T-RO 2017):
 //   1. insert the keyframe with the associations tracking found (points that were removed in the
 //      meantime are skipped);
-//   2. new points from stereo/depth for keypoints without one: all within close_depth_m, and the
-//      nearest ones up to min_new_points;
+//   2. new points from stereo/depth for keypoints without one: those the tracker chose, or all
+//      within close_depth_m and the nearest ones up to min_new_points;
 //   3. multi-view association: the keyframe's points are projected into its covisible keyframes
 //      and matched to their free keypoints, and theirs into it (paper Sec. III-D: "each keypoint
 //      is matched with the corresponding keypoints in adjacent frames");
@@ -35,6 +35,11 @@ struct KeyframeRequest {
   bool starts_new_map = false; // first keyframe, or the first after a tracking loss
   uint64_t map_epoch = 0;
   TrackingFrame frame;         // with cam_from_odom and point_ids of the tracked inliers
+  // True: the tracker chose the keyframe's new stereo/depth points (ORB-SLAM2 creates them in
+  // CreateNewKeyFrame): their keypoints are listed here and their new ids are already in
+  // frame.point_ids. False (a test driving the mapper alone): the mapper chooses (step 2).
+  bool tracker_chose_new_points = false;
+  std::vector<int> new_point_keypoints;
 };
 
 struct LocalMapperOptions {
@@ -86,6 +91,7 @@ class LocalMapper {
 
  private:
   int CreatePoints(const MapKeyframe& keyframe);
+  Eigen::Vector3d PointInCamera(const MapKeyframe& keyframe, int keypoint) const;
   int AssociateWithNeighbours(KeyframeId keyframe);
   int CullRecentPoints(KeyframeId keyframe);
   void RunLocalBundle(KeyframeId keyframe, MapperStats* stats);

@@ -1,5 +1,6 @@
 #include "vloc/tracking/odometry_tracker.h"
 
+#include <algorithm>
 #include <utility>
 
 namespace vloc::tracking {
@@ -18,6 +19,7 @@ const char* FrameStateName(FrameState state) {
 Status OdometryTrackerOptions::Validate() const {
   VLOC_RETURN_IF_ERROR(tracker.Validate());
   VLOC_RETURN_IF_ERROR(keyframes.Validate());
+  if (min_new_points < 0) return InvalidArgument("odometry: min_new_points must be >= 0");
   if (min_depth_keypoints_for_map < 3) {
     return InvalidArgument("odometry: min_depth_keypoints_for_map must be >= 3");
   }
@@ -43,6 +45,22 @@ void OdometryTracker::MakeKeyframe(TrackingFrame* frame, bool new_map, FrameOutc
   r.id = KeyframeId(next_keyframe_id_++);
   r.starts_new_map = new_map;
   r.map_epoch = map_epoch_;
+  std::vector<std::pair<float, int>> by_depth;
+  for (size_t i = 0; i < frame->size(); ++i) {
+    if (frame->has_depth(i) && !frame->point_ids[i].valid()) {
+      by_depth.emplace_back(frame->depth_m[i], static_cast<int>(i));
+    }
+  }
+  std::sort(by_depth.begin(), by_depth.end());
+  r.tracker_chose_new_points = true;
+  for (const auto& [depth, i] : by_depth) {
+    if (depth > camera_.close_depth_m &&
+        static_cast<int>(r.new_point_keypoints.size()) >= options_.min_new_points) {
+      break;
+    }
+    frame->point_ids[i] = PointId(next_point_id_++);
+    r.new_point_keypoints.push_back(i);
+  }
   r.frame = *frame;
   reference_ = r.id;
   reference_cam_from_odom_ = frame->cam_from_odom;
@@ -62,6 +80,7 @@ bool OdometryTracker::StartMap(TrackingFrame* frame, FrameOutcome* outcome,
   frame->num_tracked = 0;
   last_points_ = tracker_.BackProjectedPoints(*frame);
   velocity_ = Rigid3d();
+  velocity_known_ = false;
   initialised_ = true;
   lost_ = false;
   outcome->state = FrameState::kNewMap;
@@ -95,7 +114,8 @@ FrameOutcome OdometryTracker::Track(TrackingFrame frame, const LocalMapSnapshot*
   } else if (!lost_ && last_.has_value()) {
     const Rigid3d prediction = velocity_ * last_->cam_from_odom;
     std::vector<TrackedPoint> points;
-    outcome.track = tracker_.Track(&frame, *last_, last_points_, prediction, snapshot, &points);
+    outcome.track = tracker_.Track(&frame, *last_, last_points_, prediction, snapshot, &points,
+                                   velocity_known_);
     if (outcome.track.success) {
       tracked = true;
       last_points_ = std::move(points);
@@ -116,6 +136,7 @@ FrameOutcome OdometryTracker::Track(TrackingFrame frame, const LocalMapSnapshot*
       lost_ = false;
       last_points_ = std::move(points);
       velocity_ = Rigid3d();
+      velocity_known_ = false;
       outcome.state = FrameState::kRecovered;
     } else if (!StartMap(&frame, &outcome, request)) {
       frame.cam_from_odom = last_good_cam_from_odom_;
@@ -126,6 +147,7 @@ FrameOutcome OdometryTracker::Track(TrackingFrame frame, const LocalMapSnapshot*
   if (tracked) {
     if (last_.has_value() && outcome.state == FrameState::kTracking) {
       velocity_ = frame.cam_from_odom * last_->cam_from_odom.Inverse();
+      velocity_known_ = true;
     }
     last_good_cam_from_odom_ = frame.cam_from_odom;
     KeyframeDecisionInput in;
@@ -142,6 +164,7 @@ FrameOutcome OdometryTracker::Track(TrackingFrame frame, const LocalMapSnapshot*
         ++in.close_untracked;
       }
     }
+    outcome.keyframe_input = in;
     if (NeedNewKeyframe(in, options_.keyframes)) MakeKeyframe(&frame, false, &outcome, request);
   }
   if (outcome.state == FrameState::kNewMap) last_good_cam_from_odom_ = frame.cam_from_odom;

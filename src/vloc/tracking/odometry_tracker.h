@@ -26,6 +26,10 @@ struct OdometryTrackerOptions {
   FrameTrackerOptions tracker;
   KeyframeDecisionOptions keyframes;
   int min_depth_keypoints_for_map = 100;  // keypoints with depth needed to start a map
+  // New points of a keyframe (chosen here so that the next frames track them at once): every
+  // keypoint with depth <= close_depth_m without a point, then the nearest others up to this
+  // count (ORB-SLAM2: 100).
+  int min_new_points = 100;
   bool recover_in_local_map = true;
   float recovery_radius_factor = 3.0F;
   Status Validate() const;
@@ -52,6 +56,7 @@ struct FrameOutcome {
   Rigid3d cam_from_reference;
   bool is_keyframe = false;
   TrackStats track;
+  KeyframeDecisionInput keyframe_input;  // what the keyframe decision saw (tracked frames)
 };
 
 class OdometryTracker {
@@ -83,8 +88,10 @@ class OdometryTracker {
   std::vector<TrackedPoint> last_points_;
   Rigid3d last_good_cam_from_odom_;
   Rigid3d velocity_;  // cam_k_from_cam_{k-1}
+  bool velocity_known_ = false;  // false right after a new map or a recovery
   uint64_t map_epoch_ = 0;
   int64_t next_keyframe_id_ = 0;
+  int64_t next_point_id_ = 0;
   KeyframeId reference_;
   Rigid3d reference_cam_from_odom_;
   int reference_points_ = 0;

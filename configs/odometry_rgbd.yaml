@@ -1,0 +1,24 @@
+# vloc odometry --config configs/odometry_rgbd.yaml: the RGB-D defaults written out (ORB-SLAM2's
+# TUM settings: 1000 features, virtual baseline 8 cm so that bf = 40 at fx = 517). Every key is
+# optional; a file lists only what it changes. Keys: src/vloc/pipeline/odometry_config.h.
+threaded: true
+frame:
+  num_features: 1000
+  rgbd_virtual_baseline_m: 0.08
+  close_depth_baselines: 40
+  min_depth_m: 0.1
+  max_depth_m: 10.0
+tracker:
+  last_frame_radius_px: 15
+  local_map_radius_px: 16
+  min_inliers: 30
+  min_new_points: 100
+  refinement: {num_rounds: 4, iterations_per_round: 10}
+keyframes:
+  max_frames: 30
+  max_queue: 3
+mapper:
+  covisible_keyframes: 10
+  cull_keyframes: true
+  redundant_fraction: 0.9
+  bundle: {robust_iterations: 5, inlier_iterations: 10}

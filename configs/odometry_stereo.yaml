@@ -1,0 +1,23 @@
+# vloc odometry --config configs/odometry_stereo.yaml: the stereo defaults written out (ORB-SLAM2's
+# stereo settings; EuRoC, KITTI-like and the test world). Every key is optional; a file lists only
+# what it changes. Keys: src/vloc/pipeline/odometry_config.h.
+threaded: true
+frame:
+  num_features: 1200
+  scale_factor: 1.2
+  num_levels: 8
+  close_depth_baselines: 40     # "close" points: depth <= 40 baselines
+tracker:
+  last_frame_radius_px: 7       # octave-0 search radius around the constant-velocity prediction
+  local_map_radius_px: 4
+  min_inliers: 30               # fewer after the local-map step: the frame is lost
+  min_new_points: 100           # new points per keyframe: all close ones, then the nearest
+  refinement: {num_rounds: 4, iterations_per_round: 10}
+keyframes:
+  max_frames: 30
+  max_queue: 3                  # keyframe requests are declined while this many wait
+mapper:
+  covisible_keyframes: 10       # local BA window (free keyframes)
+  cull_keyframes: true
+  redundant_fraction: 0.9
+  bundle: {robust_iterations: 5, inlier_iterations: 10}

@@ -1,0 +1,81 @@
+#include "vloc/pipeline/odometry_config.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "vloc/testing/test_data.h"
+
+namespace vloc::pipeline {
+namespace {
+
+Status ReadText(const std::string& text, OdometryOptions* options) {
+  Result<ConfigFile> config = ConfigFile::Parse(text, "odom.yaml");
+  if (!config.ok()) return config.status();
+  return ReadOdometryConfig(&*config, "odom.yaml", options);
+}
+
+TEST(OdometryConfigTest, ChangesOnlyTheListedKeys) {
+  OdometryOptions options = OdometryOptions::ForSensor(SensorType::kStereo);
+  const OdometryOptions defaults = options;
+  ASSERT_TRUE(ReadText("threaded: false\n"
+                       "frame: {num_features: 800}\n"
+                       "tracker:\n"
+                       "  min_new_points: 250\n"
+                       "  refinement: {num_rounds: 3}\n"
+                       "keyframes: {max_frames: 12}\n"
+                       "mapper:\n"
+                       "  covisible_keyframes: 6\n"
+                       "  bundle: {robust_iterations: 3}\n",
+                       &options)
+                  .ok());
+  EXPECT_FALSE(options.threaded);
+  EXPECT_EQ(options.frame.orb.num_features, 800);
+  EXPECT_EQ(options.tracker.min_new_points, 250);
+  EXPECT_EQ(options.tracker.tracker.refinement.num_rounds, 3);
+  EXPECT_EQ(options.tracker.keyframes.max_frames, 12);
+  EXPECT_EQ(options.mapper.covisible_keyframes, 6);
+  EXPECT_EQ(options.mapper.bundle.robust_iterations, 3);
+  // Untouched keys keep the sensor's defaults.
+  EXPECT_EQ(options.tracker.tracker.last_frame_radius_px,
+            defaults.tracker.tracker.last_frame_radius_px);
+  EXPECT_EQ(options.mapper.bundle.inlier_iterations, defaults.mapper.bundle.inlier_iterations);
+}
+
+TEST(OdometryConfigTest, PyramidOfTheTrackerFollowsTheExtractor) {
+  OdometryOptions options = OdometryOptions::ForSensor(SensorType::kRgbd);
+  ASSERT_TRUE(ReadText("frame: {num_levels: 6, scale_factor: 1.3}\n", &options).ok());
+  EXPECT_EQ(options.tracker.tracker.scale_levels, 6);
+  EXPECT_FLOAT_EQ(options.tracker.tracker.scale_factor, 1.3F);
+}
+
+TEST(OdometryConfigTest, UnknownKeyBadValueAndRangeAreOneLineErrors) {
+  OdometryOptions options = OdometryOptions::ForSensor(SensorType::kStereo);
+  const Status unknown = ReadText("tracker:\n  min_inlier: 20\n", &options);
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_NE(unknown.message().find("odom.yaml"), std::string::npos) << unknown.message();
+  EXPECT_NE(unknown.message().find("tracker.min_inlier"), std::string::npos) << unknown.message();
+
+  options = OdometryOptions::ForSensor(SensorType::kStereo);
+  const Status bad = ReadText("keyframes: {max_frames: many}\n", &options);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("keyframes.max_frames"), std::string::npos) << bad.message();
+
+  options = OdometryOptions::ForSensor(SensorType::kStereo);
+  const Status range = ReadText("tracker: {min_inliers: 1}\n", &options);
+  ASSERT_FALSE(range.ok());
+  EXPECT_EQ(range.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(range.message().find("odom.yaml"), std::string::npos) << range.message();
+  EXPECT_EQ(range.message().find('\n'), std::string::npos);
+}
+
+TEST(OdometryConfigTest, MissingFileIsAnError) {
+  OdometryOptions options;
+  const std::string dir = testing::MakeTempDir("odometry_config");
+  const Status status = LoadOdometryConfig(dir + "/absent.yaml", &options);
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("absent.yaml"), std::string::npos) << status.message();
+}
+
+}  // namespace
+}  // namespace vloc::pipeline
