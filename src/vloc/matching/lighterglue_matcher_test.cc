@@ -10,6 +10,7 @@
 #include <random>
 
 #include "vloc/features/model_registry.h"
+#include "vloc/features/orb_extractor.h"
 #include "vloc/matching/homography_eval.h"
 #include "vloc/testing/test_data.h"
 
@@ -204,6 +205,51 @@ TEST(LighterGlueMatcherTest, RealModelBeatsMutualNearestOnHpatchesPair) {
               g.num_matches, g.mma[1], (*glue)->last_inference_ms(), m.num_matches, m.mma[1]);
   EXPECT_GT(g.mma[1], m.mma[1]);
   EXPECT_GT(g.mma[1] * g.num_matches, m.mma[1] * m.num_matches);
+}
+
+// The target on v_churchill 1-5 at full resolution, 1000 keypoints: XFeat with mutual
+// nearest neighbours stays below ORB at 3 px (measured 0.59 against 0.70); with LighterGlue it
+// reaches ORB (measured 0.78).
+TEST(LighterGlueMatcherTest, XFeatWithLighterGlueReachesOrbOnPair15) {
+  VLOC_DATA_OR_SKIP(dir, "hpatches_v_churchill/H_1_5");
+  VLOC_MODEL_OR_SKIP(glue_path, kLighterGlueFileName);
+  VLOC_MODEL_OR_SKIP(xfeat_path, "xfeat.onnx");
+  if (!BackendAvailable(BackendType::kOnnxRuntime)) GTEST_SKIP() << "no ONNX Runtime in this build";
+  const std::string seq = testing::DataPath("hpatches_v_churchill");
+  const cv::Mat image1 = cv::imread(seq + "/1.png", cv::IMREAD_COLOR);
+  const cv::Mat image5 = cv::imread(seq + "/5.png", cv::IMREAD_COLOR);
+  auto h = ReadHomography(seq + "/H_1_5");
+  ASSERT_TRUE(h.ok()) << h.status().ToString();
+  ASSERT_FALSE(image1.empty() || image5.empty());
+
+  auto orb = OrbExtractor::Create(OrbExtractorOptions());
+  ASSERT_TRUE(orb.ok());
+  auto orb1 = orb->Extract(image1);
+  auto orb5 = orb->Extract(image5);
+  ASSERT_TRUE(orb1.ok() && orb5.ok());
+  DescriptorMatchOptions mnn;
+  mnn.ratio = 1.0F;
+  auto orb_matches = MatchFeatures(*orb1, *orb5, mnn);
+  ASSERT_TRUE(orb_matches.ok());
+  const double orb_mma3 =
+      EvaluateHomographyPair(*orb1, *orb5, *h, image1.size(), image5.size(), *orb_matches).mma[1];
+
+  auto extractor =
+      CreateLearnedExtractor(LearnedExtractorOptions(), BackendType::kOnnxRuntime, BackendOptions());
+  ASSERT_TRUE(extractor.ok()) << extractor.status().ToString();
+  auto a = (*extractor)->Extract(image1);
+  auto b = (*extractor)->Extract(image5);
+  ASSERT_TRUE(a.ok() && b.ok());
+  auto glue = LighterGlueMatcher::CreateFromModelDir({}, BackendType::kOnnxRuntime, {});
+  ASSERT_TRUE(glue.ok()) << glue.status().ToString();
+  auto glue_matches = (*glue)->MatchPair(*a, image1.size(), *b, image5.size());
+  ASSERT_TRUE(glue_matches.ok()) << glue_matches.status().ToString();
+  const HomographyPairMetrics g =
+      EvaluateHomographyPair(*a, *b, *h, image1.size(), image5.size(), *glue_matches);
+  std::printf("1-5 full resolution MMA@3: orb %.3f, xfeat+lighterglue %.3f (%d matches)\n",
+              orb_mma3, g.mma[1], g.num_matches);
+  EXPECT_GE(g.mma[1], orb_mma3);
+  EXPECT_GT(g.num_matches, 200);
 }
 
 }  // namespace
