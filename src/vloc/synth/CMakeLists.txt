@@ -7,6 +7,7 @@ vloc_add_library(synth
     texture.cc
     texture_library.cc
     world.cc
+    lamp_volume.cc
     gl_renderer.cc
     sensor.cc
     session.cc
@@ -20,6 +21,7 @@ vloc_add_library(synth
 vloc_add_test(NAME vloc_synth_test
   SOURCES
     world_test.cc
+    lamp_volume_test.cc
     synth_test.cc
   DEPS vloc::synth vloc::dataset vloc::testing opencv_core)
 

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "vloc/synth/internal/gl_shaders.h"
+#include "vloc/synth/lamp_volume.h"
 
 namespace vloc::synth {
 namespace {
@@ -94,7 +95,8 @@ Status GlRendererOptions::Validate() const {
 struct GlRenderer::Impl {
   EGLDisplay display = EGL_NO_DISPLAY;
   EGLContext context = EGL_NO_CONTEXT;
-  GLuint radiance_program = 0, depth_program = 0, shadow_program = 0;
+  GLuint depth_program = 0, shadow_program = 0;
+  GLuint radiance_programs[3] = {0, 0, 0};  // per MaterialKind, specialised to the lighting
   GLuint msaa_fbo = 0, msaa_color = 0, msaa_depth = 0;
   GLuint resolve_fbo = 0, resolve_color = 0;
   GLuint depth_fbo = 0, depth_color = 0, depth_depth = 0;
@@ -106,7 +108,9 @@ struct GlRenderer::Impl {
   Lighting lighting;
   Matrix4f shadow_from_world = Matrix4f::Identity();
   Eigen::Vector2f world_size = Eigen::Vector2f::Zero();
-  std::vector<float> lamp_positions, lamp_colors;
+  GLuint lamp_texture = 0;
+  Eigen::Vector3f lamp_origin = Eigen::Vector3f::Zero(), lamp_spacing = Eigen::Vector3f::Ones(),
+                  lamp_grid = Eigen::Vector3f::Ones();
   bool scene_loaded = false;
 
   bool MakeCurrent() const { return eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context); }
@@ -117,6 +121,12 @@ struct GlRenderer::Impl {
 void GlRenderer::Impl::ReleaseScene() {
   if (!textures.empty()) glDeleteTextures(static_cast<GLsizei>(textures.size()), textures.data());
   textures.clear();
+  if (lamp_texture) glDeleteTextures(1, &lamp_texture);
+  lamp_texture = 0;
+  for (GLuint& program : radiance_programs) {
+    if (program) glDeleteProgram(program);
+    program = 0;
+  }
   if (vbo) glDeleteBuffers(1, &vbo);
   if (ibo) glDeleteBuffers(1, &ibo);
   if (vao) glDeleteVertexArrays(1, &vao);
@@ -127,20 +137,20 @@ void GlRenderer::Impl::ReleaseScene() {
 
 void GlRenderer::Impl::DrawScene(GLuint program, bool with_materials) const {
   glBindVertexArray(vao);
-  const GLint kind_location = glGetUniformLocation(program, "u_kind");
-  const GLint emissive_location = glGetUniformLocation(program, "u_emissive");
   for (const DrawRange& range : ranges) {
     if (with_materials) {
       const Material& material = materials[range.material];
+      program = radiance_programs[static_cast<int>(material.kind)];
+      glUseProgram(program);
       glActiveTexture(GL_TEXTURE0);
       glBindTexture(GL_TEXTURE_2D, textures[range.material]);
-      glUniform1i(kind_location, static_cast<int>(material.kind));
-      Eigen::Vector3f emissive = Eigen::Vector3f::Zero();
-      if (material.kind == MaterialKind::kEmissive &&
-          (material.lamp_group < 0 || lighting.lamp_groups_on[material.lamp_group % 3])) {
-        emissive = lighting.lamp_tube_radiance.cast<float>();
+      if (material.kind == MaterialKind::kEmissive) {
+        Eigen::Vector3f emissive = Eigen::Vector3f::Zero();
+        if (material.lamp_group < 0 || lighting.lamp_groups_on[material.lamp_group % 3]) {
+          emissive = lighting.lamp_tube_radiance.cast<float>();
+        }
+        glUniform3fv(glGetUniformLocation(program, "u_emissive"), 1, emissive.data());
       }
-      glUniform3fv(emissive_location, 1, emissive.data());
     }
     glDrawElementsBaseVertex(GL_TRIANGLES, range.count, GL_UNSIGNED_INT,
                              reinterpret_cast<const void*>(range.index_offset), range.base_vertex);
@@ -160,7 +170,6 @@ GlRenderer::~GlRenderer() {
     glDeleteRenderbuffers(3, rbs);
     const GLuint tex[] = {impl_->resolve_color, impl_->depth_color, impl_->shadow_texture};
     glDeleteTextures(3, tex);
-    glDeleteProgram(impl_->radiance_program);
     glDeleteProgram(impl_->depth_program);
     glDeleteProgram(impl_->shadow_program);
   }
@@ -193,8 +202,6 @@ Result<std::unique_ptr<GlRenderer>> GlRenderer::Create(const GlRendererOptions& 
     return Internal("synth renderer: cannot create an OpenGL 3.3 core context (EGL error " +
                     std::to_string(eglGetError()) + ")");
   }
-  VLOC_ASSIGN_OR_RETURN(impl->radiance_program,
-                        CompileProgram(internal::kSceneVertexShader, internal::kRadianceFragmentShader));
   VLOC_ASSIGN_OR_RETURN(impl->depth_program,
                         CompileProgram(internal::kSceneVertexShader, internal::kDepthFragmentShader));
   VLOC_ASSIGN_OR_RETURN(impl->shadow_program,
@@ -321,16 +328,42 @@ Status GlRenderer::LoadScene(const World& world, const Lighting& lighting) {
     }
   }
 
-  // Lamps that are switched on.
-  s.lamp_positions.clear();
-  s.lamp_colors.clear();
-  for (const Lamp& lamp : world.lamps()) {
-    if (!lighting.lamp_groups_on[lamp.group % 3]) continue;
-    if (static_cast<int>(s.lamp_positions.size()) / 3 >= internal::kMaxLamps) break;
-    for (int k = 0; k < 3; ++k) {
-      s.lamp_positions.push_back(static_cast<float>(lamp.position[k]));
-      s.lamp_colors.push_back(static_cast<float>(lighting.lamp_color[k]));
+  // Lamp light, baked into one 3D texture of six slabs (lamp_volume.h, gl_shaders.h).
+  const std::vector<Eigen::Vector3d> lamps = SwitchedOnLamps(world, lighting);
+  const bool lamps_on = !lamps.empty() && lighting.lamp_color.squaredNorm() > 0.0;
+  if (lamps_on) {
+    const LampVolume volume = BakeLampVolume(lamps, world.size());
+    const size_t points = volume.irradiance.size() / 6;
+    std::vector<float> slabs(6 * points);
+    for (size_t d = 0; d < 6; ++d) {
+      for (size_t i = 0; i < points; ++i) slabs[d * points + i] = volume.irradiance[6 * i + d];
     }
+    glGenTextures(1, &s.lamp_texture);
+    glBindTexture(GL_TEXTURE_3D, s.lamp_texture);
+    glTexImage3D(GL_TEXTURE_3D, 0, GL_R16F, volume.size[0], volume.size[1], 6 * volume.size[2], 0,
+                 GL_RED, GL_FLOAT, slabs.data());
+    glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    for (GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R}) {
+      glTexParameteri(GL_TEXTURE_3D, wrap, GL_CLAMP_TO_EDGE);
+    }
+    s.lamp_origin = volume.origin.cast<float>();
+    s.lamp_spacing = volume.spacing.cast<float>();
+    for (int k = 0; k < 3; ++k) s.lamp_grid[k] = static_cast<float>(volume.size[k]);
+  }
+
+  // One radiance program per material kind with only the terms this lighting has.
+  const bool has_sun = lighting.sun_color.squaredNorm() > 0.0;
+  const bool has_sky = lighting.sky.squaredNorm() > 0.0;
+  const bool has_fog = lighting.fog_density_per_m > 0.0;
+  for (int kind = 0; kind < 3; ++kind) {
+    const std::string source = "#version 330 core\n#define KIND " + std::to_string(kind) +
+                               "\n#define SUN " + std::to_string(has_sun) + "\n#define SKY " +
+                               std::to_string(has_sky) + "\n#define LAMPS " +
+                               std::to_string(lamps_on) + "\n#define FOG " +
+                               std::to_string(has_fog) + "\n" + internal::kRadianceFragmentShader;
+    VLOC_ASSIGN_OR_RETURN(s.radiance_programs[kind],
+                          CompileProgram(internal::kSceneVertexShader, source.c_str()));
   }
 
   // Sun shadow map: orthographic along the sun over the building and its surroundings.
@@ -419,35 +452,41 @@ Status GlRenderer::Render(const Rigid3d& cam_from_world, const PinholeIntrinsics
     glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
     glDepthFunc(GL_LEQUAL);
     glDepthMask(GL_FALSE);
-    const GLuint p = s.radiance_program;
-    glUseProgram(p);
-    auto set3 = [&](const char* name, const Eigen::Vector3d& v) {
-      const Eigen::Vector3f f = v.cast<float>();
-      glUniform3fv(glGetUniformLocation(p, name), 1, f.data());
-    };
-    glUniformMatrix4fv(glGetUniformLocation(p, "u_clip_from_world"), 1, GL_FALSE, clip_from_world.data());
-    glUniformMatrix4fv(glGetUniformLocation(p, "u_cam_from_world"), 1, GL_FALSE, cam_from_world_m.data());
-    glUniformMatrix4fv(glGetUniformLocation(p, "u_shadow_from_world"), 1, GL_FALSE,
-                       s.shadow_from_world.data());
-    glUniform3fv(glGetUniformLocation(p, "u_camera_position"), 1, camera_position.data());
-    set3("u_ambient", l.ambient);
-    set3("u_sky", l.sky);
-    glUniform1f(glGetUniformLocation(p, "u_sky_falloff"), static_cast<float>(l.sky_falloff_m));
-    set3("u_sun_direction", l.sun_direction.normalized());
-    set3("u_sun_color", l.sun_color);
-    set3("u_fog_color", l.fog_color);
-    glUniform1f(glGetUniformLocation(p, "u_fog_density"), static_cast<float>(l.fog_density_per_m));
-    glUniform2fv(glGetUniformLocation(p, "u_world_size"), 1, s.world_size.data());
-    const GLsizei lamps = static_cast<GLsizei>(s.lamp_positions.size() / 3);
-    glUniform1i(glGetUniformLocation(p, "u_num_lamps"), lamps);
-    if (lamps > 0) {
-      glUniform3fv(glGetUniformLocation(p, "u_lamp_position"), lamps, s.lamp_positions.data());
-      glUniform3fv(glGetUniformLocation(p, "u_lamp_color"), lamps, s.lamp_colors.data());
+    for (const GLuint p : s.radiance_programs) {
+      glUseProgram(p);
+      auto set3 = [&](const char* name, const Eigen::Vector3d& v) {
+        const Eigen::Vector3f f = v.cast<float>();
+        glUniform3fv(glGetUniformLocation(p, name), 1, f.data());
+      };
+      auto set3f = [&](const char* name, const Eigen::Vector3f& v) {
+        glUniform3fv(glGetUniformLocation(p, name), 1, v.data());
+      };
+      glUniformMatrix4fv(glGetUniformLocation(p, "u_clip_from_world"), 1, GL_FALSE, clip_from_world.data());
+      glUniformMatrix4fv(glGetUniformLocation(p, "u_cam_from_world"), 1, GL_FALSE, cam_from_world_m.data());
+      glUniformMatrix4fv(glGetUniformLocation(p, "u_shadow_from_world"), 1, GL_FALSE,
+                         s.shadow_from_world.data());
+      set3f("u_camera_position", camera_position);
+      set3("u_ambient", l.ambient);
+      set3("u_sky", l.sky);
+      glUniform1f(glGetUniformLocation(p, "u_sky_falloff"), static_cast<float>(l.sky_falloff_m));
+      set3("u_sun_direction", l.sun_direction.normalized());
+      set3("u_sun_color", l.sun_color);
+      set3("u_fog_color", l.fog_color);
+      glUniform1f(glGetUniformLocation(p, "u_fog_density"), static_cast<float>(l.fog_density_per_m));
+      glUniform2fv(glGetUniformLocation(p, "u_world_size"), 1, s.world_size.data());
+      set3("u_lamp_color", l.lamp_color);
+      set3f("u_lamp_origin", s.lamp_origin);
+      set3f("u_lamp_spacing", s.lamp_spacing);
+      set3f("u_lamp_grid", s.lamp_grid);
+      glUniform1i(glGetUniformLocation(p, "u_texture"), 0);
+      glUniform1i(glGetUniformLocation(p, "u_shadow"), 1);
+      glUniform1i(glGetUniformLocation(p, "u_lamp_volume"), 2);
     }
-    glUniform1i(glGetUniformLocation(p, "u_texture"), 0);
-    glUniform1i(glGetUniformLocation(p, "u_shadow"), 1);
     glActiveTexture(GL_TEXTURE1);
     glBindTexture(GL_TEXTURE_2D, s.shadow_texture);
+    glActiveTexture(GL_TEXTURE2);
+    glBindTexture(GL_TEXTURE_3D, s.lamp_texture);
+    const GLuint p = s.radiance_programs[0];
     s.DrawScene(p, true);
     glDepthMask(GL_TRUE);
     glDepthFunc(GL_LESS);

@@ -3,11 +3,22 @@
 //   vloc_synth_benchmark [--benchmark_filter=...]
 
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
+
+#include <algorithm>
 
 #include "vloc/synth/session_renderer.h"
 
 namespace vloc::synth {
 namespace {
+
+// CPU seconds of the whole process (all of llvmpipe's threads), user + system.
+double ProcessCpuSeconds() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_utime.tv_sec + usage.ru_stime.tv_sec +
+         1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+}
 
 void BM_StereoFrame(benchmark::State& state, const char* session, float anisotropy, int msaa) {
   const World world = World::Build({1, 0});
@@ -29,12 +40,17 @@ void BM_StereoFrame(benchmark::State& state, const char* session, float anisotro
     (void)(*renderer)->Render(0.0, trajectory[w].world_from_cam, std::nullopt, std::nullopt, 0.1,
                               true, &frame);
   }
+  const double cpu_start = ProcessCpuSeconds();
   for (auto _ : state) {
     const auto& pose = trajectory[i++ % trajectory.size()];
     const Status status = (*renderer)->Render(pose.timestamp_s, pose.world_from_cam, std::nullopt,
                                               std::nullopt, 0.1, true, &frame);
     if (!status.ok()) state.SkipWithError(status.ToString().c_str());
   }
+  // The machine is shared: the process CPU time per frame is the load-independent cost (a frame
+  // can use both cores, so fps on an idle machine is up to 2 / cpu_s_per_frame).
+  state.counters["cpu_ms_per_frame"] =
+      1e3 * (ProcessCpuSeconds() - cpu_start) / std::max<double>(1.0, state.iterations());
   state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()),
                                              benchmark::Counter::kIsRate);
 }
