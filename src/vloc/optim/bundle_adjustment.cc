@@ -61,7 +61,13 @@ ceres::Solver::Summary SolvePass(const BundleProblem& input, const BundleOptions
     }
   }
   ceres::Solver::Options solver_options;
-  solver_options.linear_solver_type = ceres::SPARSE_SCHUR;
+  int free_poses = 0;
+  for (const BundleKeyframe& k : input.keyframes) free_poses += k.fixed ? 0 : 1;
+  bool dense = options.linear_solver == BundleLinearSolver::kDenseSchur;
+  if (options.linear_solver == BundleLinearSolver::kAuto) {
+    dense = free_poses <= options.max_poses_for_dense_schur;
+  }
+  solver_options.linear_solver_type = dense ? ceres::DENSE_SCHUR : ceres::SPARSE_SCHUR;
   solver_options.max_num_iterations = iterations;
   solver_options.logging_type = ceres::SILENT;
   solver_options.num_threads = options.num_threads;
@@ -83,6 +89,9 @@ Status BundleOptions::Validate() const {
     return InvalidArgument("bundle adjustment: prior standard deviations must be > 0");
   }
   if (num_threads < 1) return InvalidArgument("bundle adjustment: num_threads must be >= 1");
+  if (max_poses_for_dense_schur < 0) {
+    return InvalidArgument("bundle adjustment: max_poses_for_dense_schur must be >= 0");
+  }
   return Status::Ok();
 }
 

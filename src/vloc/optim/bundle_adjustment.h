@@ -61,6 +61,14 @@ struct BundleProblem {
   std::optional<Rigid3d> odom_from_map;
 };
 
+// Linear solver of the Gauss-Newton steps. The Schur complement is over the poses: with the tens
+// of poses of a local window it is small, and a dense factorisation beats a sparse one.
+enum class BundleLinearSolver {
+  kAuto,         // dense Schur up to max_poses_for_dense_schur free poses, sparse above
+  kDenseSchur,
+  kSparseSchur,
+};
+
 struct BundleOptions {
   int robust_iterations = 5;
   int inlier_iterations = 10;
@@ -71,6 +79,8 @@ struct BundleOptions {
   double prior_sigma_rotation_rad = 0.05;
   double prior_sigma_translation_m = 0.25;
   int num_threads = 1;
+  BundleLinearSolver linear_solver = BundleLinearSolver::kAuto;
+  int max_poses_for_dense_schur = 40;
 
   Status Validate() const;
 };

@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include "vloc/optim/optim_test_util.h"
+#include "vloc/optim/bundle_adjustment.h"
 #include "vloc/optim/pose_refinement.h"
 
 namespace vloc::optim {
@@ -29,6 +30,44 @@ void BM_RefinePose(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_RefinePose)->Arg(150)->Arg(400)->Unit(benchmark::kMillisecond);
+
+// A local window as the odometry's mapper builds it: 10 free and 10 fixed keyframes 0.2 m apart,
+// 2000 points each seen by 4 keyframes, stereo observations with 10 % outliers.
+// Arg: 0 sparse Schur, 1 dense Schur.
+void BM_LocalBundle(benchmark::State& state) {
+  std::mt19937 rng(2);
+  const PinholeIntrinsics k = test::TestIntrinsics();
+  BundleProblem problem;
+  problem.intrinsics = k;
+  for (int j = 0; j < 20; ++j) {
+    Rigid3d pose;
+    pose.translation = Eigen::Vector3d(0.0, 0.0, -0.2 * j);
+    problem.keyframes.push_back({test::Perturb(pose, 0.01, 0.002, rng), j >= 10});
+  }
+  std::uniform_int_distribution<int> first(0, 16);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const std::vector<Eigen::Vector3d> points = test::PointsInFront(2000, rng);
+  for (size_t i = 0; i < points.size(); ++i) {
+    const int j0 = first(rng);
+    problem.points.push_back({points[i] + Eigen::Vector3d(0.0, 0.0, 0.2 * j0), false});
+    for (int j = j0; j < j0 + 4; ++j) {
+      const Eigen::Vector3d in_cam = problem.keyframes[j].cam_from_odom * problem.points[i].point_in_odom;
+      if (in_cam.z() < 0.5) continue;
+      BundleObservation o;
+      o.keyframe = j;
+      o.point = static_cast<int>(i);
+      o.observation = test::Observe(k, in_cam, 1.0, /*stereo=*/true, rng);
+      if (unit(rng) < 0.1) o.observation.pixel += Eigen::Vector2d(15, -10);
+      problem.observations.push_back(o);
+    }
+    problem.points[i].point_in_odom += Eigen::Vector3d(0.02 * unit(rng), 0.0, 0.05 * unit(rng));
+  }
+  BundleOptions options;
+  options.linear_solver =
+      state.range(0) == 1 ? BundleLinearSolver::kDenseSchur : BundleLinearSolver::kSparseSchur;
+  for (auto _ : state) benchmark::DoNotOptimize(SolveBundle(problem, options));
+}
+BENCHMARK(BM_LocalBundle)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace vloc::optim

@@ -64,7 +64,9 @@ Status ReadOdometryConfig(ConfigFile* config, const std::string& name, OdometryO
   mapper.Read("min_shared_points", &m.min_shared_points);
   mapper.Read("search_radius_px", &m.search_radius_px);
   mapper.Read("max_descriptor_bits", &m.max_descriptor_bits);
+  mapper.Read("fuse_duplicates", &m.fuse_duplicates);
   mapper.Read("max_keyframes", &m.max_keyframes);
+  mapper.Read("max_fixed_keyframes", &m.max_fixed_keyframes);
   mapper.Read("cull_keyframes", &m.cull_keyframes);
   mapper.Read("redundant_fraction", &m.redundant_fraction);
   ConfigSection bundle = mapper.Section("bundle");

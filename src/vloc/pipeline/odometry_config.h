@@ -17,7 +17,9 @@
 //   keyframes: max_frames, min_frames, ref_ratio, min_tracked, close_tracked_max,
 //             close_untracked_min, max_queue
 //   mapper:   min_new_points, covisible_keyframes, min_shared_points, search_radius_px,
-//             max_descriptor_bits, max_keyframes, cull_keyframes, redundant_fraction,
+//             max_descriptor_bits, fuse_duplicates, max_keyframes, max_fixed_keyframes,
+//             cull_keyframes,
+//             redundant_fraction,
 //             bundle: {robust_iterations, inlier_iterations, chi2_mono, chi2_stereo}
 //
 // The ORB pyramid of the tracker follows the extractor's (frame.scale_factor, frame.num_levels).

@@ -78,6 +78,22 @@ void LocalMap::RemoveObservation(PointId point, KeyframeId keyframe) {
   if (obs.empty()) points_.erase(point);
 }
 
+void LocalMap::MergePoint(PointId drop, PointId keep) {
+  MapPoint* d = mutable_point(drop);
+  MapPoint* k = mutable_point(keep);
+  if (d == nullptr || k == nullptr || drop == keep) return;
+  for (const auto& [kf_id, kp] : d->observations) {
+    MapKeyframe* kf = mutable_keyframe(kf_id);
+    if (kf == nullptr) continue;
+    kf->point_ids[kp] = PointId();
+    if (k->KeypointIn(kf_id) < 0) {
+      k->observations.emplace_back(kf_id, kp);
+      kf->point_ids[kp] = keep;
+    }
+  }
+  points_.erase(drop);
+}
+
 void LocalMap::RemovePoint(PointId point) {
   MapPoint* p = mutable_point(point);
   if (p == nullptr) return;

@@ -68,6 +68,10 @@ class LocalMap {
   bool AddObservation(PointId point, KeyframeId keyframe, int keypoint);
   void RemoveObservation(PointId point, KeyframeId keyframe);
   void RemovePoint(PointId point);
+  // Two points found to be one (ORB-SLAM's MapPoint::Replace): the observations of `drop` move to
+  // `keep` (except in keyframes that already observe `keep`, where they are dropped) and `drop`
+  // is removed. Nothing happens when either is unknown or they are the same.
+  void MergePoint(PointId drop, PointId keep);
   // Removes the keyframe and its observations; points left without observations are removed.
   void RemoveKeyframe(KeyframeId keyframe);
   void Clear();

@@ -83,5 +83,31 @@ TEST(LocalMapTest, StatsAndSnapshot) {
   EXPECT_EQ(snapshot->points.size(), 1U) << "snapshots are copies";
 }
 
+TEST(LocalMapTest, MergeMovesObservationsAndKeepsIdsConsistent) {
+  LocalMap map;
+  for (int k = 0; k < 3; ++k) map.AddKeyframe(MakeKeyframe(k, 3, static_cast<double>(k)));
+  // a: keyframes 0 and 1; b: keyframes 1 (another keypoint) and 2.
+  const PointId a = map.AddPoint(Eigen::Vector3d(0, 0, 2), KeyframeId(0), 0);
+  ASSERT_TRUE(map.AddObservation(a, KeyframeId(1), 0));
+  const PointId b = map.AddPoint(Eigen::Vector3d(0.01, 0, 2), KeyframeId(1), 2);
+  ASSERT_TRUE(map.AddObservation(b, KeyframeId(2), 1));
+  map.MergePoint(b, a);
+  EXPECT_EQ(map.point(b), nullptr);
+  ASSERT_NE(map.point(a), nullptr);
+  EXPECT_EQ(map.point(a)->NumObservations(), 3) << "keyframe 2 moves over, keyframe 1 has a";
+  EXPECT_EQ(map.point(a)->KeypointIn(KeyframeId(2)), 1);
+  EXPECT_EQ(map.keyframe(KeyframeId(2))->point_ids[1], a);
+  EXPECT_FALSE(map.keyframe(KeyframeId(1))->point_ids[2].valid())
+      << "the dropped point's keypoint in a keyframe that already sees a is freed";
+  EXPECT_EQ(map.keyframe(KeyframeId(1))->point_ids[0], a);
+  map.MergePoint(a, a);  // same point: nothing happens
+  EXPECT_EQ(map.point(a)->NumObservations(), 3);
+  const PointId c(77);
+  map.AddPointWithId(c, Eigen::Vector3d(1, 0, 2), KeyframeId(0), 1);
+  EXPECT_EQ(map.keyframe(KeyframeId(0))->point_ids[1], c);
+  EXPECT_GT(map.AddPoint(Eigen::Vector3d(1, 1, 2), KeyframeId(0), 2).value, c.value)
+      << "automatic ids continue after explicit ones";
+}
+
 }  // namespace
 }  // namespace vloc::tracking

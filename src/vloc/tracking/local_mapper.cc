@@ -20,6 +20,7 @@ Status LocalMapperOptions::Validate() const {
     return InvalidArgument("mapper: search_radius_px and max_descriptor_bits must be > 0");
   }
   if (max_keyframes < 2) return InvalidArgument("mapper: max_keyframes must be >= 2");
+  if (max_fixed_keyframes < 0) return InvalidArgument("mapper: max_fixed_keyframes must be >= 0");
   if (!(redundant_fraction > 0.0 && redundant_fraction <= 1.0)) {
     return InvalidArgument("mapper: redundant_fraction must be in (0, 1]");
   }
@@ -98,8 +99,11 @@ MapperStats LocalMapper::Process(KeyframeRequest request) {
   const MapKeyframe& inserted = *map_.keyframe(id);
   const Rigid3d odom_from_cam = inserted.cam_from_odom.Inverse();
   for (size_t i = 0; i < frame.point_ids.size(); ++i) {
-    const PointId pid = frame.point_ids[i];
+    PointId pid = frame.point_ids[i];
     if (!pid.valid()) continue;
+    for (auto it = replaced_.find(pid); it != replaced_.end(); it = replaced_.find(pid)) {
+      pid = it->second;  // merged into another point since tracking saw it
+    }
     if (is_new[i] && inserted.depth_m[i] > 0.0F && map_.point(pid) == nullptr) {
       map_.AddPointWithId(pid, odom_from_cam * PointInCamera(inserted, static_cast<int>(i)), id,
                           static_cast<int>(i));
@@ -156,7 +160,8 @@ namespace {
 // descriptor distance near the projection. Returns the number added.
 int AssociateInto(LocalMap* map, const std::vector<PointId>& points, KeyframeId target,
                   const TrackingCamera& camera, const std::vector<float>& level_scales,
-                  float radius_px, int max_bits) {
+                  float radius_px, int max_bits, bool fuse,
+                  std::map<PointId, PointId>* replaced) {
   const MapKeyframe* kf = map->keyframe(target);
   if (kf == nullptr) return 0;
   const Eigen::Vector3d centre = kf->CentreInOdom();
@@ -165,6 +170,7 @@ int AssociateInto(LocalMap* map, const std::vector<PointId>& points, KeyframeId 
   const float log_scale = levels > 1 ? std::log(level_scales[1]) : 1.0F;
   std::vector<int> candidates;
   std::vector<std::pair<PointId, int>> to_add;
+  std::vector<std::pair<PointId, PointId>> to_merge;  // (point, the keypoint's point)
   std::set<int> taken;
   for (const PointId pid : points) {
     const MapPoint* p = map->point(pid);
@@ -190,8 +196,23 @@ int AssociateInto(LocalMap* map, const std::vector<PointId>& points, KeyframeId 
                     radius_px * level_scales[octave], octave - 1, octave + 1, &candidates);
     int best_bits = max_bits + 1;
     int best = -1;
+    const double ur = u - k.fx * k.baseline_m / in_cam.z();
     for (const int c : candidates) {
-      if (kf->point_ids[c].valid() || taken.count(c) > 0) continue;
+      if (taken.count(c) > 0 || kf->point_ids[c] == pid) continue;
+      if (kf->point_ids[c].valid() && !fuse) continue;
+      // Reprojection test as ORB-SLAM's Fuse: chi-square 95 % of (u, v[, u_right]) at the
+      // keypoint's octave sigma, so that depth must agree too.
+      const Keypoint& key = kf->features.keypoints[c];
+      const double du = u - key.x;
+      const double dv = v - key.y;
+      double e2 = du * du + dv * dv;
+      double chi2 = 5.991;
+      if (kf->depth_m[c] > 0.0F) {
+        const double dr = ur - kf->right_u[c];
+        e2 += dr * dr;
+        chi2 = 7.815;
+      }
+      if (e2 > chi2 * key.scale * key.scale) continue;
       const int bits = HammingDistance(p->descriptor.ptr<uchar>(),
                                        kf->features.descriptors.ptr<uchar>(c), 32);
       if (bits < best_bits) {
@@ -201,7 +222,11 @@ int AssociateInto(LocalMap* map, const std::vector<PointId>& points, KeyframeId 
     }
     if (best < 0) continue;
     taken.insert(best);
-    to_add.emplace_back(pid, best);
+    if (kf->point_ids[best].valid()) {
+      to_merge.emplace_back(pid, kf->point_ids[best]);
+    } else {
+      to_add.emplace_back(pid, best);
+    }
   }
   int added = 0;
   for (const auto& [pid, kp] : to_add) {
@@ -209,6 +234,20 @@ int AssociateInto(LocalMap* map, const std::vector<PointId>& points, KeyframeId 
       map->UpdatePointStats(pid, level_scales);
       ++added;
     }
+  }
+  // A keypoint that already has a point: the two are one point; the one with fewer observations
+  // goes (ORB-SLAM's Fuse).
+  for (const auto& [a, b] : to_merge) {
+    const MapPoint* pa = map->point(a);
+    const MapPoint* pb = map->point(b);
+    if (pa == nullptr || pb == nullptr || a == b) continue;
+    const bool keep_a = pa->NumObservations() > pb->NumObservations();
+    const PointId keep = keep_a ? a : b;
+    const PointId drop = keep_a ? b : a;
+    map->MergePoint(drop, keep);
+    if (replaced != nullptr) (*replaced)[drop] = keep;
+    map->UpdatePointStats(keep, level_scales);
+    ++added;
   }
   return added;
 }
@@ -232,13 +271,15 @@ int LocalMapper::AssociateWithNeighbours(KeyframeId id) {
   const std::vector<PointId> own = PointsOf(*map_.keyframe(id));
   for (const KeyframeId nb : neighbours) {
     added += AssociateInto(&map_, own, nb, camera_, level_scales_, options_.search_radius_px,
-                           options_.max_descriptor_bits);
+                           options_.max_descriptor_bits, options_.fuse_duplicates,
+                           &replaced_);
   }
   for (const KeyframeId nb : neighbours) {
     const MapKeyframe* other = map_.keyframe(nb);
     if (other == nullptr) continue;
     added += AssociateInto(&map_, PointsOf(*other), id, camera_, level_scales_,
-                           options_.search_radius_px, options_.max_descriptor_bits);
+                           options_.search_radius_px, options_.max_descriptor_bits, options_.fuse_duplicates,
+                           &replaced_);
   }
   return added;
 }
@@ -297,17 +338,33 @@ void LocalMapper::RunLocalBundle(KeyframeId id, MapperStats* stats) {
       problem.points.push_back({map_.point(pid)->point_in_odom, false});
     }
   }
+  // Keyframes outside the window that observe its points are fixed; only the
+  // max_fixed_keyframes of them that observe the most points take part (in a small room every
+  // keyframe sees the window's points, and their observations would make the cost grow with the
+  // map instead of the window).
+  std::map<KeyframeId, int> outside;
+  for (const PointId pid : point_ids) {
+    for (const auto& [kid, kp] : map_.point(pid)->observations) {
+      if (kf_index.count(kid) == 0) ++outside[kid];
+    }
+  }
+  std::vector<std::pair<int, KeyframeId>> by_count;
+  for (const auto& [kid, n] : outside) by_count.emplace_back(-n, kid);
+  std::sort(by_count.begin(), by_count.end());
+  if (static_cast<int>(by_count.size()) > options_.max_fixed_keyframes) {
+    by_count.resize(options_.max_fixed_keyframes);
+  }
+  for (const auto& [n, kid] : by_count) {
+    kf_index[kid] = static_cast<int>(problem.keyframes.size());
+    problem.keyframes.push_back({map_.keyframe(kid)->cam_from_odom, true});
+  }
   std::vector<std::pair<PointId, KeyframeId>> observation_keys;
   bool any_fixed = false;
   for (size_t pi = 0; pi < point_ids.size(); ++pi) {
     const MapPoint* p = map_.point(point_ids[pi]);
     for (const auto& [kid, kp] : p->observations) {
       auto it = kf_index.find(kid);
-      if (it == kf_index.end()) {
-        const MapKeyframe* fixed = map_.keyframe(kid);
-        it = kf_index.emplace(kid, static_cast<int>(problem.keyframes.size())).first;
-        problem.keyframes.push_back({fixed->cam_from_odom, true});
-      }
+      if (it == kf_index.end()) continue;  // beyond max_fixed_keyframes
       const MapKeyframe* kf = map_.keyframe(kid);
       optim::BundleObservation obs;
       obs.keyframe = it->second;
@@ -321,7 +378,8 @@ void LocalMapper::RunLocalBundle(KeyframeId id, MapperStats* stats) {
     }
   }
   for (const auto& kf : problem.keyframes) any_fixed = any_fixed || kf.fixed;
-  if (!any_fixed) problem.keyframes[kf_index[oldest_of_map_.valid() ? oldest_of_map_ : id]].fixed = true;
+  // No fixed keyframe (a young map): the oldest of the window pins the gauge.
+  if (!any_fixed) problem.keyframes[kf_index.begin()->second].fixed = true;
   const optim::BundleResult result = optim::SolveBundle(problem, options_.bundle);
   if (result.success) {
     for (const auto& [kid, index] : kf_index) {

@@ -8,8 +8,10 @@
 //   2. new points from stereo/depth for keypoints without one: those the tracker chose, or all
 //      within close_depth_m and the nearest ones up to min_new_points;
 //   3. multi-view association: the keyframe's points are projected into its covisible keyframes
-//      and matched to their free keypoints, and theirs into it (paper Sec. III-D: "each keypoint
-//      is matched with the corresponding keypoints in adjacent frames");
+//      and matched to their keypoints (descriptor distance and a chi-square test of the
+//      reprojection, depth included), and theirs into it (paper Sec. III-D: "each keypoint is
+//      matched with the corresponding keypoints in adjacent frames"); a keypoint that has
+//      another point merges the two (fuse_duplicates);
 //   4. culling of recent points seen by fewer than two keyframes two keyframes after creation;
 //   5. local BA (optim/bundle_adjustment.h; paper eq. 4-5 for the points, with the window's
 //      poses): the keyframe and its covisible keyframes are free, other keyframes observing their
@@ -48,7 +50,10 @@ struct LocalMapperOptions {
   int min_shared_points = 15;
   float search_radius_px = 3.0F;  // multi-view association, octave 0
   int max_descriptor_bits = 50;   // ORB-SLAM's TH_LOW for fusing
+  // A point projected onto a keypoint that has another point merges the two (ORB-SLAM's Fuse).
+  bool fuse_duplicates = true;
   int max_keyframes = 200;        // window of the local map; older keyframes leave it
+  int max_fixed_keyframes = 10;   // fixed keyframes of the local BA (those sharing most points)
   bool cull_keyframes = true;
   double redundant_fraction = 0.9;
   optim::BundleOptions bundle;
@@ -108,6 +113,7 @@ class LocalMapper {
   std::vector<PointId> recent_points_;
   std::map<PointId, KeyframeId> recent_created_at_;
   std::map<KeyframeId, KeyframePose> retired_;
+  std::map<PointId, PointId> replaced_;  // merged points: dropped id -> kept id
   int64_t keyframes_processed_ = 0;
 };
 
