@@ -1,5 +1,6 @@
 // vloc synth: renders the synthetic garage world in several conditions (synth/synth.h), and
-// `vloc synth check DIR` measures how hard matching across its conditions is (synth/check.h).
+// `vloc synth check DIR [--model orb,xfeat]` measures how hard matching across its conditions is
+// (synth/check.h), for each feature with mutual nearest neighbours and the ratio test.
 
 #include <spdlog/spdlog.h>
 
@@ -9,7 +10,9 @@
 #include <sstream>
 
 #include "command_table.h"
+#include "extractor_by_name.h"
 #include "flag_parsing.h"
+#include "vloc/matching/descriptor_matcher.h"
 #include "vloc/synth/check.h"
 #include "vloc/synth/synth.h"
 #include "vloc/util/file.h"
@@ -26,6 +29,14 @@ struct SynthArgs {
   std::string size;
   std::string check_dir;
   int check_pairs = 12;
+  std::string check_models = "orb";
+  std::string model_dir;
+  std::string backend = "ort";
+  int max_keypoints = 1000;
+  // Matching: < 0 = the feature's default (ORB: ratio 0.8, no distance bound; learned features:
+  // mutual nearest neighbours only with cosine similarity >= 0.82, as XFeat's own matcher).
+  float ratio = -1.0F;
+  float max_distance = -1.0F;
 };
 
 Status RunSynth(const SynthArgs& args) {
@@ -49,10 +60,54 @@ Status RunSynth(const SynthArgs& args) {
   return Status::Ok();
 }
 
+// The check's matcher for one feature: its extractor on both images, then mutual nearest
+// neighbours with the ratio test (matching/descriptor_matcher.h).
+Result<synth::PairMatcher> MakePairMatcher(const SynthArgs& args, const std::string& name) {
+  ExtractorFlags flags;
+  flags.name = name;
+  flags.backend = args.backend;
+  flags.model_dir = args.model_dir;
+  flags.max_keypoints = args.max_keypoints;
+  VLOC_ASSIGN_OR_RETURN(ExtractorFunction extract, MakeExtractorByName(flags));
+  DescriptorMatchOptions match_options;
+  const bool orb = name == "orb";
+  match_options.ratio = args.ratio >= 0 ? args.ratio : (orb ? 0.8F : 1.0F);
+  // |a - b| = sqrt(2 - 2 cos) for unit descriptors: cos >= 0.82 is |a - b| <= 0.6.
+  if (args.max_distance >= 0) {
+    match_options.max_distance = args.max_distance;
+  } else if (!orb) {
+    match_options.max_distance = 0.6F;
+  }
+  match_options.mutual = true;
+  VLOC_RETURN_IF_ERROR(match_options.Validate());
+  return synth::PairMatcher(
+      [extract, match_options](const cv::Mat& a, const cv::Mat& b)
+          -> Result<std::vector<synth::PointMatch>> {
+        VLOC_ASSIGN_OR_RETURN(const FeatureSet fa, extract(a));
+        VLOC_ASSIGN_OR_RETURN(const FeatureSet fb, extract(b));
+        VLOC_ASSIGN_OR_RETURN(const std::vector<Match> matches, MatchFeatures(fa, fb, match_options));
+        std::vector<synth::PointMatch> points;
+        points.reserve(matches.size());
+        for (const Match& m : matches) {
+          const Keypoint& ka = fa.keypoints[m.query];
+          const Keypoint& kb = fb.keypoints[m.train];
+          points.push_back({ka.x, ka.y, kb.x, kb.y});
+        }
+        return points;
+      });
+}
+
 Status RunCheck(const SynthArgs& args) {
   synth::CheckOptions options;
   options.max_pairs_per_session = args.check_pairs;
-  VLOC_ASSIGN_OR_RETURN(const synth::CheckReport report, synth::CheckDifficulty(args.check_dir, options));
+  std::vector<synth::CheckFeature> features;
+  for (const std::string& name : SplitFields(args.check_models, ",")) {
+    VLOC_ASSIGN_OR_RETURN(synth::PairMatcher matcher, MakePairMatcher(args, name));
+    features.push_back({name, std::move(matcher)});
+  }
+  if (features.empty()) return InvalidArgument("synth check: --model names no feature");
+  VLOC_ASSIGN_OR_RETURN(const synth::CheckReport report,
+                        synth::CheckDifficulty(args.check_dir, options, features));
   std::printf("%s", synth::FormatCheckReport(report).c_str());
   return Status::Ok();
 }
@@ -82,10 +137,24 @@ void RegisterSynthCommands(CLI::App& root, CommandTable& table) {
                     "Comma-separated sessions: day, night, dusk, season, fog (each also _reverse)");
   synth->add_option("--size", args->size, "Image size WxH (default 640x480)");
   *check = table.Add(*synth, "check",
-                     "Measure ORB correct matches within and across conditions of a synth folder",
+                     "Measure correct matches (ORB, learned features) within and across "
+                     "conditions of a synth folder",
                      [args]() { return RunCheck(*args); });
   (*check)->add_option("dir", args->check_dir, "Folder written by vloc synth")->required();
   (*check)->add_option("--pairs", args->check_pairs, "Frame pairs per session")->capture_default_str();
+  (*check)->add_option("--model", args->check_models,
+                       "Comma-separated features: orb, xfeat, superpoint, alike_t, disk, d2net")
+      ->capture_default_str();
+  (*check)->add_option("--model-dir", args->model_dir,
+                       "Folder of the learned models (default: $VLOC_MODEL_DIR, else ../shared/models)");
+  (*check)->add_option("--backend", args->backend, "Learned models: ort | opencv")->capture_default_str();
+  (*check)->add_option("--max-keypoints", args->max_keypoints, "Features per image")->capture_default_str();
+  (*check)->add_option("--ratio", args->ratio,
+                       "Lowe's ratio test for every feature (1 disables it; default: 0.8 for orb, "
+                       "1 for learned features)");
+  (*check)->add_option("--max-distance", args->max_distance,
+                       "Largest descriptor distance of a match (bits for orb, L2 for learned; "
+                       "default: none for orb, 0.6 = cosine 0.82 for learned)");
 }
 
 }  // namespace vloc::apps

@@ -14,8 +14,8 @@ vloc_add_library(synth
     session_renderer.cc
     synth.cc
     check.cc
-  PUBLIC_DEPS vloc::geometry vloc::util Eigen3::Eigen
-  PRIVATE_DEPS vloc::dataset vloc::camera opencv_core opencv_imgproc opencv_features2d
+  PUBLIC_DEPS vloc::geometry vloc::util Eigen3::Eigen opencv_core
+  PRIVATE_DEPS vloc::dataset vloc::camera
                OpenGL::OpenGL OpenGL::EGL)
 
 vloc_add_test(NAME vloc_synth_test
@@ -23,7 +23,7 @@ vloc_add_test(NAME vloc_synth_test
     world_test.cc
     lamp_volume_test.cc
     synth_test.cc
-  DEPS vloc::synth vloc::dataset vloc::testing opencv_core)
+  DEPS vloc::synth vloc::dataset vloc::testing vloc::features vloc::matching opencv_core)
 
 vloc_add_benchmark(NAME vloc_synth_benchmark
   SOURCES synth_benchmark.cc

@@ -1,11 +1,8 @@
 #include "vloc/synth/check.h"
 
-#include <opencv2/core.hpp>
-#include <opencv2/features2d.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -19,39 +16,13 @@
 namespace vloc::synth {
 namespace {
 
+constexpr double kPi = 3.14159265358979323846;
+
 struct View {
-  cv::Mat gray;
+  cv::Mat image;  // BGR
   Rigid3d world_from_cam;
   const World* world = nullptr;
 };
-
-struct Features {
-  std::vector<cv::KeyPoint> keypoints;
-  cv::Mat descriptors;
-};
-
-Features Detect(const cv::Mat& gray, int num_features) {
-  Features f;
-  cv::Ptr<cv::ORB> orb = cv::ORB::create(num_features);
-  orb->detectAndCompute(gray, cv::noArray(), f.keypoints, f.descriptors);
-  return f;
-}
-
-// Mutual nearest neighbours that pass the ratio test in the a -> b direction.
-std::vector<cv::DMatch> MatchMutual(const Features& a, const Features& b, double ratio) {
-  std::vector<cv::DMatch> result;
-  if (a.descriptors.empty() || b.descriptors.empty() || b.descriptors.rows < 2) return result;
-  cv::BFMatcher matcher(cv::NORM_HAMMING);
-  std::vector<std::vector<cv::DMatch>> ab, ba;
-  matcher.knnMatch(a.descriptors, b.descriptors, ab, 2);
-  matcher.knnMatch(b.descriptors, a.descriptors, ba, 1);
-  for (const auto& m : ab) {
-    if (m.size() < 2 || m[0].distance >= ratio * m[1].distance) continue;
-    const auto& back = ba[m[0].trainIdx];
-    if (!back.empty() && back[0].trainIdx == m[0].queryIdx) result.push_back(m[0]);
-  }
-  return result;
-}
 
 Eigen::Vector3d RayDirection(const Camera& camera, double u, double v, const Rigid3d& world_from_cam) {
   const Eigen::Vector3d in_cam((u - camera.cx()) / camera.fx(), (v - camera.cy()) / camera.fy(), 1.0);
@@ -59,22 +30,20 @@ Eigen::Vector3d RayDirection(const Camera& camera, double u, double v, const Rig
 }
 
 // Correct matches of a pair (see the header).
-int CountCorrect(const View& a, const View& b, const Camera& camera, const Features& fa,
-                 const Features& fb, const std::vector<cv::DMatch>& matches, double max_px) {
+int CountCorrect(const View& a, const View& b, const Camera& camera,
+                 const std::vector<PointMatch>& matches, double max_px) {
   int correct = 0;
   const Eigen::Vector3d origin_a = a.world_from_cam.translation;
   const Eigen::Vector3d origin_b = b.world_from_cam.translation;
   const Rigid3d b_from_world = b.world_from_cam.Inverse();
-  for (const cv::DMatch& m : matches) {
-    const cv::Point2f pa = fa.keypoints[m.queryIdx].pt;
-    const auto hit = a.world->RayCast(origin_a, RayDirection(camera, pa.x, pa.y, a.world_from_cam));
+  for (const PointMatch& m : matches) {
+    const auto hit = a.world->RayCast(origin_a, RayDirection(camera, m.xa, m.ya, a.world_from_cam));
     if (!hit) continue;
     const Eigen::Vector3d in_b = b_from_world * hit->point;
     if (in_b.z() <= 0.05) continue;
     const double u = camera.fx() * in_b.x() / in_b.z() + camera.cx();
     const double v = camera.fy() * in_b.y() / in_b.z() + camera.cy();
-    const cv::Point2f pb = fb.keypoints[m.trainIdx].pt;
-    if (std::hypot(u - pb.x, v - pb.y) > max_px) continue;
+    if (std::hypot(u - m.xb, v - m.yb) > max_px) continue;
     const Eigen::Vector3d to_point = hit->point - origin_b;
     const auto hit_b = b.world->RayCast(origin_b, to_point.normalized());
     if (!hit_b || hit_b->distance < to_point.norm() * 0.98 - 0.02) continue;  // occluded in b
@@ -83,11 +52,15 @@ int CountCorrect(const View& a, const View& b, const Camera& camera, const Featu
   return correct;
 }
 
-double Median(std::vector<int> values) {
+double Median(std::vector<double> values) {
   if (values.empty()) return 0.0;
   std::sort(values.begin(), values.end());
   const size_t n = values.size();
   return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+
+double Median(const std::vector<int>& values) {
+  return Median(std::vector<double>(values.begin(), values.end()));
 }
 
 double Heading(const Rigid3d& world_from_cam) {
@@ -95,9 +68,17 @@ double Heading(const Rigid3d& world_from_cam) {
   return std::atan2(forward.y(), forward.x());
 }
 
+void Summarize(double same_median, SessionDifficulty* row) {
+  row->median_correct = Median(row->correct_matches);
+  row->median_total = Median(row->total_matches);
+  row->ratio_to_same = same_median > 0 ? row->median_correct / same_median : 0.0;
+}
+
 }  // namespace
 
-Result<CheckReport> CheckDifficulty(const std::string& dir, const CheckOptions& options) {
+Result<CheckReport> CheckDifficulty(const std::string& dir, const CheckOptions& options,
+                                    const std::vector<CheckFeature>& features) {
+  if (features.empty()) return InvalidArgument("synth check: no features to evaluate");
   VLOC_ASSIGN_OR_RETURN(const SynthManifest manifest, ReadSynthManifest(dir));
   if (std::find(manifest.sessions.begin(), manifest.sessions.end(), options.map_session) ==
       manifest.sessions.end()) {
@@ -112,46 +93,54 @@ Result<CheckReport> CheckDifficulty(const std::string& dir, const CheckOptions& 
   VLOC_ASSIGN_OR_RETURN(const Sequence map, ReadVlocSequence(JoinPath(dir, options.map_session)));
   const Camera camera = map.calibration().camera;
   auto load_view = [&](const Sequence& sequence, size_t index, int variant) -> Result<View> {
-    VLOC_ASSIGN_OR_RETURN(const Frame frame, sequence.LoadFrame(index));
+    VLOC_ASSIGN_OR_RETURN(Frame frame, sequence.LoadFrame(index));
     const auto pose = sequence.ReferencePoseAt(index);
     if (!pose) return NotFound(sequence.info().directory + ": frame " + std::to_string(index) + " has no pose");
     View view;
-    cv::cvtColor(frame.left, view.gray, cv::COLOR_BGR2GRAY);
+    view.image = frame.left;
     view.world_from_cam = *pose;
     view.world = world_for(variant);
     return view;
   };
-  auto evaluate = [&](const View& a, const View& b, SessionDifficulty* row) {
-    const Features fa = Detect(a.gray, options.num_features);
-    const Features fb = Detect(b.gray, options.num_features);
-    const auto matches = MatchMutual(fa, fb, options.ratio);
-    row->correct_matches.push_back(
-        CountCorrect(a, b, camera, fa, fb, matches, options.max_reprojection_px));
-    row->total_matches.push_back(static_cast<int>(matches.size()));
-  };
 
   CheckReport report;
-  report.same_condition.session = options.map_session + " (same condition)";
+  for (const CheckFeature& feature : features) {
+    report.features.emplace_back();
+    report.features.back().feature = feature.name;
+    report.features.back().same_condition.session = options.map_session + " (same condition)";
+  }
+  // Every feature sees the same pairs.
+  auto evaluate = [&](const View& a, const View& b, int session_index) -> Status {
+    for (size_t f = 0; f < features.size(); ++f) {
+      VLOC_ASSIGN_OR_RETURN(const std::vector<PointMatch> matches, features[f].matcher(a.image, b.image));
+      FeatureDifficulty& fd = report.features[f];
+      SessionDifficulty& row = session_index < 0 ? fd.same_condition : fd.cross_condition[session_index];
+      row.correct_matches.push_back(CountCorrect(a, b, camera, matches, options.max_reprojection_px));
+      row.total_matches.push_back(static_cast<int>(matches.size()));
+    }
+    return Status::Ok();
+  };
+
   const int pairs = std::max(1, options.max_pairs_per_session);
   const size_t n = map.size();
   for (int p = 0; p < pairs && n > 2; ++p) {
     const size_t i = (n - 2) * p / pairs;
     VLOC_ASSIGN_OR_RETURN(const View a, load_view(map, i, 0));
     VLOC_ASSIGN_OR_RETURN(const View b, load_view(map, i + 2, 0));
-    evaluate(a, b, &report.same_condition);
+    VLOC_RETURN_IF_ERROR(evaluate(a, b, -1));
   }
-  report.same_condition.median_correct = Median(report.same_condition.correct_matches);
-  report.same_condition.ratio_to_same = 1.0;
 
   std::vector<Rigid3d> map_poses;
   for (size_t i = 0; i < n; ++i) map_poses.push_back(map.ReferencePoseAt(i).value_or(Rigid3d()));
-  std::vector<int> ratios_x1000;
+  int session_index = 0;
   for (const std::string& name : manifest.sessions) {
     if (name == options.map_session || name.find("_reverse") != std::string::npos) continue;
     VLOC_ASSIGN_OR_RETURN(const SessionSpec spec, MakeSessionSpec(name));
     VLOC_ASSIGN_OR_RETURN(const Sequence query, ReadVlocSequence(JoinPath(dir, name)));
-    SessionDifficulty row;
-    row.session = name;
+    for (FeatureDifficulty& fd : report.features) {
+      fd.cross_condition.emplace_back();
+      fd.cross_condition.back().session = name;
+    }
     for (int p = 0; p < pairs && query.size() > 0; ++p) {
       const size_t qi = query.size() * p / pairs;
       const auto q_pose = query.ReferencePoseAt(qi);
@@ -160,9 +149,9 @@ Result<CheckReport> CheckDifficulty(const std::string& dir, const CheckOptions& 
       double best_distance = options.max_pair_distance_m;
       for (size_t i = 0; i < n; ++i) {
         double dh = std::abs(Heading(map_poses[i]) - Heading(*q_pose));
-        dh = std::min(dh, 2 * 3.14159265358979 - dh);
+        dh = std::min(dh, 2 * kPi - dh);
         const double d = (map_poses[i].translation - q_pose->translation).norm();
-        if (dh < 20.0 * 3.14159265358979 / 180.0 && d < best_distance) {
+        if (dh < 20.0 * kPi / 180.0 && d < best_distance) {
           best_distance = d;
           best = i;
         }
@@ -170,33 +159,50 @@ Result<CheckReport> CheckDifficulty(const std::string& dir, const CheckOptions& 
       if (best == n) continue;
       VLOC_ASSIGN_OR_RETURN(const View a, load_view(map, best, 0));
       VLOC_ASSIGN_OR_RETURN(const View b, load_view(query, qi, spec.world_variant));
-      evaluate(a, b, &row);
+      VLOC_RETURN_IF_ERROR(evaluate(a, b, session_index));
     }
-    row.median_correct = Median(row.correct_matches);
-    row.ratio_to_same = report.same_condition.median_correct > 0
-                            ? row.median_correct / report.same_condition.median_correct
-                            : 0.0;
-    ratios_x1000.push_back(static_cast<int>(std::lround(row.ratio_to_same * 1000)));
-    report.cross_condition.push_back(std::move(row));
+    ++session_index;
   }
-  report.median_cross_ratio = Median(ratios_x1000) / 1000.0;
+  for (FeatureDifficulty& fd : report.features) {
+    Summarize(Median(fd.same_condition.correct_matches), &fd.same_condition);
+    std::vector<double> ratios, corrects;
+    for (SessionDifficulty& row : fd.cross_condition) {
+      Summarize(fd.same_condition.median_correct, &row);
+      ratios.push_back(row.ratio_to_same);
+      corrects.push_back(row.median_correct);
+    }
+    fd.median_cross_ratio = Median(ratios);
+    fd.median_cross_correct = Median(corrects);
+  }
   return report;
 }
 
 std::string FormatCheckReport(const CheckReport& report) {
   std::ostringstream out;
-  out.setf(std::ios::fixed);
-  out.precision(1);
-  auto row = [&](const SessionDifficulty& r) {
-    out << "  " << r.session << ": pairs " << r.correct_matches.size() << ", median correct ORB matches "
-        << r.median_correct << " (of median " << Median(r.total_matches) << " mutual matches), "
-        << static_cast<int>(std::lround(100 * r.ratio_to_same)) << " % of same condition\n";
-  };
-  out << "ORB (1000 features, mutual NN + ratio test), correct = true reprojection within 3 px:\n";
-  row(report.same_condition);
-  for (const auto& r : report.cross_condition) row(r);
-  out << "median across conditions: " << static_cast<int>(std::lround(100 * report.median_cross_ratio))
-      << " % of same condition (aim: below 25 %)\n";
+  char line[256];
+  out << "correct = true reprojection within 3 px; matching: mutual nearest neighbour + ratio test;\n"
+         "medians over frame pairs\n";
+  std::snprintf(line, sizeof(line), "%-8s %-22s %6s %10s %10s %10s\n", "feature", "session", "pairs",
+                "correct", "matches", "% of same");
+  out << line;
+  for (const FeatureDifficulty& fd : report.features) {
+    auto row = [&](const SessionDifficulty& r) {
+      std::snprintf(line, sizeof(line), "%-8s %-22s %6zu %10.1f %10.1f %10d\n", fd.feature.c_str(),
+                    r.session.c_str(), r.correct_matches.size(), r.median_correct, r.median_total,
+                    static_cast<int>(std::lround(100 * r.ratio_to_same)));
+      out << line;
+    };
+    row(fd.same_condition);
+    for (const SessionDifficulty& r : fd.cross_condition) row(r);
+  }
+  for (const FeatureDifficulty& fd : report.features) {
+    std::snprintf(line, sizeof(line),
+                  "%s across conditions: median %.1f correct matches, %d %% of same condition%s\n",
+                  fd.feature.c_str(), fd.median_cross_correct,
+                  static_cast<int>(std::lround(100 * fd.median_cross_ratio)),
+                  fd.feature == "orb" ? " (aim: below 25 %)" : "");
+    out << line;
+  }
   return out.str();
 }
 

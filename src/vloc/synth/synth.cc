@@ -3,6 +3,7 @@
 #include <opencv2/core.hpp>
 
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <sstream>
 
@@ -83,9 +84,12 @@ Result<SynthStats> RenderSynthDataset(const SynthOptions& options) {
     progress = std::make_unique<ProgressBar>(
         "synth", static_cast<long long>(options.num_frames) * options.sessions.size());
   }
+  std::map<int, std::unique_ptr<World>> worlds;  // by variant: sessions share their world
   for (const std::string& name : options.sessions) {
     VLOC_ASSIGN_OR_RETURN(const SessionSpec spec, MakeSessionSpec(name));
-    const World world = World::Build({options.seed, spec.world_variant});
+    std::unique_ptr<World>& cached = worlds[spec.world_variant];
+    if (!cached) cached = std::make_unique<World>(World::Build({options.seed, spec.world_variant}));
+    const World& world = *cached;
     const std::uint64_t session_seed = SessionSeed(options.seed, name);
     VLOC_ASSIGN_OR_RETURN(auto renderer,
                           SessionRenderer::Create(world, spec, k, options.baseline_m, session_seed));

@@ -7,6 +7,8 @@
 #include <memory>
 
 #include "vloc/dataset/vloc_format.h"
+#include "vloc/features/orb_extractor.h"
+#include "vloc/matching/descriptor_matcher.h"
 #include "vloc/synth/check.h"
 #include "vloc/synth/session_renderer.h"
 #include "vloc/synth/synth.h"
@@ -255,6 +257,62 @@ TEST(SynthDataset, WritesReadableSequencesDeterministicallyWithPosesThatReproduc
   SynthOptions bad = options;
   bad.sessions = {"noon"};
   EXPECT_EQ(RenderSynthDataset(bad).status().code(), StatusCode::kInvalidArgument);
+}
+
+// ORB with mutual nearest neighbours and the ratio test, optionally with every match moved by
+// `shift_px` in the second image (then hardly any match may count as correct).
+PairMatcher OrbMatcher(double shift_px = 0.0) {
+  auto orb = std::make_shared<OrbExtractor>(OrbExtractor::Create(OrbExtractorOptions()).value());
+  return [orb, shift_px](const cv::Mat& a, const cv::Mat& b) -> Result<std::vector<PointMatch>> {
+    VLOC_ASSIGN_OR_RETURN(const FeatureSet fa, orb->Extract(a));
+    VLOC_ASSIGN_OR_RETURN(const FeatureSet fb, orb->Extract(b));
+    VLOC_ASSIGN_OR_RETURN(const auto matches, MatchFeatures(fa, fb, DescriptorMatchOptions()));
+    std::vector<PointMatch> points;
+    for (const Match& m : matches) {
+      points.push_back({fa.keypoints[m.query].x, fa.keypoints[m.query].y,
+                        fb.keypoints[m.train].x + shift_px, fb.keypoints[m.train].y});
+    }
+    return points;
+  };
+}
+
+TEST(SynthCheck, CountsCorrectMatchesWithinAndAcrossConditions) {
+  const std::string dir = testing::MakeTempDir("synth_check");
+  SynthOptions options;
+  options.num_frames = 5;
+  options.width = 320;
+  options.height = 240;
+  options.sessions = {"day", "night", "day_reverse"};
+  options.show_progress = false;
+  options.out_dir = dir;
+  ASSERT_TRUE(RenderSynthDataset(options).ok());
+  CheckOptions check;
+  check.max_pairs_per_session = 2;
+  const auto report =
+      CheckDifficulty(dir, check, {{"orb", OrbMatcher()}, {"shifted", OrbMatcher(8.0)}});
+  ASSERT_TRUE(report.ok()) << report.status().ToString();
+  ASSERT_EQ(report->features.size(), 2u);
+  const FeatureDifficulty& orb = report->features[0];
+  EXPECT_EQ(orb.same_condition.correct_matches.size(), 2u);
+  // Within the day session, 1 m apart, most ORB matches are right.
+  EXPECT_GT(orb.same_condition.median_correct, 40.0);
+  EXPECT_GT(orb.same_condition.median_correct, 0.5 * orb.same_condition.median_total);
+  // Night is the only cross-condition row (reverse sessions are skipped) and is much harder.
+  ASSERT_EQ(orb.cross_condition.size(), 1u);
+  EXPECT_EQ(orb.cross_condition[0].session, "night");
+  EXPECT_LT(orb.cross_condition[0].ratio_to_same, 0.5);
+  // The same matches moved by 8 px are wrong (but for the odd wrong match that the shift puts
+  // right, in repetitive texture).
+  const FeatureDifficulty& shifted = report->features[1];
+  EXPECT_EQ(shifted.same_condition.median_total, orb.same_condition.median_total);
+  EXPECT_LT(shifted.same_condition.median_correct, 0.1 * orb.same_condition.median_correct);
+  EXPECT_NE(FormatCheckReport(*report).find("night"), std::string::npos);
+
+  EXPECT_EQ(CheckDifficulty(JoinPath(dir, "day"), check, {{"orb", OrbMatcher()}}).status().code(),
+            StatusCode::kNotFound);
+  check.map_session = "dusk";
+  EXPECT_EQ(CheckDifficulty(dir, check, {{"orb", OrbMatcher()}}).status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(CheckDifficulty(dir, check, {}).status().code(), StatusCode::kInvalidArgument);
 }
 
 }  // namespace
