@@ -134,7 +134,8 @@ Status Corrupt(const std::string& name, const std::string& what) {
   return DataLoss(name + ": corrupt map file (" + what + ")");
 }
 
-Result<Sections> SplitSections(const std::string& bytes, const std::string& name) {
+Result<Sections> SplitSections(const std::string& bytes, const std::string& name,
+                               bool verify_checksums) {
   ByteReader r(bytes.data(), bytes.size());
   char magic[8];
   if (bytes.empty()) return DataLoss(name + ": empty file, not a vloc map");
@@ -152,7 +153,9 @@ Result<Sections> SplitSections(const std::string& bytes, const std::string& name
   }
   uint32_t header_crc = 0;
   if (!r.Get(&header_crc)) return Corrupt(name, "truncated header");
-  if (header_crc != Crc32(bytes.substr(0, kHeaderBytes))) return Corrupt(name, "header checksum");
+  if (verify_checksums && header_crc != Crc32(bytes.substr(0, kHeaderBytes))) {
+    return Corrupt(name, "header checksum");
+  }
   Sections sections;
   std::array<std::string*, 5> targets = {&sections.meta, &sections.keyframes, &sections.points,
                                          &sections.observations, &sections.descriptors};
@@ -166,7 +169,7 @@ Result<Sections> SplitSections(const std::string& bytes, const std::string& name
     if (size > r.remaining()) return Corrupt(name, "truncated section payload");
     std::string payload(r.cursor(), static_cast<size_t>(size));
     (void)r.Skip(static_cast<size_t>(size));
-    if (Crc32(payload) != crc) return Corrupt(name, "checksum mismatch in a section");
+    if (verify_checksums && Crc32(payload) != crc) return Corrupt(name, "checksum mismatch in a section");
     for (size_t t = 0; t < tags.size(); ++t) {
       if (tag != tags[t]) continue;
       if (seen[t]) return Corrupt(name, "duplicate section");
@@ -374,8 +377,9 @@ std::string SerializeMap(const PriorMap& map, const MapWriteOptions& options) {
   return std::move(w.mutable_bytes());
 }
 
-Result<PriorMap> DeserializeMap(const std::string& bytes, const std::string& name) {
-  VLOC_ASSIGN_OR_RETURN(const Sections sections, SplitSections(bytes, name));
+Result<PriorMap> DeserializeMap(const std::string& bytes, const std::string& name,
+                                const MapReadOptions& options) {
+  VLOC_ASSIGN_OR_RETURN(const Sections sections, SplitSections(bytes, name, options.verify_checksums));
   MapMetadata meta;
   Counts counts;
   VLOC_RETURN_IF_ERROR(ReadMeta(sections.meta, name, &meta, &counts));

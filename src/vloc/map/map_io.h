@@ -38,12 +38,19 @@ struct MapWriteOptions {
   bool float16_descriptors = true;  // halves the size; learned descriptors lose nothing useful
 };
 
+struct MapReadOptions {
+  // Off only for fuzzing, so that mutated payloads reach the section parsers instead of stopping
+  // at the checksum; the parsers must be safe on any bytes either way.
+  bool verify_checksums = true;
+};
+
 Status SaveMap(const PriorMap& map, const std::string& path, const MapWriteOptions& options = {});
 Result<PriorMap> LoadMap(const std::string& path);
 
 // The same on bytes in memory (used by the file functions, the corruption tests and the fuzzer).
 // `name` is used in error messages.
 std::string SerializeMap(const PriorMap& map, const MapWriteOptions& options = {});
-Result<PriorMap> DeserializeMap(const std::string& bytes, const std::string& name = "map");
+Result<PriorMap> DeserializeMap(const std::string& bytes, const std::string& name = "map",
+                                const MapReadOptions& options = {});
 
 }  // namespace vloc

@@ -118,6 +118,38 @@ TEST(MapIo, RandomCorruptionIsRejectedWithoutCrashing) {
   }
 }
 
+// With the checksums off (as the fuzzer runs) corrupted payloads reach the section parsers:
+// they must give a map that validates or a one-line DataLoss naming the file, never a crash.
+TEST(MapIo, CorruptPayloadsPastTheChecksumsAreHandled) {
+  SyntheticMapOptions small;
+  small.num_keyframes = 4;
+  small.points_per_keyframe = 10;
+  small.keypoints_per_keyframe = 20;
+  const std::string bytes = SerializeMap(MakeSyntheticMap(small));
+  MapReadOptions unchecked;
+  unchecked.verify_checksums = false;
+  ASSERT_TRUE(DeserializeMap(bytes, "clean.vmap", unchecked).ok());
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<size_t> position(0, bytes.size() - 1);
+  std::uniform_int_distribution<int> value(0, 255);
+  int rejected = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    std::string corrupt = bytes;
+    const int changes = 1 + trial % 8;
+    for (int c = 0; c < changes; ++c) corrupt[position(rng)] = static_cast<char>(value(rng));
+    const auto loaded = DeserializeMap(corrupt, "mutated.vmap", unchecked);
+    if (loaded.ok()) {
+      EXPECT_TRUE(loaded->Validate().ok()) << "trial " << trial;
+      continue;
+    }
+    ++rejected;
+    EXPECT_EQ(loaded.status().code(), StatusCode::kDataLoss) << loaded.status().ToString();
+    EXPECT_EQ(loaded.status().message().rfind("mutated.vmap: ", 0), 0u);
+    EXPECT_EQ(loaded.status().message().find('\n'), std::string::npos);
+  }
+  EXPECT_GT(rejected, 100);  // the parsers themselves catch broken counts, ids and sizes
+}
+
 TEST(MapIo, RefusesToSaveAnInvalidMap) {
   MapMetadata meta;
   meta.feature_model = "xfeat";
