@@ -1,6 +1,7 @@
 // `vloc map ...`: build, inspect, export and import prior maps (issue 6, paper Sec. III-A).
 //   vloc map build --sequence DIR --features NAME --out MAP [--poses FILE] [--model-dir D]
 //                  [--max-keyframes N] [--keyframe-distance M] [--keyframe-angle DEG]
+//                  [--config FILE]   (YAML, keys in mapping/map_build_config.h; flags win)
 //   vloc map info MAP [--json]
 //   vloc map export-ply MAP OUT.ply [--ascii]
 //   vloc map import-colmap --model DIR --images DIR --features NAME --out MAP [--model-dir D]
@@ -21,6 +22,7 @@
 #include "vloc/dataset/trajectory_io.h"
 #include "vloc/map/map_io.h"
 #include "vloc/mapping/colmap_model.h"
+#include "vloc/mapping/map_build_config.h"
 #include "vloc/mapping/sequence_mapper.h"
 #include "vloc/util/file.h"
 #include "vloc/util/progress.h"
@@ -70,6 +72,9 @@ Status SaveAndSummarize(const PriorMap& map, const std::string& out, const MapBu
   std::printf("map: %zu keyframes, %zu points, %zu observations, %.1f KB (%.1f KB per keyframe) -> %s\n",
               keyframes, map.points().size(), map.num_observations(), bytes / 1024.0,
               keyframes ? bytes / 1024.0 / keyframes : 0.0, out.c_str());
+  std::printf("points: %lld associated tracks, %lld triangulated, %lld kept (%.1f per keyframe)\n",
+              build.tracks, build.triangulated, build.points,
+              keyframes ? static_cast<double>(build.points) / keyframes : 0.0);
   std::printf("time: %.1f s total, %.0f ms per keyframe (features %.0f, association %.0f, "
               "triangulation %.0f, refinement %.0f ms in all)\n",
               total_ms / 1000.0, keyframes ? total_ms / keyframes : 0.0, features_ms,
@@ -81,9 +86,11 @@ struct BuildFlags {
   std::string sequence;
   std::string poses;
   std::string out;
-  size_t max_keyframes = 0;
-  double keyframe_distance_m = 0.3;
-  double keyframe_angle_deg = 8.0;
+  std::string config;
+  // Unset: the config's value, else the default of SequenceMapOptions.
+  std::optional<size_t> max_keyframes;
+  std::optional<double> keyframe_distance_m;
+  std::optional<double> keyframe_angle_deg;
   FeatureFlags features;
 };
 
@@ -96,9 +103,13 @@ Status RunBuild(const BuildFlags& flags) {
   }
   VLOC_ASSIGN_OR_RETURN(const FeatureFunction extract, MakeFeatureFunction(flags.features));
   SequenceMapOptions options;
-  options.max_keyframes = flags.max_keyframes;
-  options.keyframe_distance_m = flags.keyframe_distance_m;
-  options.keyframe_angle_deg = flags.keyframe_angle_deg;
+  if (!flags.config.empty()) {
+    VLOC_ASSIGN_OR_RETURN(ConfigFile config, ConfigFile::Load(flags.config));
+    VLOC_RETURN_IF_ERROR(ReadSequenceMapOptions(config, &options));
+  }
+  if (flags.max_keyframes) options.max_keyframes = *flags.max_keyframes;
+  if (flags.keyframe_distance_m) options.keyframe_distance_m = *flags.keyframe_distance_m;
+  if (flags.keyframe_angle_deg) options.keyframe_angle_deg = *flags.keyframe_angle_deg;
   std::unique_ptr<ProgressBar> bar;
   const ProgressFunction progress = [&bar](size_t done, size_t count) {
     if (!bar) bar = std::make_unique<ProgressBar>("map build", static_cast<long long>(count));
@@ -277,11 +288,12 @@ void RegisterMapCommands(CLI::App& root, CommandTable& table) {
   b->add_option("--sequence", build->sequence, "Sequence folder")->required();
   b->add_option("--out", build->out, "Output map file (.vmap)")->required();
   b->add_option("--poses", build->poses, "Poses file (TUM/EuRoC/KITTI) instead of the reference poses");
-  b->add_option("--max-keyframes", build->max_keyframes, "Keep at most N keyframes (0: all)");
-  b->add_option("--keyframe-distance", build->keyframe_distance_m, "New keyframe after this many metres")
-      ->capture_default_str();
-  b->add_option("--keyframe-angle", build->keyframe_angle_deg, "... or this many degrees of rotation")
-      ->capture_default_str();
+  b->add_option("--config", build->config, "YAML options (see configs/map_*.yaml); flags override it");
+  b->add_option("--max-keyframes", build->max_keyframes, "Keep at most N keyframes (default 0: all)");
+  b->add_option("--keyframe-distance", build->keyframe_distance_m,
+                "New keyframe after this many metres (default 0.3)");
+  b->add_option("--keyframe-angle", build->keyframe_angle_deg,
+                "... or this many degrees of rotation (default 8)");
   AddFeatureFlags(b, &build->features);
 
   auto info = std::make_shared<std::pair<std::string, bool>>("", false);

@@ -1,13 +1,14 @@
 # Map building: keyframes, depth, association, triangulation and refinement into a PriorMap;
 # COLMAP sparse-model reading for import.
 vloc_add_library(mapping
-  SOURCES colmap_model.cc global_descriptor.cc keyframe_depth.cc map_builder.cc sequence_mapper.cc
+  SOURCES colmap_model.cc global_descriptor.cc keyframe_depth.cc map_build_config.cc map_builder.cc
+          patch_stereo.cc sequence_mapper.cc
   PUBLIC_DEPS vloc::map vloc::dataset vloc::features vloc::camera vloc::geometry vloc::util opencv_core Eigen3::Eigen
-  PRIVATE_DEPS vloc::matching vloc::optim)
+  PRIVATE_DEPS vloc::matching vloc::optim opencv_imgproc)
 
 vloc_add_test(NAME vloc_mapping_test
-  SOURCES mapping_test.cc
-  DEPS vloc::mapping vloc::map vloc::testing)
+  SOURCES mapping_test.cc map_build_config_test.cc patch_stereo_test.cc
+  DEPS vloc::mapping vloc::map vloc::testing opencv_imgproc)
 
 # Accuracy of a map built on the synthetic world against its exact geometry (a measurement tool).
 add_executable(vloc_mapping_synth_accuracy synth_map_accuracy.cc)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <Eigen/Eigenvalues>
 #include <numeric>
 #include <sstream>
 #include <unordered_map>
@@ -12,6 +13,7 @@
 #include "vloc/matching/keypoint_grid.h"
 #include "vloc/matching/projection_matcher.h"
 #include "vloc/optim/bundle_adjustment.h"
+#include "vloc/optim/reprojection_costs.h"
 #include "vloc/util/timer.h"
 
 namespace vloc {
@@ -88,6 +90,10 @@ Status MapBuildOptions::Validate() const {
   if (!(pixel_sigma_px > 0)) return InvalidArgument("map build: pixel_sigma_px must be > 0");
   if (!(virtual_baseline_m > 0)) return InvalidArgument("map build: virtual_baseline_m must be > 0");
   if (!(max_depth_m > 0)) return InvalidArgument("map build: max_depth_m must be > 0");
+  if (min_redundancy_with_depth < 0)
+    return InvalidArgument("map build: min_redundancy_with_depth must be >= 0");
+  if (!(max_position_sigma_m >= 0))
+    return InvalidArgument("map build: max_position_sigma_m must be >= 0");
   return Status::Ok();
 }
 
@@ -179,10 +185,10 @@ Result<PriorMap> BuildMap(const Camera& camera, const std::vector<MappingKeyfram
         VLOC_ASSIGN_OR_RETURN(const std::vector<Match> matches,
                               MatchByProjection(query, predictions, target, grids[i], projection_options));
         for (const Match& m : matches) sets.Union(offsets[j] + lifted[m.query], offsets[i] + m.train);
-        continue;
       }
-      if (!keyframes[j].depth_m.empty()) continue;  // depth keyframe without usable depths
-      // Monocular: descriptor matches that satisfy the epipolar constraint.
+      if (!keyframes[j].depth_m.empty() && !options.epipolar_matching_with_depth) continue;
+      // Descriptor matches that satisfy the epipolar constraint: the only association of
+      // monocular keyframes, and the one of keypoints without a depth in the others.
       VLOC_ASSIGN_OR_RETURN(const std::vector<Match> matches,
                             MatchFeatures(source, target, descriptor_options));
       const Eigen::Matrix3d essential = Skew(i_from_j.translation) * i_from_j.rotation.toRotationMatrix();
@@ -330,6 +336,8 @@ Result<PriorMap> BuildMap(const Camera& camera, const std::vector<MappingKeyfram
     std::vector<Observation> kept;
     double squared_error = 0.0;
     bool has_depth = false;
+    Eigen::Matrix3d information = Eigen::Matrix3d::Zero();  // of point_in_map, from whitened residuals
+    int residual_rows = 0;
     for (size_t o = first_observation[p]; o < first_observation[p + 1]; ++o) {
       if (!inlier[o]) continue;
       const optim::BundleObservation& obs = problem.observations[o];
@@ -338,10 +346,30 @@ Result<PriorMap> BuildMap(const Camera& camera, const std::vector<MappingKeyfram
       const Eigen::Vector2d pixel(fx * in_cam.x() / in_cam.z() + cx, fy * in_cam.y() / in_cam.z() + cy);
       squared_error += (pixel - obs.observation.pixel).squaredNorm();
       has_depth = has_depth || obs.observation.is_stereo();
+      double residual[3];
+      Eigen::Matrix3d d_residual_d_point;
+      if (optim::ProjectionResidual(problem.intrinsics, obs.observation, in_cam, residual, &d_residual_d_point)) {
+        const int rows = obs.observation.residual_size();
+        residual_rows += rows;
+        const Eigen::MatrixXd j = d_residual_d_point.topRows(rows) *
+                                  keyframes[obs.keyframe].cam_from_map.rotation.toRotationMatrix();
+        information += j.transpose() * j;
+      }
       kept.push_back(tracks[track_of_point[p]][o - first_observation[p]]);
     }
     if (static_cast<int>(kept.size()) < options.min_views) continue;
     if (std::sqrt(squared_error / kept.size()) > options.max_reprojection_error_px) continue;
+    if (has_depth && residual_rows - 3 < options.min_redundancy_with_depth) continue;
+    // Position uncertainty: the largest standard deviation of the point under the pixel noise
+    // (inverse of the smallest eigenvalue of the information matrix, poses taken as exact).
+    if (options.max_position_sigma_m > 0) {
+      const double min_eigenvalue = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(
+                                        information, Eigen::EigenvaluesOnly).eigenvalues()(0);
+      if (!(min_eigenvalue > 0) ||
+          1.0 / std::sqrt(min_eigenvalue) > options.max_position_sigma_m) {
+        continue;
+      }
+    }
     // Viewing geometry.
     Eigen::Vector3d mean_direction = Eigen::Vector3d::Zero();
     double min_distance = std::numeric_limits<double>::infinity(), max_distance = 0.0;

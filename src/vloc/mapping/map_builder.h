@@ -8,17 +8,20 @@
 //   1. Association, for every keyframe i and each of the `association_window` keyframes before it:
 //      - keypoints of the earlier keyframe j with a depth are lifted to 3D, projected into i and
 //        matched there by descriptor within `projection_radius_px` (projection_matcher.h);
-//      - without depth (monocular image sets) descriptors are matched mutually with a ratio test
-//        and kept when the pair satisfies the epipolar constraint of the known poses (distance
-//        to the epipolar line below `epipolar_max_px`).
+//      - descriptors are matched mutually with a ratio test and kept when the pair satisfies the
+//        epipolar constraint of the known poses (distance to the epipolar line below
+//        `epipolar_max_px`): for monocular image sets the only association, with depth (unless
+//        `epipolar_matching_with_depth` is off) the one of the keypoints without a depth.
 //      Matches are merged into tracks (union-find); a track that holds two keypoints of one
 //      keyframe keeps neither of them.
 //   2. Every track seen by >= `min_views` keyframes is triangulated (geometry/triangulation.h,
 //      linear over all views, with parallax and ray-error checks), then refined with every pose
 //      fixed (optim::SolveBundle, robust, paper eq. 4); observations with a depth enter as stereo
 //      observations with a virtual baseline, so the depth measurement constrains the point too.
-//   3. Points with fewer than `min_views` inlier views, a reprojection RMS above
-//      `max_reprojection_error_px` or too little parallax (monocular points) are dropped.
+//   3. Points with fewer than `min_views` inlier views, (with a depth) fewer than
+//      `min_redundancy_with_depth` redundant measurements, a reprojection RMS above
+//      `max_reprojection_error_px`, a position standard deviation above `max_position_sigma_m`
+//      or too little parallax (monocular points) are dropped.
 //   4. Per point: the medoid descriptor of its observations, the unit mean direction from the
 //      point to its cameras with the largest angle to it, the camera distance range. Per
 //      keyframe: a global descriptor (global_descriptor.h).
@@ -54,12 +57,23 @@ struct MapBuildOptions {
   float max_float_distance = 1.0F;   // L2 between L2-normalised learned descriptors
   float max_binary_distance = 64;    // Hamming bits for ORB
   double epipolar_max_px = 2.0;      // monocular matches: distance to the epipolar line
+  // Keyframes with depth are matched along epipolar lines too (not only by projection of the
+  // keypoints that have a depth), so keypoints without a depth also get tracks.
+  bool epipolar_matching_with_depth = true;
   int min_views = 2;                 // keyframes a point must be seen from
+  // Points with a depth measurement need this many measurements beyond the 3 a point needs
+  // (inlier residual rows, 2 per view and 3 with a depth, minus 3). Two views with one depth give
+  // 2, which a wrong depth plus a wrong match near its epipolar line can satisfy; 3 asks such
+  // points for two consistent depths or a third view. Points without depth: min_views only.
+  int min_redundancy_with_depth = 3;
   double min_parallax_deg = 1.0;     // monocular points (without depth) need this parallax
   double max_reprojection_error_px = 2.0;  // RMS over a point's views after refinement
   double pixel_sigma_px = 1.0;
   double virtual_baseline_m = 0.08;  // depth observations as stereo ones: u_r = u - fx * b / z
   double max_depth_m = 40.0;         // depths beyond this are ignored (unreliable)
+  // Points whose position standard deviation (largest axis of the covariance under
+  // pixel_sigma_px, poses exact) exceeds this are dropped; 0 keeps all.
+  double max_position_sigma_m = 0.05;
   bool refine_points = true;
   Status Validate() const;
 };

@@ -29,6 +29,7 @@ Status SequenceMapOptions::Validate() const {
   if (!(max_pose_time_difference_s >= 0))
     return InvalidArgument("map build: pose time tolerance must be >= 0");
   VLOC_RETURN_IF_ERROR(stereo.Validate());
+  VLOC_RETURN_IF_ERROR(patch_stereo.Validate());
   return build.Validate();
 }
 
@@ -77,7 +78,12 @@ Result<PriorMap> BuildMapFromSequence(const Sequence& sequence, const Trajectory
     if (slash != std::string::npos) kf.name = kf.name.substr(slash + 1);
     kf.cam_from_map = world_from_cam[i]->Inverse();
     VLOC_ASSIGN_OR_RETURN(kf.features, extract(frame.left));
-    if (sequence.sensor() == SensorType::kStereo && !frame.right.empty()) {
+    if (sequence.sensor() == SensorType::kStereo && !frame.right.empty() &&
+        options.stereo_method == StereoMethod::kPatch) {
+      VLOC_ASSIGN_OR_RETURN(kf.depth_m, PatchStereoDepth(frame.left, frame.right, kf.features.keypoints,
+                                                         calibration.camera.fx(), calibration.baseline_m,
+                                                         options.patch_stereo));
+    } else if (sequence.sensor() == SensorType::kStereo && !frame.right.empty()) {
       VLOC_ASSIGN_OR_RETURN(const FeatureSet right, extract(frame.right));
       VLOC_ASSIGN_OR_RETURN(kf.depth_m, StereoDepth(kf.features, right, calibration.camera.fx(),
                                                     calibration.baseline_m, options.stereo));

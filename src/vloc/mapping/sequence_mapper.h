@@ -16,6 +16,7 @@
 #include "vloc/dataset/sequence.h"
 #include "vloc/mapping/keyframe_depth.h"
 #include "vloc/mapping/map_builder.h"
+#include "vloc/mapping/patch_stereo.h"
 
 namespace vloc {
 
@@ -24,12 +25,20 @@ using FeatureFunction = std::function<Result<FeatureSet>(const cv::Mat& image)>;
 // Called after each keyframe's features, with (done, total).
 using ProgressFunction = std::function<void(size_t, size_t)>;
 
+// How stereo keyframes get their keypoint depths.
+enum class StereoMethod {
+  kPatch,       // ZNCC along the row on the images, sub-pixel (patch_stereo.h)
+  kDescriptor,  // descriptor matching against the right image's keypoints (keyframe_depth.h)
+};
+
 struct SequenceMapOptions {
   double keyframe_distance_m = 0.3;
   double keyframe_angle_deg = 8.0;
   size_t max_keyframes = 0;  // 0: no limit
   double max_pose_time_difference_s = 0.02;
-  StereoDepthOptions stereo;
+  StereoMethod stereo_method = StereoMethod::kPatch;
+  StereoDepthOptions stereo;      // kDescriptor
+  PatchStereoOptions patch_stereo;  // kPatch
   MapBuildOptions build;
   Status Validate() const;
 };

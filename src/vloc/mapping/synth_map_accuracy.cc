@@ -1,12 +1,19 @@
 // vloc_mapping_synth_accuracy SYNTH_DIR SESSION MAP: the error of a map built on a session of the
-// synthetic world (`vloc synth`) against the world's exact geometry. For every map point, the
-// ray from the nearest observing keyframe's centre through the point is cast into the world;
-// the error is the distance between the point and the first surface hit (along that ray). Prints
-// RMS, median and 90th percentile, and the same for points within 5 m and 10 m of their camera.
+// synthetic world (`vloc synth`) against the world's exact geometry (synth/world.h).
+//
+// Two errors per map point, each summarised as RMS, median and 90th percentile:
+//   to surface  distance from the point to the nearest triangle of the world (the "accuracy" of
+//               multi-view-stereo benchmarks); this is the error the 2 cm target means.
+//   along ray   |distance to the point - distance to the first surface hit| along the ray from
+//               the nearest observing keyframe's centre through the point (a depth error; on
+//               grazing surfaces such as floor and ceiling a small angular error makes it large).
+// The along-ray error is also broken down by the number of observing keyframes.
+// A measurement tool, not a test: it prints, and exits non-zero only on bad input.
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -17,15 +24,39 @@
 
 namespace {
 
-void Print(const char* label, std::vector<double> errors) {
+// Closest point on triangle abc to p (Ericson, Real-Time Collision Detection, 5.1.5).
+Eigen::Vector3d ClosestOnTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                  const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return a;
+  const Eigen::Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + d1 / (d1 - d3) * ab;
+  const Eigen::Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + d2 / (d2 - d6) * ac;
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+    return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
+  }
+  const double denom = 1.0 / (va + vb + vc);
+  return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+void Print(const std::string& label, std::vector<double> errors) {
   if (errors.empty()) {
-    std::printf("%-12s no points\n", label);
+    std::printf("%-18s no points\n", label.c_str());
     return;
   }
   std::sort(errors.begin(), errors.end());
   double sum = 0;
   for (double e : errors) sum += e * e;
-  std::printf("%-12s %6zu points  rms %.4f m  median %.4f m  p90 %.4f m\n", label, errors.size(),
+  std::printf("%-18s %6zu points  rms %.4f m  median %.4f m  p90 %.4f m\n", label.c_str(), errors.size(),
               std::sqrt(sum / errors.size()), errors[errors.size() / 2], errors[errors.size() * 9 / 10]);
 }
 
@@ -43,31 +74,46 @@ int main(int argc, char** argv) {
   const auto map = vloc::LoadMap(argv[3]);
   if (!map.ok()) return std::fprintf(stderr, "%s\n", map.status().ToString().c_str()), 3;
   const vloc::synth::World world = vloc::synth::World::Build({manifest->seed, spec->world_variant});
-  std::vector<double> all, near5, near10, missed;
+  const std::vector<vloc::synth::Triangle> triangles = world.Triangles();
+
+  std::vector<double> surface, ray, ray_near5;
+  std::vector<std::vector<double>> ray_by_views(6);
+  size_t missed = 0;
   for (const vloc::MapPoint& p : map->points()) {
-    double best = std::numeric_limits<double>::infinity();
+    double nearest_sq = std::numeric_limits<double>::infinity();
+    for (const vloc::synth::Triangle& t : triangles) {
+      nearest_sq = std::min(nearest_sq, (ClosestOnTriangle(p.position_in_map, t.a, t.b, t.c) -
+                                         p.position_in_map).squaredNorm());
+    }
+    surface.push_back(std::sqrt(nearest_sq));
+
+    double distance = std::numeric_limits<double>::infinity();
     Eigen::Vector3d center = Eigen::Vector3d::Zero();
     for (const vloc::MapObservation& o : p.observations) {
       const Eigen::Vector3d c = map->FindKeyframe(o.keyframe)->center_in_map();
-      if ((c - p.position_in_map).norm() < best) {
-        best = (c - p.position_in_map).norm();
+      if ((c - p.position_in_map).norm() < distance) {
+        distance = (c - p.position_in_map).norm();
         center = c;
       }
     }
-    const Eigen::Vector3d direction = (p.position_in_map - center).normalized();
-    const auto hit = world.RayCast(center, direction);
+    const auto hit = world.RayCast(center, (p.position_in_map - center).normalized());
     if (!hit) {
-      missed.push_back(0);
+      ++missed;
       continue;
     }
-    const double error = std::abs(hit->distance - best);
-    all.push_back(error);
-    if (best <= 5) near5.push_back(error);
-    if (best <= 10) near10.push_back(error);
+    const double error = std::abs(hit->distance - distance);
+    ray.push_back(error);
+    if (distance <= 5) ray_near5.push_back(error);
+    ray_by_views[std::min<size_t>(p.observations.size(), 5)].push_back(error);
   }
-  Print("all", all);
-  Print("within 10 m", near10);
-  Print("within 5 m", near5);
-  std::printf("rays without a hit: %zu\n", missed.size());
+  std::printf("map %s: %zu points against %zu triangles of %s/%s\n", argv[3], map->points().size(),
+              triangles.size(), argv[1], argv[2]);
+  Print("to surface", surface);
+  Print("along ray", ray);
+  Print("along ray <= 5 m", ray_near5);
+  for (size_t v = 2; v < ray_by_views.size(); ++v) {
+    Print("along ray " + std::to_string(v) + (v == 5 ? "+ views" : " views"), ray_by_views[v]);
+  }
+  std::printf("rays without a hit: %zu\n", missed);
   return 0;
 }

@@ -1,0 +1,64 @@
+#include "vloc/mapping/map_build_config.h"
+
+namespace vloc {
+
+Status ReadSequenceMapOptions(ConfigFile& config, SequenceMapOptions* options) {
+  ConfigSection keyframes = config.Section("keyframes");
+  keyframes.Read("distance_m", &options->keyframe_distance_m);
+  keyframes.Read("angle_deg", &options->keyframe_angle_deg);
+  int max_count = static_cast<int>(options->max_keyframes);
+  if (keyframes.Read("max_count", &max_count)) options->max_keyframes = max_count > 0 ? max_count : 0;
+  keyframes.Read("max_pose_time_difference_s", &options->max_pose_time_difference_s);
+
+  ConfigSection s = config.Section("stereo");
+  std::string method = options->stereo_method == StereoMethod::kPatch ? "patch" : "descriptor";
+  if (s.Read("method", &method)) {
+    if (method == "patch") {
+      options->stereo_method = StereoMethod::kPatch;
+    } else if (method == "descriptor") {
+      options->stereo_method = StereoMethod::kDescriptor;
+    } else {
+      return InvalidArgument("map build config: stereo.method must be patch or descriptor, not '" +
+                             method + "'");
+    }
+  }
+  PatchStereoOptions& patch = options->patch_stereo;
+  ConfigSection p = s.Section("patch");
+  p.Read("half_window", &patch.half_window);
+  p.Read("min_disparity_px", &patch.min_disparity_px);
+  p.Read("min_depth_m", &patch.min_depth_m);
+  p.Read("min_score", &patch.min_score);
+  p.Read("uniqueness_margin", &patch.uniqueness_margin);
+  p.Read("min_stddev", &patch.min_stddev);
+  StereoDepthOptions& stereo = options->stereo;
+  s.Read("row_tolerance_px", &stereo.row_tolerance_px);
+  s.Read("min_disparity_px", &stereo.min_disparity_px);
+  s.Read("min_depth_m", &stereo.min_depth_m);
+  s.Read("ratio", &stereo.ratio);
+  s.Read("max_float_distance", &stereo.max_float_distance);
+  s.Read("max_binary_distance", &stereo.max_binary_distance);
+
+  MapBuildOptions& build = options->build;
+  ConfigSection b = config.Section("build");
+  b.Read("association_window", &build.association_window);
+  b.Read("projection_radius_px", &build.projection_radius_px);
+  b.Read("ratio", &build.ratio);
+  b.Read("max_float_distance", &build.max_float_distance);
+  b.Read("max_binary_distance", &build.max_binary_distance);
+  b.Read("epipolar_max_px", &build.epipolar_max_px);
+  b.Read("epipolar_matching_with_depth", &build.epipolar_matching_with_depth);
+  b.Read("min_views", &build.min_views);
+  b.Read("min_redundancy_with_depth", &build.min_redundancy_with_depth);
+  b.Read("min_parallax_deg", &build.min_parallax_deg);
+  b.Read("max_reprojection_error_px", &build.max_reprojection_error_px);
+  b.Read("pixel_sigma_px", &build.pixel_sigma_px);
+  b.Read("virtual_baseline_m", &build.virtual_baseline_m);
+  b.Read("max_depth_m", &build.max_depth_m);
+  b.Read("max_position_sigma_m", &build.max_position_sigma_m);
+  b.Read("refine_points", &build.refine_points);
+
+  VLOC_RETURN_IF_ERROR(config.Finish());
+  return options->Validate();
+}
+
+}  // namespace vloc

@@ -1,0 +1,30 @@
+#pragma once
+
+// Reading `vloc map build --config FILE` into SequenceMapOptions (util/config.h does the YAML).
+// Keys (all optional; absent keys keep the defaults of sequence_mapper.h / map_builder.h /
+// keyframe_depth.h):
+//
+//   keyframes: {distance_m, angle_deg, max_count, max_pose_time_difference_s}
+//   stereo:    {method: patch | descriptor,
+//               patch: {half_window, min_disparity_px, min_depth_m, min_score, uniqueness_margin,
+//                       min_stddev},
+//               (descriptor method:) row_tolerance_px, min_disparity_px, min_depth_m, ratio,
+//               max_float_distance, max_binary_distance}
+//   build:     {association_window, projection_radius_px, ratio, max_float_distance,
+//               max_binary_distance, epipolar_max_px, epipolar_matching_with_depth, min_views,
+//               min_redundancy_with_depth, min_parallax_deg, max_reprojection_error_px, pixel_sigma_px,
+//               virtual_baseline_m, max_depth_m, max_position_sigma_m, refine_points}
+//
+// Failure: the config's one-line errors (file, line, key), unknown keys included, and the
+// options' Validate() message.
+
+#include "vloc/mapping/sequence_mapper.h"
+#include "vloc/util/config.h"
+
+namespace vloc {
+
+// Reads the keys above from the top level of `config` into *options, then checks that every key
+// of the file was read (ConfigFile::Finish) and that the options are valid.
+Status ReadSequenceMapOptions(ConfigFile& config, SequenceMapOptions* options);
+
+}  // namespace vloc

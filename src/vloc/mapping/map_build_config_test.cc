@@ -1,0 +1,47 @@
+#include "vloc/mapping/map_build_config.h"
+
+#include <gtest/gtest.h>
+
+namespace vloc {
+namespace {
+
+TEST(MapBuildConfigTest, ReadsKeysAndKeepsDefaults) {
+  auto config = ConfigFile::Parse(
+      "keyframes: {distance_m: 0.5, max_count: 40}\n"
+      "stereo: {method: descriptor, patch: {min_score: 0.9}}\n"
+      "build: {min_views: 3, max_position_sigma_m: 0.02, epipolar_matching_with_depth: false}\n",
+      "map.yaml");
+  ASSERT_TRUE(config.ok()) << config.status().ToString();
+  SequenceMapOptions options;
+  ASSERT_TRUE(ReadSequenceMapOptions(*config, &options).ok());
+  EXPECT_DOUBLE_EQ(options.keyframe_distance_m, 0.5);
+  EXPECT_EQ(options.max_keyframes, 40U);
+  EXPECT_DOUBLE_EQ(options.keyframe_angle_deg, SequenceMapOptions().keyframe_angle_deg);
+  EXPECT_EQ(options.stereo_method, StereoMethod::kDescriptor);
+  EXPECT_FLOAT_EQ(options.patch_stereo.min_score, 0.9F);
+  EXPECT_EQ(options.build.min_views, 3);
+  EXPECT_DOUBLE_EQ(options.build.max_position_sigma_m, 0.02);
+  EXPECT_FALSE(options.build.epipolar_matching_with_depth);
+}
+
+TEST(MapBuildConfigTest, UnknownKeysBadValuesAndInvalidOptionsAreOneLineErrors) {
+  struct Case {
+    const char* text;
+    const char* expected;
+  };
+  for (const Case& c : {Case{"build: {min_view: 3}\n", "build.min_view"},
+                        Case{"build: {min_views: three}\n", "build.min_views"},
+                        Case{"stereo: {method: sgm}\n", "stereo.method"},
+                        Case{"build: {min_views: 1}\n", "min_views"}}) {
+    auto config = ConfigFile::Parse(c.text, "map.yaml");
+    ASSERT_TRUE(config.ok()) << c.text;
+    SequenceMapOptions options;
+    const Status status = ReadSequenceMapOptions(*config, &options);
+    EXPECT_FALSE(status.ok()) << c.text;
+    EXPECT_NE(status.message().find(c.expected), std::string::npos) << status.ToString();
+    EXPECT_EQ(status.message().find('\n'), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace vloc

@@ -1,0 +1,105 @@
+#include "vloc/mapping/patch_stereo.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace vloc {
+namespace {
+
+cv::Mat ToGrayFloat(const cv::Mat& image) {
+  cv::Mat gray;
+  if (image.channels() == 3) {
+    cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
+  } else {
+    gray = image;
+  }
+  cv::Mat out;
+  gray.convertTo(out, CV_32F);
+  return out;
+}
+
+}  // namespace
+
+Status PatchStereoOptions::Validate() const {
+  if (half_window < 1) return InvalidArgument("patch stereo: half_window must be >= 1");
+  if (!(min_disparity_px > 0)) return InvalidArgument("patch stereo: min_disparity_px must be > 0");
+  if (!(min_depth_m > 0)) return InvalidArgument("patch stereo: min_depth_m must be > 0");
+  if (!(min_score > -1 && min_score <= 1)) return InvalidArgument("patch stereo: min_score must be in (-1, 1]");
+  if (!(uniqueness_margin >= 0)) return InvalidArgument("patch stereo: uniqueness_margin must be >= 0");
+  if (!(min_stddev >= 0)) return InvalidArgument("patch stereo: min_stddev must be >= 0");
+  return Status::Ok();
+}
+
+Result<std::vector<float>> PatchStereoDepth(const cv::Mat& left, const cv::Mat& right,
+                                            const std::vector<Keypoint>& keypoints, double fx,
+                                            double baseline_m, const PatchStereoOptions& options) {
+  VLOC_RETURN_IF_ERROR(options.Validate());
+  if (left.depth() != CV_8U || right.depth() != CV_8U || left.size() != right.size() ||
+      (left.channels() != 1 && left.channels() != 3) || left.channels() != right.channels()) {
+    return InvalidArgument("patch stereo: needs two 8-bit images of one size and channel count");
+  }
+  if (!(fx > 0 && baseline_m > 0)) return InvalidArgument("patch stereo: fx and baseline must be > 0");
+  const cv::Mat l = ToGrayFloat(left), r = ToGrayFloat(right);
+  const int w = options.half_window, n = (2 * w + 1) * (2 * w + 1);
+  const int d_min = std::max(1, static_cast<int>(std::ceil(options.min_disparity_px)));
+  const int d_max_range = static_cast<int>(fx * baseline_m / options.min_depth_m);
+  std::vector<float> depth(keypoints.size(), 0.0F);
+  std::vector<float> scores;
+  std::vector<float> patch(n);
+  for (size_t k = 0; k < keypoints.size(); ++k) {
+    const int u = static_cast<int>(std::lround(keypoints[k].x));
+    const int v = static_cast<int>(std::lround(keypoints[k].y));
+    if (v - w < 0 || v + w >= l.rows || u - w < 0 || u + w >= l.cols) continue;
+    // Zero-mean, unit-norm left patch.
+    double mean = 0.0;
+    for (int dy = -w, i = 0; dy <= w; ++dy) {
+      const float* row = l.ptr<float>(v + dy);
+      for (int dx = -w; dx <= w; ++dx, ++i) mean += patch[i] = row[u + dx];
+    }
+    mean /= n;
+    double norm = 0.0;
+    for (float& p : patch) {
+      p = static_cast<float>(p - mean);
+      norm += static_cast<double>(p) * p;
+    }
+    if (std::sqrt(norm / n) < options.min_stddev) continue;
+    const int d_max = std::min(d_max_range, u - w);
+    if (d_max - d_min < 2) continue;
+    scores.assign(d_max + 1, -1.0F);
+    for (int d = d_min; d <= d_max; ++d) {
+      double sum = 0.0, sum_sq = 0.0, cross = 0.0;
+      for (int dy = -w, i = 0; dy <= w; ++dy) {
+        const float* row = r.ptr<float>(v + dy) + (u - d);
+        for (int dx = -w; dx <= w; ++dx, ++i) {
+          const double q = row[dx];
+          sum += q;
+          sum_sq += q * q;
+          cross += patch[i] * q;  // the left patch has zero mean, so the right mean cancels here
+        }
+      }
+      const double var = sum_sq - sum * sum / n;
+      if (var > 1e-6) scores[d] = static_cast<float>(cross / std::sqrt(norm * var));
+    }
+    int best = d_min;
+    for (int d = d_min; d <= d_max; ++d) {
+      if (scores[d] > scores[best]) best = d;
+    }
+    if (scores[best] < options.min_score || best == d_min || best == d_max) continue;
+    bool unique = true;
+    for (int d = d_min; d <= d_max && unique; ++d) {
+      if (std::abs(d - best) > 2 && scores[d] >= scores[best] - options.uniqueness_margin) unique = false;
+    }
+    if (!unique) continue;
+    const double s0 = scores[best - 1], s1 = scores[best], s2 = scores[best + 1];
+    const double curvature = s0 - 2 * s1 + s2;
+    const double offset = curvature < 0 ? std::clamp(0.5 * (s0 - s2) / curvature, -0.5, 0.5) : 0.0;
+    // The patch sits at the rounded pixel; the keypoint's own sub-pixel offset moves both images.
+    const double disparity = best + offset;
+    depth[k] = static_cast<float>(fx * baseline_m / disparity);
+  }
+  return depth;
+}
+
+}  // namespace vloc
