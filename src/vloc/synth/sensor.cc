@@ -27,8 +27,8 @@ RgbImage ApplySensor(const RadianceImage& radiance, const SensorModel& sensor,
       response[c * (kSteps + 1) + i] = static_cast<float>(255.0 * std::pow(y, 1.0 / sensor.gamma));
     }
   }
-  // Standard normal samples, indexed by a hash of the pixel.
-  constexpr int kNormals = 1 << 16;
+  // Standard normal samples, drawn in an order given by an LCG per sample.
+  constexpr int kNormals = 1 << 12;
   std::vector<float> normals(kNormals);
   Random random(noise_seed);
   for (float& n : normals) n = static_cast<float>(random.Normal());
@@ -37,16 +37,20 @@ RgbImage ApplySensor(const RadianceImage& radiance, const SensorModel& sensor,
   const float shot = static_cast<float>(sensor.shot_noise);
   const bool noisy = read2 > 0.0f || shot > 0.0f;
   std::uint64_t state = Mix64(noise_seed);
-  const size_t n = image.data.size();
-  for (size_t i = 0; i < n; ++i) {
-    const int channel = static_cast<int>(i % 3);
-    const float index = std::clamp(radiance.data[i] * to_index, 0.0f, static_cast<float>(kSteps));
-    float value = response[channel * (kSteps + 1) + static_cast<int>(index)];
-    if (noisy) {
-      state = state * 6364136223846793005ULL + 1442695040888963407ULL;  // LCG step per sample
-      value += std::sqrt(read2 + shot * value) * normals[(state >> 40) & (kNormals - 1)];
+  const size_t pixels = image.data.size() / 3;
+  const float* in = radiance.data.data();
+  std::uint8_t* out = image.data.data();
+  for (size_t p = 0; p < pixels; ++p) {
+    for (int channel = 0; channel < 3; ++channel, ++in, ++out) {
+      const float index = std::clamp(*in * to_index, 0.0f, static_cast<float>(kSteps));
+      float value = response[channel * (kSteps + 1) + static_cast<int>(index)];
+      if (noisy) {
+        state = state * 6364136223846793005ULL + 1442695040888963407ULL;  // LCG step per sample
+        value += std::sqrt(read2 + shot * value) * normals[(state >> 40) & (kNormals - 1)];
+      }
+      // Round half away from zero (as std::lround) on the clamped, non-negative value.
+      *out = static_cast<std::uint8_t>(std::clamp(value, 0.0f, 255.0f) + 0.5f);
     }
-    image.data[i] = static_cast<std::uint8_t>(std::clamp(std::lround(value), 0L, 255L));
   }
   return image;
 }

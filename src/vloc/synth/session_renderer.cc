@@ -59,9 +59,10 @@ RadianceImage SessionRenderer::RenderBlurred(const std::vector<Rigid3d>& world_f
 Status SessionRenderer::Render(double timestamp_s, const Rigid3d& world_from_cam,
                                const std::optional<Rigid3d>& previous,
                                const std::optional<Rigid3d>& next, double frame_interval_s,
-                               bool with_right, StereoFrame* frame) {
+                               bool with_right, bool with_depth, StereoFrame* frame) {
   std::vector<Rigid3d> poses;
-  const int samples = std::max(1, spec_.motion_blur_samples);
+  // Without neighbouring poses every sub-exposure would be the same image.
+  const int samples = previous || next ? std::max(1, spec_.motion_blur_samples) : 1;
   for (int s = 0; s < samples; ++s) {
     const double offset_s =
         samples == 1 ? 0.0 : spec_.exposure_time_s * (static_cast<double>(s) / (samples - 1) - 0.5);
@@ -86,6 +87,10 @@ Status SessionRenderer::Render(double timestamp_s, const Rigid3d& world_from_cam
     RadianceImage right = RenderBlurred(poses, baseline_m_, &status);
     VLOC_RETURN_IF_ERROR(status);
     frame->right = ApplySensor(right, spec_.sensor, exposure_scale, HashInts(seed_, frame_key, 1));
+  }
+  if (!with_depth) {
+    frame->depth = DepthImage();
+    return Status::Ok();
   }
   return renderer_->Render(world_from_cam.Inverse(), intrinsics_, nullptr, &frame->depth);
 }

@@ -36,10 +36,12 @@ class SessionRenderer {
                                                          int msaa_samples = 4);
 
   // Frame at time `timestamp_s` and pose `world_from_cam`; `previous`/`next` are the poses of
-  // the neighbouring frames (for motion blur; may be empty) and `frame_interval_s` their spacing.
+  // the neighbouring frames (for motion blur; may be empty: both empty = no blur) and
+  // `frame_interval_s` their spacing. The right image and the depth only when asked for (else
+  // they are left empty).
   Status Render(double timestamp_s, const Rigid3d& world_from_cam,
                 const std::optional<Rigid3d>& previous, const std::optional<Rigid3d>& next,
-                double frame_interval_s, bool with_right, StereoFrame* frame);
+                double frame_interval_s, bool with_right, bool with_depth, StereoFrame* frame);
 
   const PinholeIntrinsics& intrinsics() const { return intrinsics_; }
 

@@ -122,7 +122,7 @@ Result<SynthStats> RenderSynthDataset(const SynthOptions& options) {
       StereoFrame rendered;
       VLOC_RETURN_IF_ERROR(renderer->Render(trajectory[i].timestamp_s, trajectory[i].world_from_cam,
                                             previous, next, 1.0 / options.fps, !options.rgbd,
-                                            &rendered));
+                                            options.rgbd, &rendered));
       stats.render_seconds += render_clock.ElapsedMs() / 1000.0;
       Frame frame;
       frame.index = i;

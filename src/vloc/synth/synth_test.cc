@@ -48,7 +48,7 @@ class SynthRenderTest : public ::testing::Test {
   StereoFrame RenderAt(const Rigid3d& world_from_cam) {
     StereoFrame frame;
     const Status status = renderer_->Render(1.0, world_from_cam, std::nullopt, std::nullopt, 0.1,
-                                            true, &frame);
+                                            true, true, &frame);
     EXPECT_TRUE(status.ok()) << status.ToString();
     return frame;
   }
@@ -113,7 +113,7 @@ TEST(SynthStereo, DisparityMatchesDepthAndBaseline) {
   r.col(1) = r.col(2).cross(r.col(0));
   const Rigid3d world_from_cam(Eigen::Quaterniond(r), {20.0, 34.2, 1.5});
   StereoFrame frame;
-  ASSERT_TRUE((*renderer)->Render(0.0, world_from_cam, std::nullopt, std::nullopt, 0.1, true, &frame).ok());
+  ASSERT_TRUE((*renderer)->Render(0.0, world_from_cam, std::nullopt, std::nullopt, 0.1, true, true, &frame).ok());
   const int v = k.height / 2, u0 = k.width / 2;
   const double depth = frame.depth.at(u0, v);
   ASSERT_GT(depth, 0.5);
@@ -170,7 +170,7 @@ TEST(SynthSessions, ConditionsChangeTheImageMoreThanAGain) {
     auto renderer = SessionRenderer::Create(*world, spec, k, 0.12, 5);
     EXPECT_TRUE(renderer.ok());
     StereoFrame frame;
-    EXPECT_TRUE((*renderer)->Render(0.0, pose, std::nullopt, std::nullopt, 0.1, false, &frame).ok());
+    EXPECT_TRUE((*renderer)->Render(0.0, pose, std::nullopt, std::nullopt, 0.1, false, false, &frame).ok());
     return frame.left;
   };
   const RgbImage day = render("day");
@@ -242,7 +242,7 @@ TEST(SynthDataset, WritesReadableSequencesDeterministicallyWithPosesThatReproduc
   ASSERT_TRUE(renderer.ok());
   StereoFrame rendered;
   ASSERT_TRUE((*renderer)->Render(sequence->timestamp_s(2), *pose, std::nullopt, std::nullopt, 0.1,
-                                  false, &rendered).ok());
+                                  false, false, &rendered).ok());
   int differing = 0;
   for (int v = 0; v < 96; ++v) {
     for (int u = 0; u < 128; ++u) {
@@ -313,6 +313,87 @@ TEST(SynthCheck, CountsCorrectMatchesWithinAndAcrossConditions) {
   check.map_session = "dusk";
   EXPECT_EQ(CheckDifficulty(dir, check, {{"orb", OrbMatcher()}}).status().code(), StatusCode::kNotFound);
   EXPECT_EQ(CheckDifficulty(dir, check, {}).status().code(), StatusCode::kInvalidArgument);
+}
+
+TEST(SynthTrajectory, LapsWithLateralOffsetsAndReverseDriving) {
+  const DrivingLoop& loop = ReferenceWorld().loop();
+  TrajectoryOptions options;
+  options.fps = 10.0;
+  options.speed_mps = 5.0;
+  options.lap_offsets_m = {0.0, 1.0};
+  const double lap_frames = LoopLength(loop) / options.speed_mps * options.fps;
+  options.num_frames = static_cast<int>(2 * lap_frames) + 2;
+  const Trajectory forward = MakeTrajectory(loop, options);
+  // Half way through the second lap (offset blended in over its first 15 m) the camera is about
+  // 1 m further left (towards the loop's centre, counter-clockwise) than one lap before.
+  const size_t i = static_cast<size_t>(0.5 * lap_frames);
+  const size_t j = static_cast<size_t>(1.5 * lap_frames);
+  const Eigen::Vector3d centre(0.5 * (loop.x_min + loop.x_max), 0.5 * (loop.y_min + loop.y_max), 0);
+  auto to_centre = [&](const Rigid3d& pose) {
+    const Eigen::Vector3d d = pose.translation - centre;
+    return std::hypot(d.x(), d.y());
+  };
+  // Same place to within the wobble (0.15 m) and the frame spacing (0.5 m along the loop).
+  EXPECT_NEAR(to_centre(forward[i].world_from_cam) - to_centre(forward[j].world_from_cam), 1.0, 0.35);
+  EXPECT_LT((forward[i].world_from_cam.translation - forward[j].world_from_cam.translation).norm(), 1.6);
+  // Reverse: the same loop the other way round, at the same height.
+  options.reversed = true;
+  options.lap_offsets_m = {0.0};
+  const Trajectory reverse = MakeTrajectory(loop, options);
+  const Eigen::Vector3d forward_axis = forward[i].world_from_cam.rotation * Eigen::Vector3d::UnitZ();
+  int opposite = 0, checked = 0;
+  for (size_t k = 0; k < reverse.size(); k += 7) {
+    const Rigid3d& pose = reverse[k].world_from_cam;
+    if ((pose.translation - forward[i].world_from_cam.translation).norm() > 1.0) continue;
+    ++checked;
+    opposite += forward_axis.dot(pose.rotation * Eigen::Vector3d::UnitZ()) < -0.9;
+  }
+  EXPECT_GT(checked, 0);
+  EXPECT_EQ(opposite, checked);
+  EXPECT_NEAR(reverse[5].world_from_cam.translation.z(), 1.3, 0.05);
+  EXPECT_TRUE(MakeSessionSpec("night_reverse")->reversed);
+}
+
+TEST(SynthDataset, RgbdPresetWritesSixteenBitDepthThatMatchesTheRenderedDepth) {
+  auto preset = PresetOptions("small_rgbd");
+  ASSERT_TRUE(preset.ok());
+  EXPECT_TRUE(preset->rgbd);
+  EXPECT_EQ(preset->num_frames, 200);
+  auto benchmark = PresetOptions("benchmark");
+  ASSERT_TRUE(benchmark.ok());
+  EXPECT_GE(benchmark->num_frames * static_cast<int>(benchmark->sessions.size()), 5000);
+  EXPECT_GE(benchmark->lap_offsets_m.size(), 3u);
+  EXPECT_FALSE(PresetOptions("huge").ok());
+
+  SynthOptions options = *preset;
+  options.num_frames = 2;
+  options.width = 128;
+  options.height = 96;
+  options.sessions = {"day"};
+  options.show_progress = false;
+  options.out_dir = testing::MakeTempDir("synth_rgbd");
+  ASSERT_TRUE(RenderSynthDataset(options).ok());
+  auto sequence = ReadVlocSequence(JoinPath(options.out_dir, "day"));
+  ASSERT_TRUE(sequence.ok()) << sequence.status().ToString();
+  auto frame = sequence->LoadFrame(1);
+  ASSERT_TRUE(frame.ok()) << frame.status().ToString();
+  ASSERT_EQ(frame->depth.type(), CV_32FC1);
+  auto renderer = SessionRenderer::Create(ReferenceWorld(), Spec("day"), DefaultIntrinsics(128, 96),
+                                          0.12, SessionSeed(1, "day"));
+  ASSERT_TRUE(renderer.ok());
+  StereoFrame rendered;
+  ASSERT_TRUE((*renderer)->Render(sequence->timestamp_s(1), *sequence->ReferencePoseAt(1),
+                                  std::nullopt, std::nullopt, 0.1, false, true, &rendered).ok());
+  int valid = 0;
+  for (int v = 0; v < 96; ++v) {
+    for (int u = 0; u < 128; ++u) {
+      const float written = frame->depth.at<float>(v, u), exact = rendered.depth.at(u, v);
+      if (exact <= 0.0f || exact > 65.0f) continue;
+      EXPECT_NEAR(written, exact, 0.0006) << u << "," << v;  // 1 mm steps
+      ++valid;
+    }
+  }
+  EXPECT_GT(valid, 128 * 96 / 2);
 }
 
 }  // namespace
