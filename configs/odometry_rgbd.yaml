@@ -19,6 +19,8 @@ keyframes:
   max_queue: 3
 mapper:
   covisible_keyframes: 10
+  max_fixed_keyframes: 10
+  fuse_duplicates: true
   cull_keyframes: true
   redundant_fraction: 0.9
   bundle: {robust_iterations: 5, inlier_iterations: 10}

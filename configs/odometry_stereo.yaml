@@ -18,6 +18,8 @@ keyframes:
   max_queue: 3                  # keyframe requests are declined while this many wait
 mapper:
   covisible_keyframes: 10       # local BA window (free keyframes)
+  max_fixed_keyframes: 10       # fixed keyframes of the local BA: those sharing most points
+  fuse_duplicates: true         # merge two points found on one keypoint (ORB-SLAM's Fuse)
   cull_keyframes: true
   redundant_fraction: 0.9
   bundle: {robust_iterations: 5, inlier_iterations: 10}

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <string>
 
 #include "vloc/testing/test_data.h"
@@ -75,6 +76,31 @@ TEST(OdometryConfigTest, MissingFileIsAnError) {
   const Status status = LoadOdometryConfig(dir + "/absent.yaml", &options);
   ASSERT_FALSE(status.ok());
   EXPECT_NE(status.message().find("absent.yaml"), std::string::npos) << status.message();
+}
+
+// The example configs in configs/ load and write out the sensor defaults (so that editing one
+// value of a copy changes only that value).
+TEST(OdometryConfigTest, ExampleConfigsAreTheDefaults) {
+  const char* source = std::getenv("VLOC_SOURCE_DIR");
+  if (source == nullptr) GTEST_SKIP() << "VLOC_SOURCE_DIR not set (ctest sets it)";
+  const std::pair<const char*, SensorType> files[] = {{"odometry_stereo.yaml", SensorType::kStereo},
+                                                      {"odometry_rgbd.yaml", SensorType::kRgbd}};
+  for (const auto& [file, sensor] : files) {
+    const OdometryOptions defaults = OdometryOptions::ForSensor(sensor);
+    OdometryOptions options = defaults;
+    const Status status = LoadOdometryConfig(std::string(source) + "/configs/" + file, &options);
+    ASSERT_TRUE(status.ok()) << status.ToString();
+    EXPECT_EQ(options.frame.orb.num_features, defaults.frame.orb.num_features) << file;
+    EXPECT_EQ(options.tracker.tracker.last_frame_radius_px,
+              defaults.tracker.tracker.last_frame_radius_px) << file;
+    EXPECT_EQ(options.tracker.tracker.local_map_radius_px,
+              defaults.tracker.tracker.local_map_radius_px) << file;
+    EXPECT_EQ(options.tracker.min_new_points, defaults.tracker.min_new_points) << file;
+    EXPECT_EQ(options.mapper.covisible_keyframes, defaults.mapper.covisible_keyframes) << file;
+    EXPECT_EQ(options.mapper.max_fixed_keyframes, defaults.mapper.max_fixed_keyframes) << file;
+    EXPECT_EQ(options.mapper.bundle.inlier_iterations, defaults.mapper.bundle.inlier_iterations)
+        << file;
+  }
 }
 
 }  // namespace
