@@ -23,14 +23,17 @@ fi
 cmake --build "$build_dir" --target vloc_map_io_fuzzer vloc_map_fuzz_seed -j "$(nproc)"
 corpus="$build_dir/map_fuzz_corpus"
 mkdir -p "$corpus"
-find "$build_dir/src/vloc/map" -maxdepth 1 -name vloc_map_fuzz_seed -type f -exec {} "$corpus" \;
+"$build_dir/src/vloc/map/vloc_map_fuzz_seed" "$corpus"
 cd "$build_dir"
 echo "fuzz: vloc_map_io_fuzzer for ${seconds} s"
+status=0
 "$build_dir/src/vloc/map/vloc_map_io_fuzzer" -max_total_time="$seconds" -rss_limit_mb=2048 \
-  -timeout=10 -max_len=65536 -print_final_stats=1 "$corpus" 2>&1 | tail -n 25
-status=${PIPESTATUS[0]}
+  -timeout=10 -max_len=65536 -print_final_stats=1 "$corpus" >"$build_dir/map_fuzz.log" 2>&1 || status=$?
+grep -E "^(Done|stat::number_of_executed_units|stat::average_exec_per_sec|stat::peak_rss_mb)|ERROR|SUMMARY" \
+  "$build_dir/map_fuzz.log" || true
 if [[ $status -ne 0 ]]; then
-  echo "fuzz: FAILED (exit $status); reproducers in $build_dir" >&2
+  tail -n 40 "$build_dir/map_fuzz.log" >&2
+  echo "fuzz: FAILED (exit $status); log and reproducer in $build_dir" >&2
   exit "$status"
 fi
 echo "fuzz: passed"

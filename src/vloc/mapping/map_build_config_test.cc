@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+#include <string>
+
 namespace vloc {
 namespace {
 
@@ -40,6 +43,23 @@ TEST(MapBuildConfigTest, UnknownKeysBadValuesAndInvalidOptionsAreOneLineErrors) 
     EXPECT_FALSE(status.ok()) << c.text;
     EXPECT_NE(status.message().find(c.expected), std::string::npos) << status.ToString();
     EXPECT_EQ(status.message().find('\n'), std::string::npos);
+  }
+}
+
+// The shipped configs parse, use only known keys and state the defaults they claim to.
+TEST(MapBuildConfigTest, ShippedConfigsAreTheDefaults) {
+  const char* source = std::getenv("VLOC_SOURCE_DIR");
+  if (source == nullptr) GTEST_SKIP() << "VLOC_SOURCE_DIR not set (ctest sets it)";
+  for (const char* name : {"map_stereo.yaml", "map_rgbd.yaml"}) {
+    auto config = ConfigFile::Load(std::string(source) + "/configs/" + name);
+    ASSERT_TRUE(config.ok()) << config.status().ToString();
+    SequenceMapOptions options;
+    ASSERT_TRUE(ReadSequenceMapOptions(*config, &options).ok()) << name;
+    const SequenceMapOptions defaults;
+    EXPECT_EQ(options.build.min_views, defaults.build.min_views) << name;
+    EXPECT_EQ(options.build.min_redundancy_with_depth, defaults.build.min_redundancy_with_depth) << name;
+    EXPECT_DOUBLE_EQ(options.build.max_position_sigma_m, defaults.build.max_position_sigma_m) << name;
+    EXPECT_DOUBLE_EQ(options.keyframe_distance_m, defaults.keyframe_distance_m) << name;
   }
 }
 

@@ -73,7 +73,7 @@ struct MapBuildOptions {
   double max_depth_m = 40.0;         // depths beyond this are ignored (unreliable)
   // Points whose position standard deviation (largest axis of the covariance under
   // pixel_sigma_px, poses exact) exceeds this are dropped; 0 keeps all.
-  double max_position_sigma_m = 0.05;
+  double max_position_sigma_m = 0.1;
   bool refine_points = true;
   Status Validate() const;
 };

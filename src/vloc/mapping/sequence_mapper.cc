@@ -8,15 +8,23 @@
 namespace vloc {
 namespace {
 
-std::optional<Rigid3d> NearestPose(const Trajectory& poses, double t, double tolerance) {
+// The pose at time t, interpolated between the two poses around it (geodesic, Rigid3d
+// Interpolate) when both lie within `tolerance` of t, else the nearest within `tolerance`.
+// Interpolation matters for fast motion: TUM fr1_rpy turns ~1 rad/s, so the nearest 100 Hz
+// ground-truth pose can be 5 ms = 2.5 px off.
+std::optional<Rigid3d> PoseAt(const Trajectory& poses, double t, double tolerance) {
   auto it = std::lower_bound(poses.begin(), poses.end(), t,
                              [](const StampedPose& p, double v) { return p.timestamp_s < v; });
-  const StampedPose* best = nullptr;
-  if (it != poses.end()) best = &*it;
-  if (it != poses.begin()) {
-    const StampedPose* prev = &*(it - 1);
-    if (!best || std::abs(prev->timestamp_s - t) < std::abs(best->timestamp_s - t)) best = prev;
+  const StampedPose* after = it != poses.end() ? &*it : nullptr;
+  const StampedPose* before = it != poses.begin() ? &*(it - 1) : nullptr;
+  if (after && after->timestamp_s == t) return after->world_from_cam;
+  if (before && after && t - before->timestamp_s <= tolerance && after->timestamp_s - t <= tolerance &&
+      after->timestamp_s > before->timestamp_s) {
+    const double alpha = (t - before->timestamp_s) / (after->timestamp_s - before->timestamp_s);
+    return Interpolate(before->world_from_cam, after->world_from_cam, alpha);
   }
+  const StampedPose* best = after;
+  if (before && (!best || std::abs(before->timestamp_s - t) < std::abs(best->timestamp_s - t))) best = before;
   if (!best || std::abs(best->timestamp_s - t) > tolerance) return std::nullopt;
   return best->world_from_cam;
 }
@@ -43,16 +51,12 @@ Result<PriorMap> BuildMapFromSequence(const Sequence& sequence, const Trajectory
   SequenceMapStats& st = stats ? *stats : local;
   st = SequenceMapStats();
   st.frames = sequence.size();
-  Trajectory sorted;
-  if (poses) {
-    sorted = *poses;
-    std::sort(sorted.begin(), sorted.end(),
-              [](const StampedPose& a, const StampedPose& b) { return a.timestamp_s < b.timestamp_s; });
-  }
+  Trajectory sorted = poses ? *poses : sequence.reference_poses();
+  std::sort(sorted.begin(), sorted.end(),
+            [](const StampedPose& a, const StampedPose& b) { return a.timestamp_s < b.timestamp_s; });
   std::vector<std::optional<Rigid3d>> world_from_cam(sequence.size());
   for (size_t i = 0; i < sequence.size(); ++i) {
-    world_from_cam[i] = poses ? NearestPose(sorted, sequence.timestamp_s(i), options.max_pose_time_difference_s)
-                              : sequence.ReferencePoseAt(i, options.max_pose_time_difference_s);
+    world_from_cam[i] = PoseAt(sorted, sequence.timestamp_s(i), options.max_pose_time_difference_s);
     if (world_from_cam[i]) ++st.frames_with_pose;
   }
   const std::string name = sequence.info().directory;

@@ -6,8 +6,9 @@
 // depth image, then BuildMap (map_builder.h). Monocular sequences rely on multi-view
 // triangulation alone.
 //
-// Poses: the sequence's reference poses (ReferencePoseAt, within max_pose_time_difference_s), or
-// the given trajectory (nearest pose in time, same tolerance). They are world_from_cam; the map
+// Poses: the sequence's reference poses, or the given trajectory, at each frame's time:
+// interpolated between the poses before and after it when both lie within
+// max_pose_time_difference_s, else the nearest one within it. They are world_from_cam; the map
 // frame is that world frame.
 
 #include <functional>

@@ -1,0 +1,24 @@
+# vloc map build --config configs/map_rgbd.yaml: the defaults for RGB-D recordings (TUM RGB-D)
+# written out. Depths come from the depth image at each keypoint and enter the refinement as
+# stereo observations with a virtual baseline. Looser pixel thresholds than the stereo defaults:
+# TUM's ground truth is 100 Hz motion capture, the camera has a rolling shutter and fr1 moves
+# fast, so exact poses reproject keypoints 2-3 px off (on fr1_rpy: 17.6 points per keyframe with
+# these, 6.6 with the stereo defaults). Keys: src/vloc/mapping/map_build_config.h.
+keyframes:
+  distance_m: 0.3
+  angle_deg: 8
+  max_count: 0
+  max_pose_time_difference_s: 0.02
+build:
+  association_window: 6
+  projection_radius_px: 20
+  ratio: 0.9
+  epipolar_max_px: 4
+  epipolar_matching_with_depth: true
+  min_views: 2
+  min_redundancy_with_depth: 3
+  max_reprojection_error_px: 4
+  pixel_sigma_px: 2
+  virtual_baseline_m: 0.08
+  max_position_sigma_m: 0.1
+  max_depth_m: 40
