@@ -116,11 +116,13 @@ Result<SessionSpec> MakeSessionSpec(const std::string& name) {
     spec.lateral_offset_m = -0.6;
   } else if (base == "season") {
     spec.world_variant = 1;
-    l.ambient = Eigen::Vector3d::Constant(0.18);
-    l.sky = Eigen::Vector3d(0.8, 0.85, 0.9) * 1.2;
-    l.sun_color = Eigen::Vector3d::Zero();
+    // Low winter sun from the south-south-east: shadows and lit patches elsewhere than by day.
+    l.ambient = Eigen::Vector3d::Constant(0.10);
+    l.sky = Eigen::Vector3d(0.8, 0.85, 0.9) * 1.0;
+    l.sun_direction = Eigen::Vector3d(-0.25, -0.9, 0.28).normalized();
+    l.sun_color = Eigen::Vector3d(1.0, 0.97, 0.92) * 3.5;
     l.lamp_color = Eigen::Vector3d(1.0, 1.0, 1.0) * 2.0;
-    l.lamp_groups_on = {true, true, true};
+    l.lamp_groups_on = {false, true, true};  // another circuit than at night is off
     l.background = Eigen::Vector3d(1.3, 1.35, 1.4);
     c.exposure = 3.5;
     c.white_balance = Eigen::Vector3d(0.92, 1.0, 1.08);

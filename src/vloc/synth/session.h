@@ -10,7 +10,8 @@
 //           gain with strong sensor noise, motion blur over a 25 ms exposure (3 sub-exposures)
 //   dusk    low orange sun through the east openings, warm white balance, low contrast, haze
 //   season  the changed world (posters replaced, markings repainted, autumn vegetation, cars
-//           moved), overcast light
+//           moved, two of three floor concretes wet), low winter sun from the south-south-east
+//           (shadows elsewhere than by day), one lamp circuit off
 //   fog     dense fog, overcast, auto-exposure drifting by +-35 % within the session
 // Suffix "_reverse" (e.g. day_reverse) drives the loop the other way.
 

@@ -144,7 +144,7 @@ void WorldBuilder::BuildShell() {
   int floors[3];
   for (int i = 0; i < 3; ++i) {
     floors[i] = AddMaterial("floor" + std::to_string(i),
-                            ConcreteFloorTexture(HashInts(seed, 1, i), changed && i == 0));
+                            ConcreteFloorTexture(HashInts(seed, 1, i), changed && i < 2));
   }
   for (double x = 0; x < w; x += 8.0) {
     for (double y = 0; y < d; y += 8.0) {
