@@ -16,6 +16,11 @@ using map_internal::ByteWriter;
 
 constexpr char kMagic[8] = {'V', 'L', 'O', 'C', 'M', 'A', 'P', '\x1a'};
 constexpr size_t kHeaderBytes = 16;  // magic, major, minor, section count; then their CRC-32
+// Stored bytes of one point (id, position, direction and angle as float16, distance range) and
+// the least bytes of one keyframe (id, time, empty name, camera, pose, empty keypoints and global
+// descriptor).
+constexpr size_t kPointBytes = 4 + 24 + 6 + 2 + 4 + 4;
+constexpr size_t kMinKeyframeBytes = 4 + 8 + 4 + 4 + 56 + 4 + 4;
 
 constexpr uint32_t Tag(const char (&name)[5]) {
   return static_cast<uint32_t>(name[0]) | static_cast<uint32_t>(name[1]) << 8 |
@@ -241,7 +246,6 @@ Status ReadMeta(const std::string& bytes, const std::string& name, MapMetadata* 
 Status ReadKeyframes(const std::string& bytes, const std::string& name, uint32_t count,
                      PriorMap* map) {
   ByteReader r(bytes.data(), bytes.size());
-  constexpr size_t kMinKeyframeBytes = 4 + 8 + 4 + 4 + 56 + 4 + 4;
   if (!r.CanHold(count, kMinKeyframeBytes)) return Corrupt(name, "keyframe count");
   for (uint32_t i = 0; i < count; ++i) {
     MapKeyframe k;
@@ -291,7 +295,6 @@ Status ReadKeyframes(const std::string& bytes, const std::string& name, uint32_t
 Status ReadPoints(const Sections& sections, const std::string& name, const Counts& counts,
                   PriorMap* map) {
   const MapMetadata& meta = map->metadata();
-  constexpr size_t kPointBytes = 4 + 24 + 6 + 2 + 4 + 4;
   if (sections.points.size() != static_cast<size_t>(counts.points) * kPointBytes) {
     return Corrupt(name, "point section size");
   }
@@ -384,6 +387,11 @@ Result<PriorMap> DeserializeMap(const std::string& bytes, const std::string& nam
   Counts counts;
   VLOC_RETURN_IF_ERROR(ReadMeta(sections.meta, name, &meta, &counts));
   PriorMap map(std::move(meta));
+  // The counts are untrusted: reserve only what the section sizes can hold (checked again there).
+  if (sections.points.size() / kPointBytes >= counts.points &&
+      sections.keyframes.size() / kMinKeyframeBytes >= counts.keyframes) {
+    map.Reserve(counts.keyframes, counts.points);
+  }
   VLOC_RETURN_IF_ERROR(ReadKeyframes(sections.keyframes, name, counts.keyframes, &map));
   VLOC_RETURN_IF_ERROR(ReadPoints(sections, name, counts, &map));
   const Status linked = map.LinkObservations();

@@ -27,6 +27,17 @@ Status PriorMap::AddKeyframe(MapKeyframe keyframe) {
   return Status::Ok();
 }
 
+void PriorMap::Reserve(size_t num_keyframes, size_t num_points) {
+  keyframes_.reserve(num_keyframes);
+  keyframe_index_.reserve(num_keyframes);
+  points_.reserve(num_points);
+  point_index_.reserve(num_points);
+  if (descriptors_.empty() && metadata_.descriptor_dim > 0 && num_points > 0) {
+    descriptors_.create(0, metadata_.descriptor_dim, DescriptorCvType(metadata_.descriptor_type));
+    descriptors_.reserve(num_points);
+  }
+}
+
 Status PriorMap::AddPoint(MapPoint point, const cv::Mat& descriptor) {
   if (!point.id.valid()) return InvalidArgument("point with an invalid id");
   if (point_index_.count(point.id) != 0) {

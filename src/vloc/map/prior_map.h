@@ -72,6 +72,9 @@ class PriorMap {
   // Add entities; ids must be valid and unique. For AddPoint, `descriptor` is one row of the
   // metadata's type and width. Keypoint/point links are set with LinkObservations().
   Status AddKeyframe(MapKeyframe keyframe);
+  // Optional: room for this many keyframes and points, so that loading a large map does not
+  // reallocate and copy the containers and the descriptor matrix as they grow.
+  void Reserve(size_t num_keyframes, size_t num_points);
   Status AddPoint(MapPoint point, const cv::Mat& descriptor);
   // Sets every keyframe's point_ids from the points' observations (the file stores them once).
   Status LinkObservations();
