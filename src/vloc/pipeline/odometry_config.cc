@@ -34,6 +34,7 @@ Status ReadOdometryConfig(ConfigFile* config, const std::string& name, OdometryO
   tracker.Read("last_frame_min_candidates", &t.last_frame_min_candidates);
   tracker.Read("min_map_inliers_alone", &t.min_map_inliers_alone);
   tracker.Read("min_inliers", &t.min_inliers);
+  tracker.Read("intermediate_rounds", &t.intermediate_rounds);
   tracker.Read("min_depth_keypoints_for_map", &o.min_depth_keypoints_for_map);
   tracker.Read("min_new_points", &o.min_new_points);
   tracker.Read("recover_in_local_map", &o.recover_in_local_map);

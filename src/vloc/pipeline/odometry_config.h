@@ -10,7 +10,7 @@
 //             max_depth_m, stereo_max_hamming_bits
 //   tracker:  last_frame_radius_px, local_map_radius_px, wide_radius_px, wide_ratio,
 //             max_descriptor_bits, local_map_ratio, min_view_cos, min_last_frame_matches,
-//             last_frame_min_candidates, min_map_inliers_alone, min_inliers,
+//             last_frame_min_candidates, min_map_inliers_alone, min_inliers, intermediate_rounds,
 //             min_depth_keypoints_for_map, min_new_points, recover_in_local_map,
 //             recovery_radius_factor,
 //             refinement: {num_rounds, iterations_per_round, chi2_mono, chi2_stereo}

@@ -22,6 +22,7 @@ Status FrameTrackerOptions::Validate() const {
     return InvalidArgument("tracker: min_inliers must be >= 3, min_last_frame_matches and "
                            "last_frame_min_candidates >= 0");
   }
+  if (intermediate_rounds < 1) return InvalidArgument("tracker: intermediate_rounds must be >= 1");
   if (scale_levels < 1 || !(scale_factor >= 1.0F)) {
     return InvalidArgument("tracker: need scale_levels >= 1 and scale_factor >= 1");
   }
@@ -199,7 +200,7 @@ int FrameTracker::MatchLocalMap(const TrackingFrame& frame, const Rigid3d& cam_f
 
 optim::PoseRefinementResult FrameTracker::Optimise(const TrackingFrame& frame,
                                                    const Matches& matches, const Rigid3d& initial,
-                                                   double* elapsed_ms) const {
+                                                   double* elapsed_ms, bool intermediate) const {
   Stopwatch watch;
   std::vector<optim::PoseCorrespondence> correspondences(matches.keypoint.size());
   for (size_t k = 0; k < matches.keypoint.size(); ++k) {
@@ -208,7 +209,11 @@ optim::PoseRefinementResult FrameTracker::Optimise(const TrackingFrame& frame,
   }
   optim::PoseRefinementResult result;
   if (static_cast<int>(correspondences.size()) >= options_.min_inliers) {
-    result = optim::RefinePose(camera_.intrinsics, correspondences, initial, options_.refinement);
+    optim::PoseRefinementOptions refinement = options_.refinement;
+    if (intermediate) {
+      refinement.num_rounds = std::min(refinement.num_rounds, options_.intermediate_rounds);
+    }
+    result = optim::RefinePose(camera_.intrinsics, correspondences, initial, refinement);
   }
   *elapsed_ms += watch.ElapsedMs();
   return result;
@@ -249,7 +254,7 @@ TrackStats FrameTracker::Track(TrackingFrame* frame, const TrackingFrame& last,
     MatchLastFrame(*frame, last, last_points, prediction, snapshot, options_.wide_radius_px,
                    options_.wide_ratio, &wide);
     const optim::PoseRefinementResult coarse =
-        Optimise(*frame, wide, prediction, &stats.pose_optimisation_ms);
+        Optimise(*frame, wide, prediction, &stats.pose_optimisation_ms, true);
     if (coarse.success && coarse.num_inliers >= options_.min_inliers) {
       prediction = coarse.cam_from_world;
       stats.used_wide_search = true;
@@ -267,7 +272,7 @@ TrackStats FrameTracker::Track(TrackingFrame* frame, const TrackingFrame& last,
   }
   Rigid3d pose = prediction;
   optim::PoseRefinementResult first =
-      Optimise(*frame, matches, pose, &stats.pose_optimisation_ms);
+      Optimise(*frame, matches, pose, &stats.pose_optimisation_ms, true);
   if (!first.success || first.num_inliers < options_.min_inliers) {
     // The prediction is off by more than the radius (no velocity yet on the frame after a new
     // map, or a sudden rotation): without a good prediction the nearest descriptor in a small
@@ -279,7 +284,7 @@ TrackStats FrameTracker::Track(TrackingFrame* frame, const TrackingFrame& last,
         MatchLastFrame(*frame, last, last_points, prediction, snapshot,
                        options_.wide_radius_px, options_.wide_ratio, &wide);
     optim::PoseRefinementResult second =
-        Optimise(*frame, wide, pose, &stats.pose_optimisation_ms);
+        Optimise(*frame, wide, pose, &stats.pose_optimisation_ms, true);
     if (second.success && second.num_inliers > first.num_inliers) {
       first = std::move(second);
       matches = std::move(wide);

@@ -47,6 +47,9 @@ struct FrameTrackerOptions {
   int scale_levels = 8;                // for the octave prediction of map points
   float scale_factor = 1.2F;
   optim::PoseRefinementOptions refinement;
+  // Outlier-rejection rounds of the last-frame pose, which only guides the local-map search (the
+  // final pose gets refinement.num_rounds).
+  int intermediate_rounds = 4;
   Status Validate() const;
 };
 
@@ -104,8 +107,10 @@ class FrameTracker {
   int MatchLocalMap(const TrackingFrame& frame, const Rigid3d& cam_from_odom,
                     const LocalMapSnapshot& snapshot, float radius_px, Matches* matches,
                     int* in_view = nullptr) const;
+  // `intermediate`: a pose that only guides the local-map search (intermediate_rounds rounds).
   optim::PoseRefinementResult Optimise(const TrackingFrame& frame, const Matches& matches,
-                                       const Rigid3d& initial, double* elapsed_ms) const;
+                                       const Rigid3d& initial, double* elapsed_ms,
+                                       bool intermediate = false) const;
   void Finish(const optim::PoseRefinementResult& result, const Matches& matches,
               TrackingFrame* frame, std::vector<TrackedPoint>* tracked) const;
 
