@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -134,15 +135,19 @@ Status RunImportColmap(const ImportFlags& flags) {
   VLOC_ASSIGN_OR_RETURN(const ColmapModel model, ReadColmapModel(flags.model));
   if (model.images.empty()) return InvalidArgument(flags.model + ": the COLMAP model has no images");
   if (!IsDirectory(flags.images)) return NotFound("image folder " + flags.images + " does not exist");
-  const uint32_t camera_id = model.images.front().camera_id;
+  // The map's cameras: the COLMAP cameras the images use, in order of first use.
+  std::vector<Camera> cameras;
+  std::map<uint32_t, uint32_t> camera_index;
   for (const ColmapImage& image : model.images) {
-    if (image.camera_id != camera_id) {
-      return InvalidArgument(flags.model + ": images of several cameras (" + image.name +
-                             " uses camera " + std::to_string(image.camera_id) +
-                             "); import supports one shared camera");
+    if (camera_index.count(image.camera_id) != 0) continue;
+    const auto it = model.cameras.find(image.camera_id);
+    if (it == model.cameras.end()) {
+      return InvalidArgument(flags.model + ": image " + image.name + " uses camera " +
+                             std::to_string(image.camera_id) + ", which the model does not define");
     }
+    camera_index[image.camera_id] = static_cast<uint32_t>(cameras.size());
+    cameras.push_back(it->second);
   }
-  const Camera& camera = model.cameras.at(camera_id);
   VLOC_ASSIGN_OR_RETURN(const FeatureFunction extract, MakeFeatureFunction(flags.features));
   std::vector<MappingKeyframe> keyframes;
   ProgressBar bar("import", static_cast<long long>(model.images.size()));
@@ -152,6 +157,8 @@ Status RunImportColmap(const ImportFlags& flags) {
     if (!FileExists(path)) return NotFound("image " + path + " (named in " + flags.model + ") not found");
     const cv::Mat pixels = cv::imread(path, cv::IMREAD_UNCHANGED);
     if (pixels.empty()) return DataLoss(path + ": does not decode as an image");
+    const uint32_t camera_number = camera_index.at(image.camera_id);
+    const Camera& camera = cameras[camera_number];
     if (pixels.cols != camera.width() || pixels.rows != camera.height()) {
       return InvalidArgument(path + ": size " + std::to_string(pixels.cols) + "x" +
                              std::to_string(pixels.rows) + " differs from its COLMAP camera's " +
@@ -161,6 +168,7 @@ Status RunImportColmap(const ImportFlags& flags) {
     kf.timestamp_s = image.image_id;
     kf.name = image.name;
     kf.cam_from_map = image.cam_from_world;
+    kf.camera = camera_number;
     VLOC_ASSIGN_OR_RETURN(kf.features, extract(pixels));
     keyframes.push_back(std::move(kf));
     bar.Update(static_cast<long long>(keyframes.size()));
@@ -170,7 +178,7 @@ Status RunImportColmap(const ImportFlags& flags) {
   MapBuildStats stats;
   MapBuildOptions options;
   options.association_window = 10;
-  VLOC_ASSIGN_OR_RETURN(PriorMap map, BuildMap(camera, keyframes, options, &stats));
+  VLOC_ASSIGN_OR_RETURN(PriorMap map, BuildMap(cameras, keyframes, options, &stats));
   return SaveAndSummarize(map, flags.out, stats, features_ms, total.ElapsedMs());
 }
 

@@ -99,8 +99,15 @@ Status MapBuildOptions::Validate() const {
 
 Result<PriorMap> BuildMap(const Camera& camera, const std::vector<MappingKeyframe>& keyframes,
                           const MapBuildOptions& options, MapBuildStats* stats) {
+  return BuildMap(std::vector<Camera>{camera}, keyframes, options, stats);
+}
+
+Result<PriorMap> BuildMap(const std::vector<Camera>& cameras,
+                          const std::vector<MappingKeyframe>& keyframes,
+                          const MapBuildOptions& options, MapBuildStats* stats) {
   VLOC_RETURN_IF_ERROR(options.Validate());
-  VLOC_RETURN_IF_ERROR(camera.Validate());
+  if (cameras.empty()) return InvalidArgument("map build: no cameras");
+  for (const Camera& camera : cameras) VLOC_RETURN_IF_ERROR(camera.Validate());
   if (keyframes.empty()) return InvalidArgument("map build: no keyframes");
   const FeatureSet& first = keyframes.front().features;
   const DescriptorType type = first.descriptor_type;
@@ -119,6 +126,11 @@ Result<PriorMap> BuildMap(const Camera& camera, const std::vector<MappingKeyfram
       return InvalidArgument("map build: keyframe " + std::to_string(i) +
                              ": descriptor rows differ from the keypoint count");
     }
+    if (kf.camera >= cameras.size()) {
+      return InvalidArgument("map build: keyframe " + std::to_string(i) + " (" + kf.name +
+                             ") names camera " + std::to_string(kf.camera) + " of " +
+                             std::to_string(cameras.size()));
+    }
     if (!kf.depth_m.empty() && kf.depth_m.size() != f.size()) {
       return InvalidArgument("map build: keyframe " + std::to_string(i) +
                              ": depth_m must be empty or have one value per keypoint");
@@ -130,11 +142,17 @@ Result<PriorMap> BuildMap(const Camera& camera, const std::vector<MappingKeyfram
   st = MapBuildStats();
   st.keyframes = static_cast<int>(keyframes.size());
 
-  const double fx = camera.fx(), fy = camera.fy(), cx = camera.cx(), cy = camera.cy();
+  // The refinement works in the pixels of the first camera's pinhole part: observations of
+  // every keyframe are undistorted, mapped there and their sigma scaled by the focal ratio.
+  const Camera& reference = cameras.front();
+  const double fx = reference.fx(), fy = reference.fy(), cx = reference.cx(), cy = reference.cy();
+  auto camera_of = [&](size_t i) -> const Camera& { return cameras[keyframes[i].camera]; };
   const bool is_binary = type == DescriptorType::kBinary;
   std::vector<UndistortedKeyframe> undistorted;
   undistorted.reserve(keyframes.size());
-  for (const MappingKeyframe& kf : keyframes) undistorted.push_back(Undistort(camera, kf.features));
+  for (size_t i = 0; i < keyframes.size(); ++i) {
+    undistorted.push_back(Undistort(camera_of(i), keyframes[i].features));
+  }
   auto depth_of = [&](size_t i, size_t k) -> double {
     const auto& d = keyframes[i].depth_m;
     if (d.empty() || !undistorted[i].valid[k]) return 0.0;
@@ -174,7 +192,7 @@ Result<PriorMap> BuildMap(const Camera& camera, const std::vector<MappingKeyfram
         const Eigen::Vector3d p_j(undistorted[j].normalized[k].x() * z,
                                   undistorted[j].normalized[k].y() * z, z);
         Eigen::Vector2d pixel;
-        if (camera.Project(i_from_j * p_j, &pixel) != ProjectionStatus::kSuccessful) continue;
+        if (camera_of(i).Project(i_from_j * p_j, &pixel) != ProjectionStatus::kSuccessful) continue;
         lifted.push_back(static_cast<int>(k));
         predictions.push_back({static_cast<float>(pixel.x()), static_cast<float>(pixel.y()),
                                is_binary ? source.keypoints[k].octave : -1});
@@ -199,7 +217,8 @@ Result<PriorMap> BuildMap(const Camera& camera, const std::vector<MappingKeyfram
         const Eigen::Vector3d line = essential * xj;
         const double norm = line.head<2>().norm();
         if (!(norm > 0)) continue;
-        const double distance_px = std::abs(xi.dot(line)) / norm * 0.5 * (fx + fy);
+        const double distance_px =
+            std::abs(xi.dot(line)) / norm * 0.5 * (camera_of(i).fx() + camera_of(i).fy());
         if (distance_px <= options.epipolar_max_px) sets.Union(offsets[j] + m.query, offsets[i] + m.train);
       }
     }
@@ -277,7 +296,7 @@ Result<PriorMap> BuildMap(const Camera& camera, const std::vector<MappingKeyfram
       obs.point = point_index;
       const Eigen::Vector2d& n = undistorted[o.keyframe].normalized[o.keypoint];
       obs.observation.pixel = Eigen::Vector2d(fx * n.x() + cx, fy * n.y() + cy);
-      obs.observation.sigma_px = options.pixel_sigma_px;
+      obs.observation.sigma_px = options.pixel_sigma_px * fx / camera_of(o.keyframe).fx();
       const double z = depth_of(o.keyframe, o.keypoint);
       if (z > 0) obs.observation.right_u = obs.observation.pixel.x() - fx * options.virtual_baseline_m / z;
       if (obs.observation.right_u < 0 && z > 0) obs.observation.right_u = -1;  // off the image
@@ -307,7 +326,7 @@ Result<PriorMap> BuildMap(const Camera& camera, const std::vector<MappingKeyfram
   metadata.feature_model = first.model;
   metadata.descriptor_type = type;
   metadata.descriptor_dim = dim;
-  metadata.cameras = {camera};
+  metadata.cameras = cameras;
   std::ostringstream build_options;
   build_options << "{\"builder\":\"vloc map build\",\"association_window\":" << options.association_window
                 << ",\"projection_radius_px\":" << options.projection_radius_px
@@ -321,7 +340,7 @@ Result<PriorMap> BuildMap(const Camera& camera, const std::vector<MappingKeyfram
     kf.id = MapKeyframeId(static_cast<uint32_t>(i));
     kf.timestamp_s = keyframes[i].timestamp_s;
     kf.name = keyframes[i].name;
-    kf.camera = 0;
+    kf.camera = keyframes[i].camera;
     kf.cam_from_map = keyframes[i].cam_from_map;
     kf.keypoints = keyframes[i].features.keypoints;
     kf.global_descriptor = ComputeGlobalDescriptor(keyframes[i].features.descriptors, type);

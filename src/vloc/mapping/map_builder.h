@@ -27,8 +27,8 @@
 //      keyframe: a global descriptor (global_descriptor.h).
 //
 // Frames: keyframe poses are cam_from_map (the map frame is the frame of the given poses).
-// Keypoints are pixels of `camera` (any model: they are undistorted to its pinhole part for the
-// geometry). Deterministic: no randomness, single-threaded.
+// Keypoints are pixels of their keyframe's camera (any model: they are undistorted to its pinhole
+// part for the geometry). Deterministic: no randomness, single-threaded.
 
 #include <string>
 #include <vector>
@@ -45,6 +45,7 @@ struct MappingKeyframe {
   double timestamp_s = 0.0;
   std::string name;
   Rigid3d cam_from_map;
+  uint32_t camera = 0;  // index into the cameras given to BuildMap
   FeatureSet features;
   // Empty, or one metric depth (along the camera z axis) per keypoint; <= 0 where unknown.
   std::vector<float> depth_m;
@@ -89,9 +90,14 @@ struct MapBuildStats {
   double refinement_ms = 0.0;
 };
 
-// All keyframes share `camera`; their features must have one descriptor type and width and be
-// named by one model. Failure: kInvalidArgument for bad options, an invalid camera, no
-// keyframes, inconsistent features or a depth vector of the wrong length.
+// Keyframe k was taken by cameras[keyframes[k].camera] (the map keeps the cameras in that
+// order); features must have one descriptor type and width and be named by one model.
+// Failure: kInvalidArgument for bad options, no or an invalid camera, a camera index out of
+// range, no keyframes, inconsistent features or a depth vector of the wrong length.
+Result<PriorMap> BuildMap(const std::vector<Camera>& cameras,
+                          const std::vector<MappingKeyframe>& keyframes,
+                          const MapBuildOptions& options = {}, MapBuildStats* stats = nullptr);
+// All keyframes taken by one camera (their `camera` index must be 0).
 Result<PriorMap> BuildMap(const Camera& camera, const std::vector<MappingKeyframe>& keyframes,
                           const MapBuildOptions& options = {}, MapBuildStats* stats = nullptr);
 

@@ -34,7 +34,9 @@ struct SyntheticScene {
   std::vector<std::vector<int>> truth;
 };
 
-SyntheticScene MakeScene(int num_keyframes, bool with_depth, double pixel_noise, unsigned seed) {
+// Keyframe k is taken by cameras[k % cameras.size()].
+SyntheticScene MakeScene(int num_keyframes, bool with_depth, double pixel_noise, unsigned seed,
+                         const std::vector<Camera>& cameras = {kCamera}) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> uniform(-1.0, 1.0);
   std::normal_distribution<double> noise(0.0, 1.0);
@@ -59,6 +61,8 @@ SyntheticScene MakeScene(int num_keyframes, bool with_depth, double pixel_noise,
     kf.timestamp_s = k;
     kf.name = "frame" + std::to_string(k);
     kf.cam_from_map = world_from_cam.Inverse();
+    kf.camera = static_cast<uint32_t>(k % cameras.size());
+    const Camera& camera = cameras[kf.camera];
     kf.features.model = "synthetic";
     kf.features.descriptor_type = DescriptorType::kFloat;
     std::vector<cv::Mat> rows;
@@ -66,7 +70,7 @@ SyntheticScene MakeScene(int num_keyframes, bool with_depth, double pixel_noise,
     for (size_t p = 0; p < scene.points.size(); ++p) {
       const Eigen::Vector3d in_cam = kf.cam_from_map * scene.points[p];
       Eigen::Vector2d pixel;
-      if (kCamera.Project(in_cam, &pixel) != ProjectionStatus::kSuccessful) continue;
+      if (camera.Project(in_cam, &pixel) != ProjectionStatus::kSuccessful) continue;
       Keypoint kp;
       kp.x = static_cast<float>(pixel.x() + pixel_noise * noise(rng));
       kp.y = static_cast<float>(pixel.y() + pixel_noise * noise(rng));
@@ -137,6 +141,41 @@ TEST(BuildMapTest, MonocularPointsAreAccurate) {
   EXPECT_LT(a.wrong_fraction, 0.02);
   EXPECT_TRUE(map->Validate().ok());
   EXPECT_EQ(stats.points, static_cast<long long>(map->points().size()));
+}
+
+// Photo collections: keyframes of two cameras (another focal length, principal point and
+// distortion), and the smallest case of two views.
+TEST(BuildMapTest, SeveralCamerasAndTwoViews) {
+  auto other = Camera::Create(CameraModelId::kRadTan, 800, 600,
+                              {500, 500, 399.5, 299.5, -0.1, 0.01, 0.0, 0.0});
+  ASSERT_TRUE(other.ok()) << other.status().ToString();
+  const std::vector<Camera> cameras = {kCamera, *other};
+  const SyntheticScene scene = MakeScene(8, /*with_depth=*/false, 0.5, 5, cameras);
+  Result<PriorMap> map = BuildMap(cameras, scene.keyframes);
+  ASSERT_TRUE(map.ok()) << map.status().ToString();
+  const Accuracy a = Evaluate(*map, scene);
+  EXPECT_GT(a.points, 300u);
+  EXPECT_LT(a.rms_m, 0.03);
+  EXPECT_LT(a.wrong_fraction, 0.02);
+  ASSERT_EQ(map->metadata().cameras.size(), 2u);
+  EXPECT_EQ(map->keyframes()[1].camera, 1u);
+  // Two views 2 m apart (one per camera). With views 0.4 m apart every point's position sigma
+  // exceeds max_position_sigma_m and none is kept.
+  SyntheticScene pair_scene;
+  pair_scene.points = scene.points;
+  pair_scene.keyframes = {scene.keyframes[0], scene.keyframes[5]};
+  pair_scene.truth = {scene.truth[0], scene.truth[5]};
+  const std::vector<MappingKeyframe>& two = pair_scene.keyframes;
+  Result<PriorMap> pair = BuildMap(cameras, two);
+  ASSERT_TRUE(pair.ok()) << pair.status().ToString();
+  const Accuracy b = Evaluate(*pair, pair_scene);
+  EXPECT_GT(b.points, 150u);
+  EXPECT_LT(b.rms_m, 0.05);
+  EXPECT_LT(b.wrong_fraction, 0.02);
+  // A camera index beyond the cameras is an error, not a crash.
+  std::vector<MappingKeyframe> broken = two;
+  broken[1].camera = 2;
+  EXPECT_EQ(BuildMap(cameras, broken).status().code(), StatusCode::kInvalidArgument);
 }
 
 TEST(BuildMapTest, DepthPointsAreAccurate) {
