@@ -7,6 +7,17 @@
 namespace vloc::optim {
 namespace {
 
+class AbortCallback final : public ceres::IterationCallback {
+ public:
+  explicit AbortCallback(const std::atomic<bool>* abort) : abort_(abort) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& /*summary*/) override {
+    return abort_->load() ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const std::atomic<bool>* abort_;
+};
+
 struct Parameters {
   std::vector<PoseBlock> poses;
   std::vector<Eigen::Vector3d> points;
@@ -71,6 +82,8 @@ ceres::Solver::Summary SolvePass(const BundleProblem& input, const BundleOptions
   solver_options.max_num_iterations = iterations;
   solver_options.logging_type = ceres::SILENT;
   solver_options.num_threads = options.num_threads;
+  AbortCallback abort(options.abort);
+  if (options.abort != nullptr) solver_options.callbacks.push_back(&abort);
   ceres::Solver::Summary summary;
   ceres::Solve(solver_options, &problem, &summary);
   return summary;
@@ -161,7 +174,8 @@ BundleResult SolveBundle(const BundleProblem& input, const BundleOptions& option
                                     cam_from_odom(o.keyframe) * (odom_from_map * o.point_in_map));
       result.map_observation_inliers[i] = chi2 <= Threshold(options, o.observation) ? 1 : 0;
     }
-    if (options.inlier_iterations > 0) {
+    result.aborted = options.abort != nullptr && options.abort->load();
+    if (options.inlier_iterations > 0 && !result.aborted) {
       const ceres::Solver::Summary summary =
           SolvePass(input, options, /*robust=*/false, options.inlier_iterations,
                     result.observation_inliers, result.map_observation_inliers, &parameters);

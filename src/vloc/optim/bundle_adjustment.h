@@ -17,6 +17,7 @@
 // observations whose chi-square exceeds the 95 % threshold, a second pass on the inliers. With
 // every keyframe fixed it refines points only (paper eq. 4, multi-view depth refinement).
 
+#include <atomic>
 #include <optional>
 #include <vector>
 
@@ -81,6 +82,10 @@ struct BundleOptions {
   int num_threads = 1;
   BundleLinearSolver linear_solver = BundleLinearSolver::kAuto;
   int max_poses_for_dense_schur = 40;
+  // When set and it becomes true (another thread: a new keyframe is waiting), the solve stops
+  // after the current iteration with the estimate so far, and the inlier pass is skipped
+  // (ORB-SLAM's mbAbortBA). Null: never aborts.
+  const std::atomic<bool>* abort = nullptr;
 
   Status Validate() const;
 };
@@ -93,6 +98,7 @@ struct BundleResult {
   std::vector<char> observation_inliers;
   std::vector<char> map_observation_inliers;
   int num_outliers = 0;
+  bool aborted = false;  // options.abort stopped the solve early
   double initial_cost = 0.0;
   double final_cost = 0.0;
 };

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 
 #include "vloc/optim/optim_test_util.h"
@@ -123,6 +124,46 @@ TEST(SolveBundle, PointBehindItsCameraAtTheStartIsAnOutlierNotAFailure) {
   for (size_t kf = 1; kf < world.cam_from_odom.size(); ++kf) {
     EXPECT_LT(TranslationError(result.cam_from_odom[kf], world.cam_from_odom[kf]), 0.02);
   }
+}
+
+// A raised abort flag (a newer keyframe waits) stops the solve after one iteration: the result
+// is usable and flagged, and it has moved less than the full solve.
+TEST(SolveBundle, AbortFlagStopsEarlyWithAUsableResult) {
+  std::mt19937 rng(9);
+  const World world = MakeWorld(rng, 40);
+  const PinholeIntrinsics k = test::TestIntrinsics();
+  BundleProblem problem;
+  problem.intrinsics = k;
+  for (size_t i = 0; i < world.cam_from_odom.size(); ++i) {
+    const Rigid3d start =
+        i == 0 ? world.cam_from_odom[i] : test::Perturb(world.cam_from_odom[i], 0.05, 0.01, rng);
+    problem.keyframes.push_back({start, i == 0});
+  }
+  for (const Eigen::Vector3d& p : world.points_in_odom) problem.points.push_back({p, false});
+  for (size_t kf = 0; kf < world.cam_from_odom.size(); ++kf) {
+    for (size_t i = 0; i < world.points_in_odom.size(); ++i) {
+      const PixelObservation o =
+          test::Observe(k, world.cam_from_odom[kf] * world.points_in_odom[i], 0.3, true, rng);
+      problem.observations.push_back({static_cast<int>(kf), static_cast<int>(i), o});
+    }
+  }
+  const BundleResult full = SolveBundle(problem);
+  std::atomic<bool> abort{true};
+  BundleOptions options;
+  options.abort = &abort;
+  const BundleResult stopped = SolveBundle(problem, options);
+  ASSERT_TRUE(full.success);
+  ASSERT_TRUE(stopped.success);
+  EXPECT_FALSE(full.aborted);
+  EXPECT_TRUE(stopped.aborted);
+  EXPECT_GT(stopped.final_cost + stopped.initial_cost, 0.0);
+  double full_error = 0.0;
+  double stopped_error = 0.0;
+  for (size_t kf = 1; kf < world.cam_from_odom.size(); ++kf) {
+    full_error += TranslationError(full.cam_from_odom[kf], world.cam_from_odom[kf]);
+    stopped_error += TranslationError(stopped.cam_from_odom[kf], world.cam_from_odom[kf]);
+  }
+  EXPECT_LT(full_error, stopped_error) << "the aborted solve ran fewer iterations";
 }
 
 TEST(SolveBundle, AllKeyframesFixedRefinesPointsOnly) {

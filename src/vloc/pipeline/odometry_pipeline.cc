@@ -89,8 +89,9 @@ void OdometryPipeline::MapperLoop() {
       request = std::move(queue_.front());
       queue_.pop_front();
       ++in_process_;
+      abort_bundle_ = !queue_.empty();
     }
-    const tracking::MapperStats stats = mapper_.Process(std::move(request));
+    const tracking::MapperStats stats = mapper_.Process(std::move(request), &abort_bundle_);
     auto snapshot = mapper_.Snapshot();
     {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -125,6 +126,7 @@ Result<FrameOutcome> OdometryPipeline::Process(const Frame& frame) {
       {
         std::lock_guard<std::mutex> lock(mutex_);
         queue_.push_back(std::move(*request));
+        if (in_process_ > 0) abort_bundle_ = true;
       }
       wake_.notify_all();
     }

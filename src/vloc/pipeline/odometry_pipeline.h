@@ -4,7 +4,9 @@
 // tracked on the caller's thread; keyframes go to the local mapper on its own thread through a
 // queue, and the mapper publishes immutable snapshots of the local map that tracking picks up at
 // the next frame. Tracking never waits for the mapper (at most keyframes.max_queue keyframes
-// wait; further keyframe requests are declined by the keyframe decision).
+// wait; further keyframe requests are declined by the keyframe decision). A keyframe that arrives
+// while the mapper runs a local BA stops that BA early (ORB-SLAM's abort flag), so that the mapper
+// keeps up with the newest keyframes.
 //
 // With `threaded = false` the mapper runs inline after every keyframe: deterministic, for tests.
 //
@@ -13,6 +15,7 @@
 // (bundle-adjusted) pose, as ORB-SLAM writes its trajectories; the poses as tracked live are in
 // the FrameOutcome of each Process call.
 
+#include <atomic>
 #include <condition_variable>
 #include <deque>
 #include <memory>
@@ -97,6 +100,7 @@ class OdometryPipeline {
   std::deque<tracking::KeyframeRequest> queue_;
   int in_process_ = 0;
   bool stop_ = false;
+  std::atomic<bool> abort_bundle_{false};  // a keyframe waits: the running local BA stops early
   std::shared_ptr<const tracking::LocalMapSnapshot> snapshot_;
   std::vector<double> mapper_local_ba_ms_;
   std::vector<double> mapper_total_ms_;

@@ -62,7 +62,8 @@ void LocalMapper::Retire(KeyframeId id, bool culled) {
   map_.RemoveKeyframe(id);
 }
 
-MapperStats LocalMapper::Process(KeyframeRequest request) {
+MapperStats LocalMapper::Process(KeyframeRequest request,
+                                 const std::atomic<bool>* abort_bundle) {
   Stopwatch total;
   MapperStats stats;
   if (request.starts_new_map) {
@@ -121,7 +122,7 @@ MapperStats LocalMapper::Process(KeyframeRequest request) {
   if (!request.tracker_chose_new_points) stats.new_points = CreatePoints(*map_.keyframe(id));
   stats.new_observations = AssociateWithNeighbours(id);
   stats.culled_points = CullRecentPoints(id);
-  RunLocalBundle(id, &stats);
+  RunLocalBundle(id, abort_bundle, &stats);
   if (options_.cull_keyframes) stats.culled_keyframes = CullKeyframes(id);
   while (static_cast<int>(map_.keyframes().size()) > options_.max_keyframes) {
     const KeyframeId oldest = map_.keyframes().begin()->first;
@@ -314,7 +315,8 @@ int LocalMapper::CullRecentPoints(KeyframeId id) {
   return culled;
 }
 
-void LocalMapper::RunLocalBundle(KeyframeId id, MapperStats* stats) {
+void LocalMapper::RunLocalBundle(KeyframeId id, const std::atomic<bool>* abort,
+                                 MapperStats* stats) {
   if (map_.keyframes().size() < 2) return;
   Stopwatch watch;
   std::vector<KeyframeId> free_ids = {id};
@@ -380,7 +382,10 @@ void LocalMapper::RunLocalBundle(KeyframeId id, MapperStats* stats) {
   for (const auto& kf : problem.keyframes) any_fixed = any_fixed || kf.fixed;
   // No fixed keyframe (a young map): the oldest of the window pins the gauge.
   if (!any_fixed) problem.keyframes[kf_index.begin()->second].fixed = true;
-  const optim::BundleResult result = optim::SolveBundle(problem, options_.bundle);
+  optim::BundleOptions bundle_options = options_.bundle;
+  bundle_options.abort = abort;
+  const optim::BundleResult result = optim::SolveBundle(problem, bundle_options);
+  stats->bundle_aborted = result.aborted;
   if (result.success) {
     for (const auto& [kid, index] : kf_index) {
       if (!problem.keyframes[index].fixed) {

@@ -20,6 +20,7 @@
 //   6. culling of redundant keyframes (90 % of their points seen by >= 3 other keyframes at the
 //      same or a finer scale), and of keyframes beyond the window size (oldest first).
 
+#include <atomic>
 #include <functional>
 #include <map>
 #include <memory>
@@ -67,6 +68,7 @@ struct MapperStats {
   int culled_keyframes = 0;
   int bundle_outliers = 0;
   double local_ba_ms = 0.0;
+  bool bundle_aborted = false;
   double total_ms = 0.0;
 };
 
@@ -83,7 +85,9 @@ class LocalMapper {
   LocalMapper(const LocalMapperOptions& options, const TrackingCamera& camera,
               std::vector<float> level_scales);
 
-  MapperStats Process(KeyframeRequest request);
+  // `abort_bundle` (may be null): set by another thread when a newer keyframe waits; the local BA
+  // then stops early (the mapper keeps up instead of refining a window that is already old).
+  MapperStats Process(KeyframeRequest request, const std::atomic<bool>* abort_bundle = nullptr);
 
   const LocalMap& map() const { return map_; }
   uint64_t map_epoch() const { return map_epoch_; }
@@ -99,7 +103,7 @@ class LocalMapper {
   Eigen::Vector3d PointInCamera(const MapKeyframe& keyframe, int keypoint) const;
   int AssociateWithNeighbours(KeyframeId keyframe);
   int CullRecentPoints(KeyframeId keyframe);
-  void RunLocalBundle(KeyframeId keyframe, MapperStats* stats);
+  void RunLocalBundle(KeyframeId keyframe, const std::atomic<bool>* abort, MapperStats* stats);
   int CullKeyframes(KeyframeId keyframe);
   void Retire(KeyframeId keyframe, bool culled);
 
