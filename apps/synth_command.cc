@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <sstream>
@@ -62,7 +63,7 @@ Status RunSynth(const SynthArgs& args) {
 
 // The check's matcher for one feature: its extractor on both images, then mutual nearest
 // neighbours with the ratio test (matching/descriptor_matcher.h).
-Result<synth::PairMatcher> MakePairMatcher(const SynthArgs& args, const std::string& name) {
+Result<synth::CheckFeature> MakeCheckFeature(const SynthArgs& args, const std::string& name) {
   ExtractorFlags flags;
   flags.name = name;
   flags.backend = args.backend;
@@ -80,7 +81,17 @@ Result<synth::PairMatcher> MakePairMatcher(const SynthArgs& args, const std::str
   }
   match_options.mutual = true;
   VLOC_RETURN_IF_ERROR(match_options.Validate());
-  return synth::PairMatcher(
+  synth::CheckFeature feature;
+  feature.name = name;
+  char description[160];
+  std::snprintf(description, sizeof(description), "%d keypoints, mutual nearest neighbours%s%s",
+                args.max_keypoints,
+                match_options.ratio < 1 ? (", ratio " + std::to_string(match_options.ratio).substr(0, 4)).c_str() : "",
+                std::isfinite(match_options.max_distance)
+                    ? (", distance <= " + std::to_string(match_options.max_distance).substr(0, 4)).c_str()
+                    : "");
+  feature.matching = description;
+  feature.matcher = synth::PairMatcher(
       [extract, match_options](const cv::Mat& a, const cv::Mat& b)
           -> Result<std::vector<synth::PointMatch>> {
         VLOC_ASSIGN_OR_RETURN(const FeatureSet fa, extract(a));
@@ -95,6 +106,7 @@ Result<synth::PairMatcher> MakePairMatcher(const SynthArgs& args, const std::str
         }
         return points;
       });
+  return feature;
 }
 
 Status RunCheck(const SynthArgs& args) {
@@ -102,8 +114,8 @@ Status RunCheck(const SynthArgs& args) {
   options.max_pairs_per_session = args.check_pairs;
   std::vector<synth::CheckFeature> features;
   for (const std::string& name : SplitFields(args.check_models, ",")) {
-    VLOC_ASSIGN_OR_RETURN(synth::PairMatcher matcher, MakePairMatcher(args, name));
-    features.push_back({name, std::move(matcher)});
+    VLOC_ASSIGN_OR_RETURN(synth::CheckFeature feature, MakeCheckFeature(args, name));
+    features.push_back(std::move(feature));
   }
   if (features.empty()) return InvalidArgument("synth check: --model names no feature");
   VLOC_ASSIGN_OR_RETURN(const synth::CheckReport report,

@@ -107,6 +107,7 @@ Result<CheckReport> CheckDifficulty(const std::string& dir, const CheckOptions& 
   for (const CheckFeature& feature : features) {
     report.features.emplace_back();
     report.features.back().feature = feature.name;
+    report.features.back().matching = feature.matching;
     report.features.back().same_condition.session = options.map_session + " (same condition)";
   }
   // Every feature sees the same pairs.
@@ -180,8 +181,10 @@ Result<CheckReport> CheckDifficulty(const std::string& dir, const CheckOptions& 
 std::string FormatCheckReport(const CheckReport& report) {
   std::ostringstream out;
   char line[256];
-  out << "correct = true reprojection within 3 px; matching: mutual nearest neighbour + ratio test;\n"
-         "medians over frame pairs\n";
+  out << "correct = true reprojection within 3 px; medians over frame pairs\n";
+  for (const FeatureDifficulty& fd : report.features) {
+    if (!fd.matching.empty()) out << fd.feature << ": " << fd.matching << "\n";
+  }
   std::snprintf(line, sizeof(line), "%-8s %-22s %6s %10s %10s %10s\n", "feature", "session", "pairs",
                 "correct", "matches", "% of same");
   out << line;

@@ -34,6 +34,7 @@ using PairMatcher =
 struct CheckFeature {
   std::string name;  // for the report: "orb", "xfeat", ...
   PairMatcher matcher;
+  std::string matching;  // for the report: how `matcher` matches, e.g. "mutual NN, ratio 0.8"
 };
 
 struct CheckOptions {
@@ -54,6 +55,7 @@ struct SessionDifficulty {
 
 struct FeatureDifficulty {
   std::string feature;
+  std::string matching;
   SessionDifficulty same_condition;
   std::vector<SessionDifficulty> cross_condition;
   double median_cross_ratio = 0.0;    // median over sessions of ratio_to_same

@@ -289,7 +289,7 @@ TEST(SynthCheck, CountsCorrectMatchesWithinAndAcrossConditions) {
   CheckOptions check;
   check.max_pairs_per_session = 2;
   const auto report =
-      CheckDifficulty(dir, check, {{"orb", OrbMatcher()}, {"shifted", OrbMatcher(8.0)}});
+      CheckDifficulty(dir, check, {{"orb", OrbMatcher(), "mutual NN, ratio 0.8"}, {"shifted", OrbMatcher(8.0), "orb, moved by 8 px"}});
   ASSERT_TRUE(report.ok()) << report.status().ToString();
   ASSERT_EQ(report->features.size(), 2u);
   const FeatureDifficulty& orb = report->features[0];
@@ -308,10 +308,10 @@ TEST(SynthCheck, CountsCorrectMatchesWithinAndAcrossConditions) {
   EXPECT_LT(shifted.same_condition.median_correct, 0.1 * orb.same_condition.median_correct);
   EXPECT_NE(FormatCheckReport(*report).find("night"), std::string::npos);
 
-  EXPECT_EQ(CheckDifficulty(JoinPath(dir, "day"), check, {{"orb", OrbMatcher()}}).status().code(),
+  EXPECT_EQ(CheckDifficulty(JoinPath(dir, "day"), check, {{"orb", OrbMatcher(), "mutual NN, ratio 0.8"}}).status().code(),
             StatusCode::kNotFound);
   check.map_session = "dusk";
-  EXPECT_EQ(CheckDifficulty(dir, check, {{"orb", OrbMatcher()}}).status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(CheckDifficulty(dir, check, {{"orb", OrbMatcher(), "mutual NN, ratio 0.8"}}).status().code(), StatusCode::kNotFound);
   EXPECT_EQ(CheckDifficulty(dir, check, {}).status().code(), StatusCode::kInvalidArgument);
 }
 
