@@ -69,6 +69,7 @@ Status ReadOdometryConfig(ConfigFile* config, const std::string& name, OdometryO
   mapper.Read("max_keyframes", &m.max_keyframes);
   mapper.Read("max_fixed_keyframes", &m.max_fixed_keyframes);
   mapper.Read("cull_keyframes", &m.cull_keyframes);
+  mapper.Read("abort_bundle_for_new_keyframe", &m.abort_bundle_for_new_keyframe);
   mapper.Read("redundant_fraction", &m.redundant_fraction);
   ConfigSection bundle = mapper.Section("bundle");
   bundle.Read("robust_iterations", &m.bundle.robust_iterations);

@@ -18,7 +18,7 @@
 //             close_untracked_min, max_queue
 //   mapper:   min_new_points, covisible_keyframes, min_shared_points, search_radius_px,
 //             max_descriptor_bits, fuse_duplicates, max_keyframes, max_fixed_keyframes,
-//             cull_keyframes,
+//             cull_keyframes, abort_bundle_for_new_keyframe,
 //             redundant_fraction,
 //             bundle: {robust_iterations, inlier_iterations, chi2_mono, chi2_stereo}
 //

@@ -91,7 +91,9 @@ void OdometryPipeline::MapperLoop() {
       ++in_process_;
       abort_bundle_ = !queue_.empty();
     }
-    const tracking::MapperStats stats = mapper_.Process(std::move(request), &abort_bundle_);
+    const tracking::MapperStats stats = mapper_.Process(
+        std::move(request),
+        options_.mapper.abort_bundle_for_new_keyframe ? &abort_bundle_ : nullptr);
     auto snapshot = mapper_.Snapshot();
     {
       std::lock_guard<std::mutex> lock(mutex_);

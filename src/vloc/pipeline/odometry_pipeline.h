@@ -4,9 +4,9 @@
 // tracked on the caller's thread; keyframes go to the local mapper on its own thread through a
 // queue, and the mapper publishes immutable snapshots of the local map that tracking picks up at
 // the next frame. Tracking never waits for the mapper (at most keyframes.max_queue keyframes
-// wait; further keyframe requests are declined by the keyframe decision). A keyframe that arrives
-// while the mapper runs a local BA stops that BA early (ORB-SLAM's abort flag), so that the mapper
-// keeps up with the newest keyframes.
+// wait; further keyframe requests are declined by the keyframe decision). With
+// mapper.abort_bundle_for_new_keyframe a keyframe that arrives while the mapper runs a local BA
+// stops that BA early (ORB-SLAM's abort flag).
 //
 // With `threaded = false` the mapper runs inline after every keyframe: deterministic, for tests.
 //

@@ -56,6 +56,10 @@ struct LocalMapperOptions {
   int max_keyframes = 200;        // window of the local map; older keyframes leave it
   int max_fixed_keyframes = 10;   // fixed keyframes of the local BA (those sharing most points)
   bool cull_keyframes = true;
+  // Threaded pipeline: a keyframe arriving during a local BA stops it early (ORB-SLAM's abort
+  // flag). Off by default: on the test world (a keyframe nearly every frame) the BA then hardly
+  // ever finishes and the drift grows (ATE 0.06 -> 0.18 m), and on fr1_rpy it did not help.
+  bool abort_bundle_for_new_keyframe = false;
   double redundant_fraction = 0.9;
   optim::BundleOptions bundle;
   Status Validate() const;
