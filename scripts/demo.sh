@@ -2,7 +2,7 @@
 # The demo: sets up and builds vloc (scripts/setup.sh), then runs its main job on built-in data and
 # writes everything a person would look at into out/demo/ (or $VLOC_DEMO_OUT):
 #   1. renders the synthetic garage world in day and night conditions, with exact ground truth;
-#   2. measures how hard matching across those conditions is for ORB (the paper's Fig. 1);
+#   2. measures how hard matching across those conditions is for ORB and XFeat (the paper's Fig. 1);
 #   3. runs ORB visual odometry on real TUM RGB-D data (when ../shared is there) and evaluates it
 #      against the ground truth, with plots;
 #   4. builds a prior map of learned features from the day session and reports its size;
@@ -22,8 +22,12 @@ step() { printf '\n== %s\n' "$*"; }
 step "1. Rendering the synthetic world (day, night; 60 frames each) into $out/world"
 "$vloc" synth --preset small --frames 60 --sessions day,night --out "$out/world"
 
-step "2. How well ORB matches within and across conditions"
-"$vloc" synth check "$out/world"
+step "2. How well ORB (and XFeat) match within and across conditions"
+if [[ -f "$models/xfeat.onnx" ]]; then
+  "$vloc" synth check "$out/world" --model orb,xfeat --model-dir "$models"
+else
+  "$vloc" synth check "$out/world"
+fi
 
 if [[ -d "$data/tum_rgbd_fr1_rpy" ]]; then
   step "3. ORB RGB-D odometry on TUM fr1_rpy (real images, fast rotation), scored against ground truth"
