@@ -22,3 +22,5 @@ build:
   virtual_baseline_m: 0.08
   max_position_sigma_m: 0.1
   max_depth_m: 40
+  subpixel_refinement: true
+  subpixel: {half_window: 5, search_px: 3, iterations: 10, min_score: 0.8, min_stddev: 4}

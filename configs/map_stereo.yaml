@@ -9,7 +9,8 @@ keyframes:
   max_pose_time_difference_s: 0.02
 stereo:
   method: patch                 # ZNCC along the row, sub-pixel (or: descriptor)
-  patch: {half_window: 5, min_score: 0.85, uniqueness_margin: 0.05, min_stddev: 4, min_depth_m: 0.3}
+  patch: {half_window: 5, min_score: 0.85, uniqueness_margin: 0.05, min_stddev: 4, min_depth_m: 0.3,
+          refine: true}          # Gauss-Newton patch alignment after the ZNCC parabola
 build:
   association_window: 6         # earlier keyframes each keyframe is matched against
   projection_radius_px: 10
@@ -22,3 +23,8 @@ build:
   pixel_sigma_px: 1
   max_position_sigma_m: 0.1     # 0.05: ~3x fewer, more accurate points; 0: keep all
   max_depth_m: 40
+  # Align each track's observations to its middle one (11x11 ZNCC search +-3 px, then
+  # Gauss-Newton); tracks whose observations do not align lose them. Test world (XFeat, 200 kf):
+  # RMS to surface 7.4 -> 4.0 cm, median 2.4 -> 1.4 cm, but 17 -> 6.6 points per keyframe.
+  subpixel_refinement: true
+  subpixel: {half_window: 5, search_px: 3, iterations: 10, min_score: 0.8, min_stddev: 4}

@@ -2,12 +2,12 @@
 # COLMAP sparse-model reading for import.
 vloc_add_library(mapping
   SOURCES colmap_model.cc global_descriptor.cc keyframe_depth.cc map_build_config.cc map_builder.cc
-          patch_stereo.cc sequence_mapper.cc
+          patch_stereo.cc sequence_mapper.cc subpixel_refine.cc
   PUBLIC_DEPS vloc::map vloc::dataset vloc::features vloc::camera vloc::geometry vloc::util opencv_core Eigen3::Eigen
   PRIVATE_DEPS vloc::matching vloc::optim opencv_imgproc)
 
 vloc_add_test(NAME vloc_mapping_test
-  SOURCES mapping_test.cc map_build_config_test.cc patch_stereo_test.cc
+  SOURCES mapping_test.cc map_build_config_test.cc patch_stereo_test.cc subpixel_refine_test.cc
   DEPS vloc::mapping vloc::map vloc::testing opencv_imgproc)
 
 # Accuracy of a map built on the synthetic world against its exact geometry (a measurement tool).

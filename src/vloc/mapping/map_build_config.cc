@@ -30,6 +30,7 @@ Status ReadSequenceMapOptions(ConfigFile& config, SequenceMapOptions* options) {
   p.Read("min_score", &patch.min_score);
   p.Read("uniqueness_margin", &patch.uniqueness_margin);
   p.Read("min_stddev", &patch.min_stddev);
+  p.Read("refine", &patch.refine);
   StereoDepthOptions& stereo = options->stereo;
   s.Read("row_tolerance_px", &stereo.row_tolerance_px);
   s.Read("min_disparity_px", &stereo.min_disparity_px);
@@ -56,6 +57,13 @@ Status ReadSequenceMapOptions(ConfigFile& config, SequenceMapOptions* options) {
   b.Read("max_depth_m", &build.max_depth_m);
   b.Read("max_position_sigma_m", &build.max_position_sigma_m);
   b.Read("refine_points", &build.refine_points);
+  b.Read("subpixel_refinement", &build.subpixel_refinement);
+  ConfigSection sp = b.Section("subpixel");
+  sp.Read("half_window", &build.subpixel.half_window);
+  sp.Read("search_px", &build.subpixel.search_px);
+  sp.Read("iterations", &build.subpixel.iterations);
+  sp.Read("min_score", &build.subpixel.min_score);
+  sp.Read("min_stddev", &build.subpixel.min_stddev);
 
   VLOC_RETURN_IF_ERROR(config.Finish());
   return options->Validate();

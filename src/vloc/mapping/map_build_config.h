@@ -7,13 +7,15 @@
 //   keyframes: {distance_m, angle_deg, max_count, max_pose_time_difference_s}
 //   stereo:    {method: patch | descriptor,
 //               patch: {half_window, min_disparity_px, min_depth_m, min_score, uniqueness_margin,
-//                       min_stddev},
+//                       min_stddev, refine},
 //               (descriptor method:) row_tolerance_px, min_disparity_px, min_depth_m, ratio,
 //               max_float_distance, max_binary_distance}
 //   build:     {association_window, projection_radius_px, ratio, max_float_distance,
 //               max_binary_distance, epipolar_max_px, epipolar_matching_with_depth, min_views,
 //               min_redundancy_with_depth, min_parallax_deg, max_reprojection_error_px, pixel_sigma_px,
-//               virtual_baseline_m, max_depth_m, max_position_sigma_m, refine_points}
+//               virtual_baseline_m, max_depth_m, max_position_sigma_m, refine_points,
+//               subpixel_refinement,
+//               subpixel: {half_window, search_px, iterations, min_score, min_stddev}}
 //
 // Failure: the config's one-line errors (file, line, key), unknown keys included, and the
 // options' Validate() message.

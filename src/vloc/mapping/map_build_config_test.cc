@@ -12,7 +12,8 @@ TEST(MapBuildConfigTest, ReadsKeysAndKeepsDefaults) {
   auto config = ConfigFile::Parse(
       "keyframes: {distance_m: 0.5, max_count: 40}\n"
       "stereo: {method: descriptor, patch: {min_score: 0.9}}\n"
-      "build: {min_views: 3, max_position_sigma_m: 0.02, epipolar_matching_with_depth: false}\n",
+      "build: {min_views: 3, max_position_sigma_m: 0.02, epipolar_matching_with_depth: false,\n"
+      "        subpixel_refinement: false, subpixel: {search_px: 4, min_score: 0.7}}\n",
       "map.yaml");
   ASSERT_TRUE(config.ok()) << config.status().ToString();
   SequenceMapOptions options;
@@ -25,6 +26,10 @@ TEST(MapBuildConfigTest, ReadsKeysAndKeepsDefaults) {
   EXPECT_EQ(options.build.min_views, 3);
   EXPECT_DOUBLE_EQ(options.build.max_position_sigma_m, 0.02);
   EXPECT_FALSE(options.build.epipolar_matching_with_depth);
+  EXPECT_FALSE(options.build.subpixel_refinement);
+  EXPECT_EQ(options.build.subpixel.search_px, 4);
+  EXPECT_FLOAT_EQ(options.build.subpixel.min_score, 0.7F);
+  EXPECT_EQ(options.build.subpixel.half_window, SubpixelOptions().half_window);
 }
 
 TEST(MapBuildConfigTest, UnknownKeysBadValuesAndInvalidOptionsAreOneLineErrors) {
@@ -35,7 +40,9 @@ TEST(MapBuildConfigTest, UnknownKeysBadValuesAndInvalidOptionsAreOneLineErrors) 
   for (const Case& c : {Case{"build: {min_view: 3}\n", "build.min_view"},
                         Case{"build: {min_views: three}\n", "build.min_views"},
                         Case{"stereo: {method: sgm}\n", "stereo.method"},
-                        Case{"build: {min_views: 1}\n", "min_views"}}) {
+                        Case{"build: {min_views: 1}\n", "min_views"},
+                        Case{"build: {subpixel: {search_px: 0}}\n", "search_px"},
+                        Case{"build: {subpixel: {radius: 2}}\n", "build.subpixel.radius"}}) {
     auto config = ConfigFile::Parse(c.text, "map.yaml");
     ASSERT_TRUE(config.ok()) << c.text;
     SequenceMapOptions options;
@@ -60,6 +67,10 @@ TEST(MapBuildConfigTest, ShippedConfigsAreTheDefaults) {
     EXPECT_EQ(options.build.min_redundancy_with_depth, defaults.build.min_redundancy_with_depth) << name;
     EXPECT_DOUBLE_EQ(options.build.max_position_sigma_m, defaults.build.max_position_sigma_m) << name;
     EXPECT_DOUBLE_EQ(options.keyframe_distance_m, defaults.keyframe_distance_m) << name;
+    EXPECT_EQ(options.build.subpixel_refinement, defaults.build.subpixel_refinement) << name;
+    EXPECT_EQ(options.build.subpixel.search_px, defaults.build.subpixel.search_px) << name;
+    EXPECT_FLOAT_EQ(options.build.subpixel.min_score, defaults.build.subpixel.min_score) << name;
+    EXPECT_EQ(options.patch_stereo.refine, defaults.patch_stereo.refine) << name;
   }
 }
 

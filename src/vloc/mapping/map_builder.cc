@@ -5,6 +5,7 @@
 #include <Eigen/Eigenvalues>
 #include <numeric>
 #include <sstream>
+#include <opencv2/imgproc.hpp>
 #include <unordered_map>
 
 #include "vloc/geometry/triangulation.h"
@@ -94,7 +95,7 @@ Status MapBuildOptions::Validate() const {
     return InvalidArgument("map build: min_redundancy_with_depth must be >= 0");
   if (!(max_position_sigma_m >= 0))
     return InvalidArgument("map build: max_position_sigma_m must be >= 0");
-  return Status::Ok();
+  return subpixel.Validate();
 }
 
 Result<PriorMap> BuildMap(const Camera& camera, const std::vector<MappingKeyframe>& keyframes,
@@ -134,6 +135,10 @@ Result<PriorMap> BuildMap(const std::vector<Camera>& cameras,
     if (!kf.depth_m.empty() && kf.depth_m.size() != f.size()) {
       return InvalidArgument("map build: keyframe " + std::to_string(i) +
                              ": depth_m must be empty or have one value per keypoint");
+    }
+    if (!kf.image.empty() && (kf.image.depth() != CV_8U || (kf.image.channels() != 1 && kf.image.channels() != 3))) {
+      return InvalidArgument("map build: keyframe " + std::to_string(i) + " (" + kf.name +
+                             "): image must be 8-bit with 1 or 3 channels");
     }
     offsets[i + 1] = offsets[i] + f.size();
   }
@@ -248,8 +253,61 @@ Result<PriorMap> BuildMap(const std::vector<Camera>& cameras,
     }
     if (static_cast<int>(track.size()) >= options.min_views) tracks.push_back(std::move(track));
   }
-  st.tracks = static_cast<long long>(tracks.size());
   st.association_ms = association_clock.ElapsedMs();
+
+  // 1b. Sub-pixel alignment of every observation to its track's reference observation.
+  std::vector<std::vector<Keypoint>> keypoints_out(keyframes.size());
+  for (size_t i = 0; i < keyframes.size(); ++i) keypoints_out[i] = keyframes[i].features.keypoints;
+  if (options.subpixel_refinement) {
+    Stopwatch subpixel_clock;
+    std::vector<cv::Mat> gray(keyframes.size());
+    for (size_t i = 0; i < keyframes.size(); ++i) {
+      const cv::Mat& image = keyframes[i].image;
+      if (image.channels() == 3) {
+        cv::cvtColor(image, gray[i], cv::COLOR_BGR2GRAY);
+      } else {
+        gray[i] = image;
+      }
+    }
+    std::vector<std::vector<Observation>> aligned_tracks;
+    aligned_tracks.reserve(tracks.size());
+    for (std::vector<Observation>& track : tracks) {
+      const Observation ref = track[track.size() / 2];
+      if (gray[ref.keyframe].empty()) {
+        aligned_tracks.push_back(std::move(track));
+        continue;
+      }
+      const Keypoint& rk = keyframes[ref.keyframe].features.keypoints[ref.keypoint];
+      std::vector<Observation> kept;
+      for (const Observation& o : track) {
+        if (o.keyframe == ref.keyframe || gray[o.keyframe].empty()) {
+          kept.push_back(o);
+          continue;
+        }
+        Keypoint& k = keypoints_out[o.keyframe][o.keypoint];
+        const SubpixelAlignment a = AlignPatch(gray[ref.keyframe], cv::Point2d(rk.x, rk.y), gray[o.keyframe],
+                                               cv::Point2d(k.x, k.y), options.subpixel);
+        if (!a.ok) {
+          ++st.subpixel_rejected;
+          continue;
+        }
+        const Eigen::Vector3d ray = camera_of(o.keyframe).Unproject(Eigen::Vector2d(a.position_px.x, a.position_px.y));
+        if (!(ray.z() > 1e-6 && ray.allFinite())) {
+          ++st.subpixel_rejected;
+          continue;
+        }
+        undistorted[o.keyframe].normalized[o.keypoint] = ray.head<2>() / ray.z();
+        k.x = static_cast<float>(a.position_px.x);
+        k.y = static_cast<float>(a.position_px.y);
+        ++st.subpixel_aligned;
+        kept.push_back(o);
+      }
+      if (static_cast<int>(kept.size()) >= options.min_views) aligned_tracks.push_back(std::move(kept));
+    }
+    tracks = std::move(aligned_tracks);
+    st.subpixel_ms = subpixel_clock.ElapsedMs();
+  }
+  st.tracks = static_cast<long long>(tracks.size());
 
   // 2. Triangulation.
   Stopwatch triangulation_clock;
@@ -342,7 +400,7 @@ Result<PriorMap> BuildMap(const std::vector<Camera>& cameras,
     kf.name = keyframes[i].name;
     kf.camera = keyframes[i].camera;
     kf.cam_from_map = keyframes[i].cam_from_map;
-    kf.keypoints = keyframes[i].features.keypoints;
+    kf.keypoints = std::move(keypoints_out[i]);
     kf.global_descriptor = ComputeGlobalDescriptor(keyframes[i].features.descriptors, type);
     VLOC_RETURN_IF_ERROR(map.AddKeyframe(std::move(kf)));
   }

@@ -14,6 +14,14 @@
 //        `epipolar_matching_with_depth` is off) the one of the keypoints without a depth.
 //      Matches are merged into tracks (union-find); a track that holds two keypoints of one
 //      keyframe keeps neither of them.
+//   1b. With `subpixel_refinement` and keyframe images: every observation of a track is aligned
+//      to the track's reference observation (the middle one in keyframe order, so the views
+//      differ least from it) by patch correlation (subpixel_refine.h); observations that do not
+//      align are dropped from the track, and so are all but the reference when the reference
+//      patch has no texture (kept unrefined, such tracks made the test world's map worse: RMS
+//      6.2 instead of 4.0 cm). XFeat keypoints are whole pixels that jitter 1-2 px
+//      between views; aligned, every observation sees the reference's surface point. The map's
+//      keyframes keep the refined keypoint positions.
 //   2. Every track seen by >= `min_views` keyframes is triangulated (geometry/triangulation.h,
 //      linear over all views, with parallax and ray-error checks), then refined with every pose
 //      fixed (optim::SolveBundle, robust, paper eq. 4); observations with a depth enter as stereo
@@ -37,6 +45,7 @@
 #include "vloc/features/types.h"
 #include "vloc/geometry/rigid3d.h"
 #include "vloc/map/prior_map.h"
+#include "vloc/mapping/subpixel_refine.h"
 #include "vloc/util/status.h"
 
 namespace vloc {
@@ -49,6 +58,9 @@ struct MappingKeyframe {
   FeatureSet features;
   // Empty, or one metric depth (along the camera z axis) per keypoint; <= 0 where unknown.
   std::vector<float> depth_m;
+  // Empty, or the 8-bit image (1 or 3 channels) the keypoints were detected in: needed for
+  // sub-pixel refinement, which skips observations of keyframes without one.
+  cv::Mat image;
 };
 
 struct MapBuildOptions {
@@ -76,16 +88,22 @@ struct MapBuildOptions {
   // pixel_sigma_px, poses exact) exceeds this are dropped; 0 keeps all.
   double max_position_sigma_m = 0.1;
   bool refine_points = true;
+  // Step 1b (sub-pixel alignment of track observations to a reference, needs images).
+  bool subpixel_refinement = true;
+  SubpixelOptions subpixel;
   Status Validate() const;
 };
 
 struct MapBuildStats {
   int keyframes = 0;
-  long long tracks = 0;             // associated tracks before triangulation
+  long long tracks = 0;             // associated tracks before triangulation (after step 1b)
   long long triangulated = 0;       // passed triangulation checks
   long long points = 0;             // kept after refinement and filtering
   long long observations = 0;
+  long long subpixel_aligned = 0;   // observations moved to their reference (step 1b)
+  long long subpixel_rejected = 0;  // observations dropped because they did not align
   double association_ms = 0.0;
+  double subpixel_ms = 0.0;
   double triangulation_ms = 0.0;
   double refinement_ms = 0.0;
 };

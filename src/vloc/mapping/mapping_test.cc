@@ -239,6 +239,14 @@ TEST(BuildMapTest, RejectsBadInput) {
   MapBuildOptions options;
   options.min_views = 1;
   EXPECT_FALSE(options.Validate().ok());
+  options = MapBuildOptions();
+  options.subpixel.half_window = 0;
+  EXPECT_FALSE(options.Validate().ok());
+  scene = MakeScene(3, false, 0.5, 6);
+  scene.keyframes[2].image = cv::Mat(480, 640, CV_16UC1, cv::Scalar(0));
+  const Status wrong_image = BuildMap(kCamera, scene.keyframes).status();
+  EXPECT_NE(wrong_image.message().find("keyframe 2"), std::string::npos) << wrong_image.ToString();
+  EXPECT_NE(wrong_image.message().find("image"), std::string::npos) << wrong_image.ToString();
 }
 
 TEST(KeyframeSelectionTest, DistanceAndAngle) {

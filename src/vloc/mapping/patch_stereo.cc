@@ -1,5 +1,7 @@
 #include "vloc/mapping/patch_stereo.h"
 
+#include "vloc/mapping/subpixel_refine.h"
+
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -42,6 +44,16 @@ Result<std::vector<float>> PatchStereoDepth(const cv::Mat& left, const cv::Mat& 
   }
   if (!(fx > 0 && baseline_m > 0)) return InvalidArgument("patch stereo: fx and baseline must be > 0");
   const cv::Mat l = ToGrayFloat(left), r = ToGrayFloat(right);
+  cv::Mat l8, r8;
+  if (options.refine) {
+    l.convertTo(l8, CV_8U);
+    r.convertTo(r8, CV_8U);
+  }
+  SubpixelOptions align;
+  align.half_window = options.half_window;
+  align.search_px = 1;
+  align.min_score = options.min_score;
+  align.min_stddev = options.min_stddev;
   const int w = options.half_window, n = (2 * w + 1) * (2 * w + 1);
   const int d_min = std::max(1, static_cast<int>(std::ceil(options.min_disparity_px)));
   const int d_max_range = static_cast<int>(fx * baseline_m / options.min_depth_m);
@@ -96,7 +108,13 @@ Result<std::vector<float>> PatchStereoDepth(const cv::Mat& left, const cv::Mat& 
     const double curvature = s0 - 2 * s1 + s2;
     const double offset = curvature < 0 ? std::clamp(0.5 * (s0 - s2) / curvature, -0.5, 0.5) : 0.0;
     // The patch sits at the rounded pixel; the keypoint's own sub-pixel offset moves both images.
-    const double disparity = best + offset;
+    double disparity = best + offset;
+    if (options.refine) {
+      const SubpixelAlignment a = AlignPatch(l8, cv::Point2d(u, v), r8, cv::Point2d(u - std::lround(disparity), v), align);
+      if (!a.ok || std::abs(a.position_px.y - v) > 0.5 || std::abs(u - a.position_px.x - disparity) > 1.0) continue;
+      disparity = u - a.position_px.x;
+      if (!(disparity >= d_min)) continue;
+    }
     depth[k] = static_cast<float>(fx * baseline_m / disparity);
   }
   return depth;

@@ -15,6 +15,8 @@
 // Compared with matching independently detected right keypoints (keyframe_depth.h StereoDepth),
 // this does not inherit the detector's jitter of about a pixel in each image: on the synthetic
 // world the disparity error drops from ~1-2 px to a few tenths.
+// With `refine`, the disparity is taken from a Gauss-Newton patch alignment started at the
+// parabola's result instead (see the option).
 
 #include <opencv2/core.hpp>
 #include <vector>
@@ -31,6 +33,11 @@ struct PatchStereoOptions {
   float min_score = 0.85F;
   float uniqueness_margin = 0.05F;
   float min_stddev = 4.0F;  // grey levels (0..255)
+  // After the parabola, align the left patch in the right image by Gauss-Newton (translation,
+  // gain and bias; subpixel_refine.h AlignPatch) and take its x as the right position; the
+  // parabola through ZNCC scores is biased towards whole pixels ("pixel locking"). Depths whose
+  // alignment fails or leaves the row by more than half a pixel are rejected.
+  bool refine = true;
   Status Validate() const;
 };
 

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <opencv2/imgproc.hpp>
+
 #include "vloc/util/timer.h"
 
 namespace vloc {
@@ -82,6 +84,13 @@ Result<PriorMap> BuildMapFromSequence(const Sequence& sequence, const Trajectory
     if (slash != std::string::npos) kf.name = kf.name.substr(slash + 1);
     kf.cam_from_map = world_from_cam[i]->Inverse();
     VLOC_ASSIGN_OR_RETURN(kf.features, extract(frame.left));
+    if (options.build.subpixel_refinement) {
+      if (frame.left.channels() == 3) {
+        cv::cvtColor(frame.left, kf.image, cv::COLOR_BGR2GRAY);  // a third of the memory
+      } else {
+        kf.image = frame.left;
+      }
+    }
     if (sequence.sensor() == SensorType::kStereo && !frame.right.empty() &&
         options.stereo_method == StereoMethod::kPatch) {
       VLOC_ASSIGN_OR_RETURN(kf.depth_m, PatchStereoDepth(frame.left, frame.right, kf.features.keypoints,
