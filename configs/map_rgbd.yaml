@@ -22,5 +22,7 @@ build:
   virtual_baseline_m: 0.08
   max_position_sigma_m: 0.1
   max_depth_m: 40
-  subpixel_refinement: true
+  # Off for RGB-D: on fr1_rpy it keeps 12.4 instead of 17.6 points per keyframe, and there the
+  # 2-3 px pose error, not the keypoints' 1-2 px jitter, limits the points.
+  subpixel_refinement: false
   subpixel: {half_window: 5, search_px: 3, iterations: 10, min_score: 0.8, min_stddev: 4}

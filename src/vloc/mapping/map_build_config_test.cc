@@ -67,7 +67,8 @@ TEST(MapBuildConfigTest, ShippedConfigsAreTheDefaults) {
     EXPECT_EQ(options.build.min_redundancy_with_depth, defaults.build.min_redundancy_with_depth) << name;
     EXPECT_DOUBLE_EQ(options.build.max_position_sigma_m, defaults.build.max_position_sigma_m) << name;
     EXPECT_DOUBLE_EQ(options.keyframe_distance_m, defaults.keyframe_distance_m) << name;
-    EXPECT_EQ(options.build.subpixel_refinement, defaults.build.subpixel_refinement) << name;
+    // RGB-D turns the refinement off (see the file), stereo states the default.
+    EXPECT_EQ(options.build.subpixel_refinement, std::string(name) == "map_stereo.yaml") << name;
     EXPECT_EQ(options.build.subpixel.search_px, defaults.build.subpixel.search_px) << name;
     EXPECT_FLOAT_EQ(options.build.subpixel.min_score, defaults.build.subpixel.min_score) << name;
     EXPECT_EQ(options.patch_stereo.refine, defaults.patch_stereo.refine) << name;
