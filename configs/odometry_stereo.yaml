@@ -7,6 +7,7 @@ frame:
   scale_factor: 1.2
   num_levels: 8
   close_depth_baselines: 40     # "close" points: depth <= 40 baselines
+  parallel_stereo_extraction: true  # the right image's ORB on a second thread
 tracker:
   last_frame_radius_px: 7       # octave-0 search radius around the constant-velocity prediction
   local_map_radius_px: 4

@@ -19,6 +19,7 @@ Status ReadOdometryConfig(ConfigFile* config, const std::string& name, OdometryO
   frame.Read("min_depth_m", &f.min_depth_m);
   frame.Read("max_depth_m", &f.max_depth_m);
   frame.Read("stereo_max_hamming_bits", &f.stereo.max_hamming_bits);
+  frame.Read("parallel_stereo_extraction", &f.parallel_stereo_extraction);
 
   ConfigSection tracker = config->Section("tracker");
   tracking::OdometryTrackerOptions& o = options->tracker;

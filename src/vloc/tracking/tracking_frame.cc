@@ -1,5 +1,7 @@
 #include "vloc/tracking/tracking_frame.h"
 
+#include <future>
+
 #include <opencv2/imgproc.hpp>
 
 #include <string>
@@ -105,23 +107,32 @@ Result<TrackingFrame> FrameBuilder::Build(const Frame& frame, FrameTimings* timi
   out.index = frame.index;
   out.timestamp_s = frame.timestamp_s;
   FrameTimings local_timings;
+  const bool stereo = camera_.sensor == SensorType::kStereo;
+  if (stereo && (frame.right.empty() || frame.right.size() != size)) {
+    return InvalidArgument("frame " + std::to_string(frame.index) +
+                           ": stereo frame without a right image of the calibration's size");
+  }
   Stopwatch watch;
   const cv::Mat left_gray = ToGray(frame.left);
-  VLOC_ASSIGN_OR_RETURN(out.features, left_extractor_.Extract(left_gray));
+  const cv::Mat right_gray = stereo ? ToGray(frame.right) : cv::Mat();
+  // The right image's ORB runs beside the left one's (as ORB-SLAM does): the extractors are
+  // independent and Extract is const, so the two share nothing.
+  std::future<Result<FeatureSet>> right_features;
+  if (stereo) {
+    right_features = std::async(options_.parallel_stereo_extraction ? std::launch::async
+                                                                     : std::launch::deferred,
+                                [this, &right_gray] { return right_extractor_.Extract(right_gray); });
+  }
+  Result<FeatureSet> left_features = left_extractor_.Extract(left_gray);
+  Result<FeatureSet> right_result = stereo ? right_features.get() : Result<FeatureSet>(FeatureSet());
+  VLOC_ASSIGN_OR_RETURN(out.features, std::move(left_features));
   local_timings.extraction_ms = watch.ElapsedMs();
   const size_t n = out.features.size();
   out.right_u.assign(n, -1.0F);
   out.depth_m.assign(n, 0.0F);
 
-  if (camera_.sensor == SensorType::kStereo) {
-    if (frame.right.empty() || frame.right.size() != size) {
-      return InvalidArgument("frame " + std::to_string(frame.index) +
-                             ": stereo frame without a right image of the calibration's size");
-    }
-    watch.Restart();
-    const cv::Mat right_gray = ToGray(frame.right);
-    VLOC_ASSIGN_OR_RETURN(const FeatureSet right, right_extractor_.Extract(right_gray));
-    local_timings.extraction_ms += watch.ElapsedMs();
+  if (stereo) {
+    VLOC_ASSIGN_OR_RETURN(const FeatureSet right, std::move(right_result));
     watch.Restart();
     if (n > 0) {
       VLOC_ASSIGN_OR_RETURN(StereoMatchResult stereo,

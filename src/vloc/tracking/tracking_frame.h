@@ -72,6 +72,7 @@ struct FrameBuilderOptions {
   double min_depth_m = 0.1;               // RGB-D depths outside [min, max] are ignored
   double max_depth_m = 10.0;
   float grid_cell_px = 16.0F;
+  bool parallel_stereo_extraction = true;  // right image's ORB on a second thread
   Status Validate() const;
 };
 
