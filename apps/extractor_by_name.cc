@@ -1,15 +1,22 @@
 #include "extractor_by_name.h"
 
+#include <opencv2/imgcodecs.hpp>
+
 #include <memory>
 #include <utility>
 
 #include "vloc/features/model_registry.h"
 #include "vloc/features/orb_extractor.h"
 #include "vloc/matching/lighterglue_matcher.h"
+#include "vloc/util/file.h"
 
 namespace vloc::apps {
 
 Result<ExtractorFunction> MakeExtractorByName(const ExtractorFlags& flags) {
+  if (flags.max_keypoints < 1) {
+    return InvalidArgument("--max-keypoints must be >= 1, got " +
+                           std::to_string(flags.max_keypoints));
+  }
   if (flags.name == "orb") {
     OrbExtractorOptions options;
     options.num_features = flags.max_keypoints;
@@ -33,6 +40,39 @@ Result<ExtractorFunction> MakeExtractorByName(const ExtractorFlags& flags) {
       CreateLearnedExtractor(options, backend, backend_options, flags.model_dir));
   std::shared_ptr<LearnedExtractor> shared(std::move(extractor));
   return ExtractorFunction([shared](const cv::Mat& image) { return shared->Extract(image); });
+}
+
+void AddExtractorOptions(CLI::App* command, ExtractorFlags* flags, const std::string& names_help) {
+  command->add_option(flags->flag, flags->name, names_help)->capture_default_str();
+  command->add_option("--max-keypoints", flags->max_keypoints, "Keypoints per image")
+      ->capture_default_str();
+  command->add_option("--model-dir", flags->model_dir,
+                      "Model folder (default: $VLOC_MODEL_DIR, else ../shared/models)");
+  command->add_option("--backend", flags->backend, "Learned models: ort or opencv")
+      ->capture_default_str();
+  command->add_option("--threads", flags->threads, "Inference threads")->capture_default_str();
+}
+
+Result<cv::Mat> ReadColorImage(const std::string& path) {
+  // Checked first: OpenCV would log its own warning about a missing file.
+  if (!FileExists(path)) return NotFound(path + ": cannot read image: no such file");
+  cv::Mat image;
+  try {
+    image = cv::imread(path, cv::IMREAD_COLOR);
+  } catch (const cv::Exception& e) {
+    return DataLoss(path + ": cannot decode the image: " + e.what());
+  }
+  if (image.empty()) return DataLoss(path + ": cannot decode the image");
+  return image;
+}
+
+MatcherFlags MatcherFlagsFor(const ExtractorFlags& extractor, const std::string& name) {
+  MatcherFlags flags;
+  flags.name = name;
+  flags.backend = extractor.backend;
+  flags.model_dir = extractor.model_dir;
+  flags.threads = extractor.threads;
+  return flags;
 }
 
 Result<PairMatcherFunction> MakeMatcherByName(const MatcherFlags& flags,

@@ -6,6 +6,7 @@
 // "lighterglue" (matching/lighterglue_matcher.h, XFeat features only). Shared by the commands that
 // take a --model / --features / --matcher flag.
 
+#include <CLI/CLI.hpp>
 #include <functional>
 #include <opencv2/core.hpp>
 #include <string>
@@ -32,6 +33,13 @@ struct ExtractorFlags {
 // model file is missing or invalid. The callable owns the extractor (copies share it).
 Result<ExtractorFunction> MakeExtractorByName(const ExtractorFlags& flags);
 
+// Registers the extractor's flags on `command`, bound to *flags: flags->flag (the name, described
+// by `names_help`), --max-keypoints, --model-dir, --backend and --threads.
+void AddExtractorOptions(CLI::App* command, ExtractorFlags* flags, const std::string& names_help);
+
+// A colour image from disk: NotFound when the file is missing, DataLoss when it does not decode.
+Result<cv::Mat> ReadColorImage(const std::string& path);
+
 // Matches features of image a (size_a pixels) to those of image b: Match::query indexes a.
 using PairMatcherFunction = std::function<Result<std::vector<Match>>(
     const FeatureSet& a, cv::Size size_a, const FeatureSet& b, cv::Size size_b)>;
@@ -49,6 +57,10 @@ struct MatcherFlags {
 // unknown matcher or a LighterGlue on other features; the LighterGlue loader's Status otherwise.
 // The callable owns the matcher (copies share it); `last_inference_ms`, if given, receives the
 // LighterGlue network time of each call (0 for mnn) and must outlive the callable.
+// Matcher flags named `name` that run LighterGlue as `extractor` runs its model (backend, model
+// folder, threads).
+MatcherFlags MatcherFlagsFor(const ExtractorFlags& extractor, const std::string& name);
+
 Result<PairMatcherFunction> MakeMatcherByName(const MatcherFlags& flags,
                                               const std::string& features_name,
                                               double* last_inference_ms = nullptr);

@@ -13,8 +13,6 @@
 //   keypoints_k, repeatability_3px, matches, mma: {"1": x, "3": x, "5": x}, matcher_ms}],
 //   mean: {repeatability_3px, matches, mma}}.
 
-#include <opencv2/imgcodecs.hpp>
-
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -31,21 +29,10 @@ namespace {
 
 struct EvalFlags {
   std::string dir;
-  std::string model = "xfeat";
-  std::string backend = "ort";
-  int threads = 2;
-  int max_keypoints = 1000;
-  std::string model_dir;
+  ExtractorFlags extractor;  // name defaults to "xfeat" (set where the flags are registered)
   std::string matcher = "mnn";
   std::string json_path;
 };
-
-Result<cv::Mat> ReadImage(const std::string& path) {
-  if (!FileExists(path)) return NotFound(path + ": no such image");
-  cv::Mat image = cv::imread(path, cv::IMREAD_COLOR);
-  if (image.empty()) return DataLoss(path + ": cannot decode the image");
-  return image;
-}
 
 nlohmann::json MmaJson(const HomographyPairMetrics& m) {
   nlohmann::json j = nlohmann::json::object();
@@ -56,32 +43,22 @@ nlohmann::json MmaJson(const HomographyPairMetrics& m) {
 }
 
 Status RunEval(const EvalFlags& flags) {
-  if (flags.max_keypoints < 1) return InvalidArgument("--max-keypoints must be >= 1");
+  const ExtractorFlags& extractor = flags.extractor;
   if (!IsDirectory(flags.dir)) return NotFound(flags.dir + ": not a folder");
-  ExtractorFlags extractor_flags;
-  extractor_flags.name = flags.model;
-  extractor_flags.backend = flags.backend;
-  extractor_flags.model_dir = flags.model_dir;
-  extractor_flags.max_keypoints = flags.max_keypoints;
-  extractor_flags.threads = flags.threads;
-  VLOC_ASSIGN_OR_RETURN(const ExtractorFunction extract, MakeExtractorByName(extractor_flags));
+  VLOC_ASSIGN_OR_RETURN(const ExtractorFunction extract, MakeExtractorByName(extractor));
   // The HPatches protocol (D2-Net, XFeat): mutual nearest neighbours, no ratio test.
-  MatcherFlags matcher_flags;
-  matcher_flags.name = flags.matcher;
+  MatcherFlags matcher_flags = MatcherFlagsFor(extractor, flags.matcher);
   matcher_flags.mnn.ratio = 1.0F;
   matcher_flags.mnn.mutual = true;
-  matcher_flags.backend = flags.backend;
-  matcher_flags.model_dir = flags.model_dir;
-  matcher_flags.threads = flags.threads;
   double matcher_ms = 0.0;
   VLOC_ASSIGN_OR_RETURN(const PairMatcherFunction match,
-                        MakeMatcherByName(matcher_flags, flags.model, &matcher_ms));
-  VLOC_ASSIGN_OR_RETURN(const cv::Mat image1, ReadImage(JoinPath(flags.dir, "1.png")));
+                        MakeMatcherByName(matcher_flags, extractor.name, &matcher_ms));
+  VLOC_ASSIGN_OR_RETURN(const cv::Mat image1, ReadColorImage(JoinPath(flags.dir, "1.png")));
   VLOC_ASSIGN_OR_RETURN(const FeatureSet features1, extract(image1));
-  const bool learned = flags.model != "orb";
+  const bool learned = extractor.name != "orb";
   std::printf("HPatches %s: %s%s%s, up to %d keypoints, %s\n",
-              std::filesystem::path(flags.dir).filename().c_str(), flags.model.c_str(),
-              learned ? " on " : "", learned ? flags.backend.c_str() : "", flags.max_keypoints,
+              std::filesystem::path(flags.dir).filename().c_str(), extractor.name.c_str(),
+              learned ? " on " : "", learned ? extractor.backend.c_str() : "", extractor.max_keypoints,
               flags.matcher == "mnn" ? "mutual nearest neighbours" : flags.matcher.c_str());
   std::printf("%-5s %6s %6s %8s %7s %7s %7s %7s %9s\n", "pair", "kp1", "kpk", "rep@3", "matches",
               "MMA@1", "MMA@3", "MMA@5", "match_ms");
@@ -93,7 +70,7 @@ Status RunEval(const EvalFlags& flags) {
     const std::string image_path = JoinPath(flags.dir, std::to_string(k) + ".png");
     if (!FileExists(h_path) && !FileExists(image_path)) continue;
     VLOC_ASSIGN_OR_RETURN(const cv::Matx33d k_from_1, ReadHomography(h_path));
-    VLOC_ASSIGN_OR_RETURN(const cv::Mat image_k, ReadImage(image_path));
+    VLOC_ASSIGN_OR_RETURN(const cv::Mat image_k, ReadColorImage(image_path));
     VLOC_ASSIGN_OR_RETURN(const FeatureSet features_k, extract(image_k));
     VLOC_ASSIGN_OR_RETURN(const std::vector<Match> matches,
                           match(features1, image1.size(), features_k, image_k.size()));
@@ -126,11 +103,11 @@ Status RunEval(const EvalFlags& flags) {
               mean_matches, sum.mma[0], sum.mma[1], sum.mma[2]);
   if (!flags.json_path.empty()) {
     const nlohmann::json j = {
-        {"model", flags.model},
-        {"backend", learned ? flags.backend : "none"},
+        {"model", extractor.name},
+        {"backend", learned ? extractor.backend : "none"},
         {"matcher", flags.matcher},
         {"sequence", std::filesystem::path(flags.dir).filename().string()},
-        {"max_keypoints", flags.max_keypoints},
+        {"max_keypoints", extractor.max_keypoints},
         {"pairs", pairs},
         {"mean",
          {{"repeatability_3px", sum.repeatability}, {"matches", mean_matches}, {"mma", MmaJson(sum)}}}};
@@ -148,14 +125,8 @@ void RegisterFeaturesEvalHpatchesCommand(CLI::App& features_group, CommandTable&
                             [flags]() { return RunEval(*flags); });
   cmd->add_option("dir", flags->dir, "Sequence folder (1.png .. 6.png, H_1_2 .. H_1_6)")
       ->required();
-  cmd->add_option("--model", flags->model, "xfeat, superpoint, alike_t, disk, d2net or orb")
-      ->capture_default_str();
-  cmd->add_option("--backend", flags->backend, "ort or opencv")->capture_default_str();
-  cmd->add_option("--threads", flags->threads, "Inference threads")->capture_default_str();
-  cmd->add_option("--max-keypoints", flags->max_keypoints, "Keypoints per image")
-      ->capture_default_str();
-  cmd->add_option("--model-dir", flags->model_dir,
-                  "Model folder (default: $VLOC_MODEL_DIR, else ../shared/models)");
+  flags->extractor.name = "xfeat";
+  AddExtractorOptions(cmd, &flags->extractor, "xfeat, superpoint, alike_t, disk, d2net or orb");
   cmd->add_option("--matcher", flags->matcher, "mnn (the protocol), or lighterglue (xfeat only)")
       ->capture_default_str();
   cmd->add_option("--json", flags->json_path, "Write the results as JSON");

@@ -34,29 +34,12 @@ namespace {
 struct MatchFlags {
   std::string image1;
   std::string image2;
-  std::string model = "orb";
+  ExtractorFlags extractor;  // name defaults to "orb" (set where the flags are registered)
   std::string out = "match.png";
-  int max_keypoints = 1000;
-  std::string model_dir;
-  std::string backend = "ort";
-  int threads = 2;
   std::string matcher = "mnn";
   float ratio = 0.9F;
   bool no_mutual = false;
 };
-
-Result<cv::Mat> ReadImage(const std::string& path) {
-  // Checked first: OpenCV would log its own warning about a missing file.
-  if (!FileExists(path)) return NotFound(path + ": cannot read image: no such file");
-  cv::Mat image;
-  try {
-    image = cv::imread(path, cv::IMREAD_COLOR);
-  } catch (const cv::Exception& e) {
-    return NotFound(path + ": cannot read image: " + e.what());
-  }
-  if (image.empty()) return NotFound(path + ": cannot read image (missing or not an image)");
-  return image;
-}
 
 // Inlier flags of the matches under a RANSAC fundamental matrix; all false below 8 matches.
 std::vector<bool> FundamentalInliers(const FeatureSet& a, const FeatureSet& b,
@@ -135,28 +118,14 @@ cv::Mat DrawMatchImage(const cv::Mat& image1, const cv::Mat& image2, const Featu
 }
 
 Status RunMatch(const MatchFlags& flags) {
-  if (flags.max_keypoints < 1) {
-    return InvalidArgument("--max-keypoints must be >= 1, got " +
-                           std::to_string(flags.max_keypoints));
-  }
-  VLOC_ASSIGN_OR_RETURN(const cv::Mat image1, ReadImage(flags.image1));
-  VLOC_ASSIGN_OR_RETURN(const cv::Mat image2, ReadImage(flags.image2));
-  ExtractorFlags extractor_flags;
-  extractor_flags.name = flags.model;
-  extractor_flags.backend = flags.backend;
-  extractor_flags.model_dir = flags.model_dir;
-  extractor_flags.max_keypoints = flags.max_keypoints;
-  extractor_flags.threads = flags.threads;
-  VLOC_ASSIGN_OR_RETURN(const ExtractorFunction extract, MakeExtractorByName(extractor_flags));
-  MatcherFlags matcher_flags;
-  matcher_flags.name = flags.matcher;
+  VLOC_ASSIGN_OR_RETURN(const ExtractorFunction extract, MakeExtractorByName(flags.extractor));
+  MatcherFlags matcher_flags = MatcherFlagsFor(flags.extractor, flags.matcher);
   matcher_flags.mnn.ratio = flags.ratio;
   matcher_flags.mnn.mutual = !flags.no_mutual;
-  matcher_flags.backend = flags.backend;
-  matcher_flags.model_dir = flags.model_dir;
-  matcher_flags.threads = flags.threads;
   VLOC_ASSIGN_OR_RETURN(const PairMatcherFunction match,
-                        MakeMatcherByName(matcher_flags, flags.model));
+                        MakeMatcherByName(matcher_flags, flags.extractor.name));
+  VLOC_ASSIGN_OR_RETURN(const cv::Mat image1, ReadColorImage(flags.image1));
+  VLOC_ASSIGN_OR_RETURN(const cv::Mat image2, ReadColorImage(flags.image2));
   Result<FeatureSet> f1 = extract(image1);
   if (!f1.ok()) return f1.status().WithContext(flags.image1);
   Result<FeatureSet> f2 = extract(image2);
@@ -177,7 +146,7 @@ Status RunMatch(const MatchFlags& flags) {
   char title[256];
   std::snprintf(title, sizeof(title),
                 "%s | keypoints %zu / %zu | matches %zu (%s) | F-RANSAC inliers %ld (green)",
-                flags.model.c_str(), f1->size(), f2->size(), matches.size(), how,
+                flags.extractor.name.c_str(), f1->size(), f2->size(), matches.size(), how,
                 static_cast<long>(num_inliers));
   const cv::Mat canvas = DrawMatchImage(image1, image2, *f1, *f2, matches, inlier, title);
   bool written = false;
@@ -200,16 +169,9 @@ void RegisterFeaturesMatchCommand(CLI::App& features_group, CommandTable& table)
                             [flags]() { return RunMatch(*flags); });
   cmd->add_option("image1", flags->image1, "First image")->required();
   cmd->add_option("image2", flags->image2, "Second image")->required();
-  cmd->add_option("--model", flags->model, "orb, xfeat, superpoint, alike_t, disk or d2net")
-      ->capture_default_str();
+  flags->extractor.name = "orb";
+  AddExtractorOptions(cmd, &flags->extractor, "orb, xfeat, superpoint, alike_t, disk or d2net");
   cmd->add_option("--out", flags->out, "Output PNG")->capture_default_str();
-  cmd->add_option("--max-keypoints", flags->max_keypoints, "Keypoints per image")
-      ->capture_default_str();
-  cmd->add_option("--model-dir", flags->model_dir,
-                  "Model folder (default: $VLOC_MODEL_DIR, else ../shared/models)");
-  cmd->add_option("--backend", flags->backend, "Learned models: ort or opencv")
-      ->capture_default_str();
-  cmd->add_option("--threads", flags->threads, "Inference threads")->capture_default_str();
   cmd->add_option("--matcher", flags->matcher, "mnn, or lighterglue (xfeat, ort only)")
       ->capture_default_str();
   cmd->add_option("--ratio", flags->ratio,
