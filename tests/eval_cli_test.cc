@@ -1,5 +1,6 @@
 // Tests of `vloc eval` as a user runs it: exit codes, one-line errors, the JSON schema, the plots
 // and agreement with evo's printed numbers through the whole command (file reading included).
+// Also the input errors of `vloc features match`, which share the binary and these helpers.
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -240,6 +241,30 @@ TEST(EvalCli, UnwritableJsonOrPlotFolder) {
   const RunResult plot = RunVloc("eval ate --gt " + gt + " --est " + gt + " --plot " + blocker);
   EXPECT_NE(plot.exit_code, 0);
   EXPECT_EQ(CountLines(plot.err), 1) << plot.err;
+}
+
+// Missing and undecodable images and an impossible keypoint count: one line, naming the file
+// or flag, with the input (3) or usage (2) exit code. ORB needs no model files.
+TEST(FeaturesCli, BadImagesAndFlagsAreOneLineErrors) {
+  const std::string dir = testing::MakeTempDir("features_cli");
+  const std::string garbage = testing::WriteTextFile(dir, "garbage.png", "not an image\n");
+  const std::string missing = dir + "/missing.png";
+  const std::string out = " --out " + dir + "/match.png";
+
+  RunResult run = RunVloc("features match " + missing + " " + garbage + out);
+  EXPECT_EQ(run.exit_code, 3);
+  EXPECT_EQ(CountLines(run.err), 1) << run.err;
+  EXPECT_NE(run.err.find(missing + ": cannot read image: no such file"), std::string::npos) << run.err;
+
+  run = RunVloc("features match " + garbage + " " + garbage + out);
+  EXPECT_EQ(run.exit_code, 3);
+  EXPECT_EQ(CountLines(run.err), 1) << run.err;
+  EXPECT_NE(run.err.find(garbage + ": cannot decode the image"), std::string::npos) << run.err;
+
+  run = RunVloc("features match " + garbage + " " + garbage + " --max-keypoints 0" + out);
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("--max-keypoints must be >= 1, got 0"), std::string::npos) << run.err;
+  EXPECT_FALSE(FileExists(dir + "/match.png"));
 }
 
 }  // namespace
