@@ -5,6 +5,7 @@
 #include <memory>
 #include <utility>
 
+#include "vloc/dataset/image_file.h"
 #include "vloc/features/model_registry.h"
 #include "vloc/features/orb_extractor.h"
 #include "vloc/matching/lighterglue_matcher.h"
@@ -54,16 +55,7 @@ void AddExtractorOptions(CLI::App* command, ExtractorFlags* flags, const std::st
 }
 
 Result<cv::Mat> ReadColorImage(const std::string& path) {
-  // Checked first: OpenCV would log its own warning about a missing file.
-  if (!FileExists(path)) return NotFound(path + ": cannot read image: no such file");
-  cv::Mat image;
-  try {
-    image = cv::imread(path, cv::IMREAD_COLOR);
-  } catch (const cv::Exception& e) {
-    return DataLoss(path + ": cannot decode the image: " + e.what());
-  }
-  if (image.empty()) return DataLoss(path + ": cannot decode the image");
-  return image;
+  return ReadImageFile(path, cv::IMREAD_COLOR);
 }
 
 MatcherFlags MatcherFlagsFor(const ExtractorFlags& extractor, const std::string& name) {

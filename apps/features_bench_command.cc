@@ -30,6 +30,7 @@
 
 #include "features_command.h"
 #include "flag_parsing.h"
+#include "vloc/dataset/image_file.h"
 #include "vloc/features/model_registry.h"
 #include "vloc/matching/lighterglue_matcher.h"
 #include "vloc/util/file.h"
@@ -268,8 +269,7 @@ Status RunBench(const BenchFlags& flags) {
   }
   cv::Mat source;
   if (!flags.image_path.empty()) {
-    source = cv::imread(flags.image_path, cv::IMREAD_COLOR);
-    if (source.empty()) return NotFound(flags.image_path + ": cannot read the image");
+    VLOC_ASSIGN_OR_RETURN(source, ReadImageFile(flags.image_path, cv::IMREAD_COLOR));
   }
   std::printf("%d runs after %d warm-up, %d threads, up to %d keypoints; ms as median [min, max]\n",
               flags.runs, flags.warmup, flags.threads, flags.max_keypoints);

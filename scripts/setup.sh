@@ -8,7 +8,7 @@ build_dir=${VLOC_BUILD_DIR:-$repo/build}
 
 packages=(
   build-essential cmake ninja-build pkg-config git ca-certificates
-  libopencv-dev libeigen3-dev libceres-dev libyaml-cpp-dev libcli11-dev libspdlog-dev
+  libopencv-dev zlib1g-dev libeigen3-dev libceres-dev libyaml-cpp-dev libcli11-dev libspdlog-dev
   nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev libnanoflann-dev
   libegl-dev libopengl-dev libgl1-mesa-dri libegl-mesa0
   clang libclang-rt-14-dev  # libFuzzer for scripts/fuzz_map.sh

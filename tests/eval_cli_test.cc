@@ -12,6 +12,9 @@
 #include <string>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <vector>
 
 #include "vloc/testing/test_data.h"
 #include "vloc/util/file.h"
@@ -254,7 +257,7 @@ TEST(FeaturesCli, BadImagesAndFlagsAreOneLineErrors) {
   RunResult run = RunVloc("features match " + missing + " " + garbage + out);
   EXPECT_EQ(run.exit_code, 3);
   EXPECT_EQ(CountLines(run.err), 1) << run.err;
-  EXPECT_NE(run.err.find(missing + ": cannot read image: no such file"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find(missing + ": image not found"), std::string::npos) << run.err;
 
   run = RunVloc("features match " + garbage + " " + garbage + out);
   EXPECT_EQ(run.exit_code, 3);
@@ -264,6 +267,28 @@ TEST(FeaturesCli, BadImagesAndFlagsAreOneLineErrors) {
   run = RunVloc("features match " + garbage + " " + garbage + " --max-keypoints 0" + out);
   EXPECT_EQ(run.exit_code, 2);
   EXPECT_NE(run.err.find("--max-keypoints must be >= 1, got 0"), std::string::npos) << run.err;
+  EXPECT_FALSE(FileExists(dir + "/match.png"));
+}
+
+// Truncated PNG and JPEG files: OpenCV alone lets libpng print its own line, and decodes half a
+// JPEG into a partly grey image with only a libjpeg warning. Both must be one-line input errors.
+TEST(FeaturesCli, TruncatedImagesAreOneLineErrors) {
+  const std::string dir = testing::MakeTempDir("features_cli_truncated");
+  cv::Mat image(96, 128, CV_8UC3);
+  cv::randu(image, cv::Scalar::all(0), cv::Scalar::all(255));
+  const std::string out = " --out " + dir + "/match.png";
+  for (const std::string extension : {".png", ".jpg"}) {
+    std::vector<unsigned char> bytes;
+    ASSERT_TRUE(cv::imencode(extension, image, bytes));
+    const std::string whole = testing::WriteTextFile(dir, "whole" + extension,
+                                                     std::string(bytes.begin(), bytes.end()));
+    const std::string half = testing::WriteTextFile(
+        dir, "half" + extension, std::string(bytes.begin(), bytes.begin() + bytes.size() / 2));
+    const RunResult run = RunVloc("features match " + whole + " " + half + out);
+    EXPECT_EQ(run.exit_code, 3) << extension;
+    EXPECT_EQ(CountLines(run.err), 1) << run.err;
+    EXPECT_NE(run.err.find(half + ": truncated"), std::string::npos) << run.err;
+  }
   EXPECT_FALSE(FileExists(dir + "/match.png"));
 }
 

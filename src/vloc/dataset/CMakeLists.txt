@@ -3,6 +3,7 @@
 vloc_add_library(dataset
   SOURCES
     internal/text_parsing.cc
+    image_file.cc
     trajectory_io.cc
     stereo_rectifier.cc
     depth.cc
@@ -14,10 +15,11 @@ vloc_add_library(dataset
     vloc_format.cc
     open_sequence.cc
   PUBLIC_DEPS vloc::geometry vloc::camera opencv_core
-  PRIVATE_DEPS opencv_imgproc opencv_imgcodecs opencv_calib3d yaml-cpp)
+  PRIVATE_DEPS opencv_imgproc opencv_imgcodecs opencv_calib3d yaml-cpp ZLIB::ZLIB)
 
 vloc_add_test(NAME vloc_dataset_test
   SOURCES
+    image_file_test.cc
     trajectory_io_test.cc
     stereo_rectifier_test.cc
     depth_test.cc

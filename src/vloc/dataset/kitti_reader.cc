@@ -5,6 +5,7 @@
 #include <map>
 #include <opencv2/imgcodecs.hpp>
 
+#include "vloc/dataset/image_file.h"
 #include "vloc/dataset/internal/text_parsing.h"
 #include "vloc/dataset/trajectory_io.h"
 #include "vloc/util/file.h"
@@ -93,9 +94,7 @@ Result<Sequence> ReadKittiSequence(const std::string& dir) {
 
   // The image size is not in calib.txt: read it from the first image.
   const std::string first = ImagePath(dir, "image_0", 0);
-  if (!FileExists(first)) return NotFound(first + ": image not found");
-  const cv::Mat image = cv::imread(first, cv::IMREAD_UNCHANGED);
-  if (image.empty()) return DataLoss(first + ": cannot decode image");
+  VLOC_ASSIGN_OR_RETURN(const cv::Mat image, ReadImageFile(first, cv::IMREAD_UNCHANGED));
 
   const Matrix3x4d& p0 = matrices.at("P0");
   SequenceCalibration calibration;

@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "vloc/dataset/depth.h"
+#include "vloc/dataset/image_file.h"
 #include "vloc/util/file.h"
 
 namespace vloc {
@@ -17,14 +18,7 @@ std::string SizeString(int width, int height) {
 
 // Decodes an image and checks its size; `flags` are cv::imread flags.
 Result<cv::Mat> ReadImage(const std::string& path, int flags, int width, int height) {
-  if (!FileExists(path)) return NotFound(path + ": image not found");
-  cv::Mat image;
-  try {
-    image = cv::imread(path, flags);
-  } catch (const cv::Exception& error) {
-    return DataLoss(path + ": cannot decode image (" + error.err + ")");
-  }
-  if (image.empty()) return DataLoss(path + ": cannot decode image");
+  VLOC_ASSIGN_OR_RETURN(cv::Mat image, ReadImageFile(path, flags));
   if (image.cols != width || image.rows != height) {
     return InvalidArgument(path + ": image is " + SizeString(image.cols, image.rows) +
                            ", expected " + SizeString(width, height) + " from the calibration");
