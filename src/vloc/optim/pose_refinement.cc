@@ -3,6 +3,7 @@
 #include <ceres/ceres.h>
 
 #include <cmath>
+#include <memory>
 
 namespace vloc::optim {
 
@@ -15,8 +16,69 @@ Status PoseRefinementOptions::Validate() const {
     return InvalidArgument("pose refinement: chi-square thresholds must be > 0");
   }
   if (min_inliers < 3) return InvalidArgument("pose refinement: min_inliers must be >= 3");
+  if (!(function_tolerance > 0) || !(function_tolerance < 1)) {
+    return InvalidArgument("pose refinement: function_tolerance must be in (0, 1)");
+  }
   return Status::Ok();
 }
+
+namespace {
+
+// Reprojection of a fixed point under the pose block (paper eq. 1-2), with the number of
+// residuals (2 mono, 3 stereo) fixed at compile time. Same residual and Jacobian as
+// PoseReprojectionCost, without its heap allocation per correspondence: the costs of one
+// refinement live in two vectors and the problem does not own them.
+template <int kResiduals>
+class FixedPointCost final : public ceres::SizedCostFunction<kResiduals, kPoseSize> {
+ public:
+  FixedPointCost(const PinholeIntrinsics& intrinsics, const PixelObservation& observation,
+                 const Eigen::Vector3d& point_in_world)
+      : intrinsics_(intrinsics), observation_(observation), point_in_world_(point_in_world) {}
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const double* x = parameters[0];
+    const Eigen::Map<const Eigen::Quaterniond> rotation(x);
+    const Eigen::Map<const Eigen::Vector3d> translation(x + 4);
+    const Eigen::Vector3d p = rotation * point_in_world_ + translation;
+    if (!(p.z() > 1e-9)) return false;
+    const PinholeIntrinsics& k = intrinsics_;
+    const double w = 1.0 / observation_.sigma_px;
+    const double inv_z = 1.0 / p.z();
+    const double u = k.fx * p.x() * inv_z + k.cx;
+    residuals[0] = w * (u - observation_.pixel.x());
+    residuals[1] = w * (k.fy * p.y() * inv_z + k.cy - observation_.pixel.y());
+    if (kResiduals == 3) {
+      residuals[kResiduals - 1] = w * (u - k.fx * k.baseline_m * inv_z - observation_.right_u);
+    }
+    if (jacobians == nullptr || jacobians[0] == nullptr) return true;
+    // d residual / d point_in_cam (rows u, v[, u_right]) times d point_in_cam / d delta =
+    // [I, -skew(p)] for the left perturbation (pose_parameters.h); column 7 is zero.
+    Eigen::Matrix<double, kResiduals, 3> d_point;
+    d_point.setZero();
+    const double inv_z2 = inv_z * inv_z;
+    d_point(0, 0) = w * k.fx * inv_z;
+    d_point(0, 2) = -w * k.fx * p.x() * inv_z2;
+    d_point(1, 1) = w * k.fy * inv_z;
+    d_point(1, 2) = -w * k.fy * p.y() * inv_z2;
+    if (kResiduals == 3) {
+      d_point(kResiduals - 1, 0) = w * k.fx * inv_z;
+      d_point(kResiduals - 1, 2) = w * k.fx * (k.baseline_m - p.x()) * inv_z2;
+    }
+    Eigen::Map<Eigen::Matrix<double, kResiduals, kPoseSize, Eigen::RowMajor>> j(jacobians[0]);
+    j.template leftCols<3>() = d_point;
+    j.template middleCols<3>(3) = -d_point * Skew(p);
+    j.col(6).setZero();
+    return true;
+  }
+
+ private:
+  PinholeIntrinsics intrinsics_;
+  PixelObservation observation_;
+  Eigen::Vector3d point_in_world_;
+};
+
+}  // namespace
 
 PoseRefinementResult RefinePose(const PinholeIntrinsics& intrinsics,
                                 const std::vector<PoseCorrespondence>& correspondences,
@@ -41,27 +103,66 @@ PoseRefinementResult RefinePose(const PinholeIntrinsics& intrinsics,
     return o.is_stereo() ? options.chi2_stereo : options.chi2_mono;
   };
 
+  // One problem for all rounds: the costs and losses live here (the problem owns none of them),
+  // a round removes the residual blocks of new outliers and adds those of returning inliers
+  // (fast removal), and the last round switches the kernel off through the loss wrappers.
+  std::vector<std::unique_ptr<ceres::CostFunction>> costs(n);
+  for (size_t i = 0; i < n; ++i) {
+    const PoseCorrespondence& c = correspondences[i];
+    if (c.observation.is_stereo()) {
+      costs[i] = std::make_unique<FixedPointCost<3>>(intrinsics, c.observation, c.point_in_world);
+    } else {
+      costs[i] = std::make_unique<FixedPointCost<2>>(intrinsics, c.observation, c.point_in_world);
+    }
+  }
+  ceres::HuberLoss huber_mono(std::sqrt(options.chi2_mono));
+  ceres::HuberLoss huber_stereo(std::sqrt(options.chi2_stereo));
+  ceres::LossFunctionWrapper loss_mono(&huber_mono, ceres::DO_NOT_TAKE_OWNERSHIP);
+  ceres::LossFunctionWrapper loss_stereo(&huber_stereo, ceres::DO_NOT_TAKE_OWNERSHIP);
+  Se3LeftManifold manifold;
+  ceres::Problem::Options problem_options;
+  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.enable_fast_removal = true;
+  ceres::Problem problem(problem_options);
+  PoseBlock pose = ToPoseBlock(initial_cam_from_world);
+  problem.AddParameterBlock(pose.data(), kPoseSize, &manifold);
+  std::vector<ceres::ResidualBlockId> blocks(n, nullptr);
+
   ceres::Solver::Options solver_options;
+  // 6 unknowns: the normal equations are tiny (measured faster than DENSE_QR here).
   solver_options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   solver_options.max_num_iterations = options.iterations_per_round;
+  solver_options.function_tolerance = options.function_tolerance;
   solver_options.logging_type = ceres::SILENT;
   solver_options.num_threads = 1;
 
-  PoseBlock pose = ToPoseBlock(initial_cam_from_world);
+  std::vector<char> previous;
   for (int round = 0; round < options.num_rounds; ++round) {
-    const bool robust = round + 1 < options.num_rounds;
-    ceres::Problem problem;
-    problem.AddParameterBlock(pose.data(), kPoseSize, new Se3LeftManifold);
+    bool last = round + 1 == options.num_rounds;
+    // The inlier set did not change in the last robust round: another robust round would start
+    // where that one converged, so go straight to the final (kernel-free) round.
+    if (!last && round > 0 && previous == result.inliers) {
+      last = true;
+      round = options.num_rounds - 1;
+    }
+    previous = result.inliers;
+    if (last) {
+      loss_mono.Reset(nullptr, ceres::DO_NOT_TAKE_OWNERSHIP);
+      loss_stereo.Reset(nullptr, ceres::DO_NOT_TAKE_OWNERSHIP);
+    }
     int active = 0;
     for (size_t i = 0; i < n; ++i) {
-      if (!result.inliers[i]) continue;
-      const PoseCorrespondence& c = correspondences[i];
-      ceres::LossFunction* loss =
-          robust ? new ceres::HuberLoss(std::sqrt(threshold(c.observation))) : nullptr;
-      problem.AddResidualBlock(
-          PoseReprojectionCost::Create(intrinsics, c.observation, c.point_in_world), loss,
-          pose.data());
-      ++active;
+      if (result.inliers[i] && blocks[i] == nullptr) {
+        ceres::LossFunction* loss =
+            correspondences[i].observation.is_stereo() ? &loss_stereo : &loss_mono;
+        blocks[i] = problem.AddResidualBlock(costs[i].get(), loss, pose.data());
+      } else if (!result.inliers[i] && blocks[i] != nullptr) {
+        problem.RemoveResidualBlock(blocks[i]);
+        blocks[i] = nullptr;
+      }
+      active += result.inliers[i] ? 1 : 0;
     }
     if (active < 3) break;
     ceres::Solver::Summary summary;

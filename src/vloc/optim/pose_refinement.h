@@ -4,7 +4,9 @@
 // error of known 3D points, with rounds of outlier rejection as ORB-SLAM's PoseOptimization:
 // each round solves with a Huber kernel, then re-classifies every correspondence (outliers of an
 // earlier round may come back) by its chi-square against the 95 % threshold; the last round runs
-// without the kernel on the inliers only.
+// without the kernel on the inliers only. A robust round that leaves the inlier set unchanged
+// ends the robust rounds early (the next one would start where it converged). One Ceres problem
+// serves all rounds (residual blocks of outliers removed, returning inliers added).
 
 #include <vector>
 
@@ -20,6 +22,9 @@ struct PoseRefinementOptions {
   double chi2_mono = 5.991;    // chi-square 95 %, 2 degrees of freedom
   double chi2_stereo = 7.815;  // chi-square 95 %, 3 degrees of freedom
   int min_inliers = 10;        // below this the result is not a success
+  // A round's solve stops when an iteration lowers the cost by less than this fraction (Ceres'
+  // function_tolerance; its default 1e-6 spends iterations on sub-millipixel changes).
+  double function_tolerance = 1e-5;
 
   Status Validate() const;
 };

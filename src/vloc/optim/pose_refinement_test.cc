@@ -100,6 +100,33 @@ TEST(PoseRefinementOptions, Validate) {
   EXPECT_TRUE(options.Validate().ok());
   options.num_rounds = 0;
   EXPECT_FALSE(options.Validate().ok());
+  options = PoseRefinementOptions();
+  options.function_tolerance = 0.0;
+  EXPECT_FALSE(options.Validate().ok());
+  options.function_tolerance = 1.0;
+  EXPECT_FALSE(options.Validate().ok());
+}
+
+// The default (looser) stopping tolerance and the early end of the robust rounds give the pose
+// of a solve run to tight convergence through every round, to well below the noise.
+TEST(PoseRefinement, EarlyStopsAgreeWithFullConvergence) {
+  for (const bool stereo : {false, true}) {
+    const Scene scene = MakeScene(7, 250, 0.2, stereo);
+    std::mt19937 rng(77);
+    const Rigid3d initial = test::Perturb(scene.cam_from_world, 0.05, 0.03, rng);
+    PoseRefinementOptions tight;
+    tight.function_tolerance = 1e-12;
+    tight.iterations_per_round = 50;
+    const PoseRefinementResult fast =
+        RefinePose(test::TestIntrinsics(), scene.correspondences, initial);
+    const PoseRefinementResult full =
+        RefinePose(test::TestIntrinsics(), scene.correspondences, initial, tight);
+    ASSERT_TRUE(fast.success && full.success);
+    const Rigid3d difference = fast.cam_from_world * full.cam_from_world.Inverse();
+    EXPECT_LT(difference.translation.norm(), 1e-4) << "stereo " << stereo;
+    EXPECT_LT(difference.RotationAngle(), 1e-4) << "stereo " << stereo;
+    EXPECT_EQ(fast.num_inliers, full.num_inliers) << "stereo " << stereo;
+  }
 }
 
 }  // namespace

@@ -45,6 +45,7 @@ Status ReadOdometryConfig(ConfigFile* config, const std::string& name, OdometryO
   refinement.Read("iterations_per_round", &t.refinement.iterations_per_round);
   refinement.Read("chi2_mono", &t.refinement.chi2_mono);
   refinement.Read("chi2_stereo", &t.refinement.chi2_stereo);
+  refinement.Read("function_tolerance", &t.refinement.function_tolerance);
   // The tracker predicts octaves with the extractor's pyramid.
   t.scale_levels = f.orb.num_levels;
   t.scale_factor = static_cast<float>(f.orb.scale_factor);

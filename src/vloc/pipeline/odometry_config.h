@@ -13,7 +13,8 @@
 //             last_frame_min_candidates, min_map_inliers_alone, min_inliers, intermediate_rounds,
 //             min_depth_keypoints_for_map, min_new_points, recover_in_local_map,
 //             recovery_radius_factor,
-//             refinement: {num_rounds, iterations_per_round, chi2_mono, chi2_stereo}
+//             refinement: {num_rounds, iterations_per_round, chi2_mono, chi2_stereo,
+//                          function_tolerance}
 //   keyframes: max_frames, min_frames, ref_ratio, min_tracked, close_tracked_max,
 //             close_untracked_min, max_queue
 //   mapper:   min_new_points, covisible_keyframes, min_shared_points, search_radius_px,
