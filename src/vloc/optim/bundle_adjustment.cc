@@ -49,6 +49,14 @@ ceres::Solver::Summary SolvePass(const BundleProblem& input, const BundleOptions
                              parameters->poses[static_cast<size_t>(o.keyframe)].data(), point);
     if (input.points[static_cast<size_t>(o.point)].fixed) problem.SetParameterBlockConstant(point);
   }
+  for (const BundlePosePrior& prior : input.pose_priors) {
+    if (input.keyframes[static_cast<size_t>(prior.keyframe)].fixed) continue;
+    Eigen::Matrix<double, 6, 6> sqrt_information = Eigen::Matrix<double, 6, 6>::Zero();
+    sqrt_information.diagonal().head<3>().setConstant(1.0 / prior.sigma_translation_m);
+    sqrt_information.diagonal().tail<3>().setConstant(1.0 / prior.sigma_rotation_rad);
+    problem.AddResidualBlock(PosePriorCost::Create(prior.cam_from_odom, sqrt_information), nullptr,
+                             parameters->poses[static_cast<size_t>(prior.keyframe)].data());
+  }
   if (with_map) {
     double* map_block = parameters->odom_from_map.data();
     problem.AddParameterBlock(map_block, kPoseSize, new Se3LeftManifold);
@@ -118,6 +126,10 @@ BundleResult SolveBundle(const BundleProblem& input, const BundleOptions& option
   }
   for (const MapObservation& o : input.map_observations) {
     VLOC_CHECK(o.keyframe >= 0 && o.keyframe < num_keyframes) << "bad keyframe index";
+  }
+  for (const BundlePosePrior& p : input.pose_priors) {
+    VLOC_CHECK(p.keyframe >= 0 && p.keyframe < num_keyframes) << "bad pose-prior keyframe index";
+    VLOC_CHECK(p.sigma_rotation_rad > 0 && p.sigma_translation_m > 0) << "pose-prior sigmas must be > 0";
   }
   VLOC_CHECK(input.map_observations.empty() || input.odom_from_map.has_value())
       << "map observations need a starting odom_from_map";

@@ -8,6 +8,7 @@
 //   sum_ij rho(|z_ij - pi(cam_j_from_odom * point_i_in_odom)|^2)
 // + sum_lj rho(|z_lj - pi(cam_j_from_odom * odom_from_map * point_l_in_map)|^2)
 // + |prior(odom_from_map)|^2
+// + sum_p |prior_p(cam_p_from_odom)|^2   (optional per-keyframe pose priors, see BundlePosePrior)
 //
 // Both terms reach the keyframe poses. Fixed keyframes (older ones in the window) and fixed
 // points constrain the gauge; the caller must fix at least one keyframe, or give map
@@ -51,12 +52,25 @@ struct MapObservation {
   PixelObservation observation;
 };
 
+// A 6-DOF Gaussian prior on a free keyframe's pose: the residual is Log(cam_from_odom *
+// prior^-1) (translation rows, then rotation rows, left perturbation as pose_parameters.h),
+// whitened by the standard deviations. With priors on free keyframes the gauge is fixed even when
+// no keyframe is; map building uses them to refine poses around the reference poses. Priors on
+// fixed keyframes are ignored.
+struct BundlePosePrior {
+  int keyframe = -1;  // index into BundleProblem::keyframes
+  Rigid3d cam_from_odom;
+  double sigma_rotation_rad = 0.01;
+  double sigma_translation_m = 0.01;
+};
+
 struct BundleProblem {
   PinholeIntrinsics intrinsics;
   std::vector<BundleKeyframe> keyframes;
   std::vector<BundlePoint> points;
   std::vector<BundleObservation> observations;
   std::vector<MapObservation> map_observations;
+  std::vector<BundlePosePrior> pose_priors;  // empty: no pose prior (the default)
   // Required when map_observations is not empty: the starting estimate, also the centre of the
   // weak prior that keeps one bad association from making the trajectory jump.
   std::optional<Rigid3d> odom_from_map;
@@ -103,7 +117,8 @@ struct BundleResult {
   double final_cost = 0.0;
 };
 
-// Precondition: indices in observations are valid (checked; a broken index aborts).
+// Preconditions (checked; a violation aborts): indices in observations and pose priors are valid,
+// pose-prior sigmas are > 0.
 BundleResult SolveBundle(const BundleProblem& problem, const BundleOptions& options = {});
 
 }  // namespace vloc::optim

@@ -246,5 +246,88 @@ TEST(SolveBundle, PriorMapTermRecoversDriftTransform) {
   }
 }
 
+// Pose priors: every keyframe and point free (no fixed keyframe: the problem has a 6-DOF gauge
+// freedom). Priors at the true poses pull the perturbed poses back to them; without priors the
+// solution stays wherever the gauge drifted from the perturbed start.
+BundleProblem GaugeFreeProblem(const World& world, std::mt19937& rng) {
+  const PinholeIntrinsics k = test::TestIntrinsics();
+  BundleProblem problem;
+  problem.intrinsics = k;
+  const Rigid3d common = Rigid3d::Exp((Vector6d() << 0.1, -0.05, 0.08, 0.02, -0.01, 0.015).finished());
+  for (const Rigid3d& pose : world.cam_from_odom) {
+    problem.keyframes.push_back({test::Perturb(pose * common, 0.01, 0.002, rng), false});
+  }
+  for (const Eigen::Vector3d& p : world.points_in_odom) problem.points.push_back({p, false});
+  for (size_t kf = 0; kf < world.cam_from_odom.size(); ++kf) {
+    for (size_t i = 0; i < world.points_in_odom.size(); ++i) {
+      const PixelObservation o =
+          test::Observe(k, world.cam_from_odom[kf] * world.points_in_odom[i], 0.3, i % 2 == 0, rng);
+      if (!test::InImage(o)) continue;
+      problem.observations.push_back({static_cast<int>(kf), static_cast<int>(i), o});
+    }
+  }
+  return problem;
+}
+
+double MaxTranslationError(const BundleResult& result, const World& world) {
+  double worst = 0.0;
+  for (size_t kf = 0; kf < world.cam_from_odom.size(); ++kf) {
+    worst = std::max(worst, TranslationError(result.cam_from_odom[kf], world.cam_from_odom[kf]));
+  }
+  return worst;
+}
+
+TEST(SolveBundle, PosePriorsPullGaugeFreePosesBackAndWithoutThemTheyDrift) {
+  std::mt19937 rng(11);
+  const World world = MakeWorld(rng, 200);
+  BundleProblem problem = GaugeFreeProblem(world, rng);
+  const double start_error = [&] {
+    double worst = 0.0;
+    for (size_t kf = 0; kf < world.cam_from_odom.size(); ++kf) {
+      worst = std::max(worst, TranslationError(problem.keyframes[kf].cam_from_odom, world.cam_from_odom[kf]));
+    }
+    return worst;
+  }();
+  ASSERT_GT(start_error, 0.05);
+
+  const BundleResult free = SolveBundle(problem);
+  ASSERT_TRUE(free.success);
+  EXPECT_GT(MaxTranslationError(free, world), 0.05);  // the common offset stays: nothing fixes the gauge
+
+  for (size_t kf = 0; kf < world.cam_from_odom.size(); ++kf) {
+    problem.pose_priors.push_back({static_cast<int>(kf), world.cam_from_odom[kf], 0.005, 0.01});
+  }
+  const BundleResult with_priors = SolveBundle(problem);
+  ASSERT_TRUE(with_priors.success);
+  EXPECT_LT(MaxTranslationError(with_priors, world), 0.01);
+  for (size_t kf = 0; kf < world.cam_from_odom.size(); ++kf) {
+    EXPECT_LT(with_priors.cam_from_odom[kf].rotation.angularDistance(world.cam_from_odom[kf].rotation), 0.005);
+  }
+}
+
+TEST(SolveBundle, PosePriorAloneSetsThePoseAndIsIgnoredOnFixedKeyframes) {
+  std::mt19937 rng(12);
+  const World world = MakeWorld(rng, 50);
+  const PinholeIntrinsics k = test::TestIntrinsics();
+  BundleProblem problem;
+  problem.intrinsics = k;
+  problem.keyframes.push_back({world.cam_from_odom[0], true});
+  problem.keyframes.push_back({test::Perturb(world.cam_from_odom[1], 0.2, 0.05, rng), false});
+  for (const Eigen::Vector3d& p : world.points_in_odom) problem.points.push_back({p, true});
+  // Observations only from the fixed keyframe; the free one is constrained by its prior alone.
+  for (size_t i = 0; i < world.points_in_odom.size(); ++i) {
+    problem.observations.push_back(
+        {0, static_cast<int>(i), test::Observe(k, world.cam_from_odom[0] * world.points_in_odom[i], 0.0, false, rng)});
+  }
+  const Rigid3d far_away = Rigid3d::Exp((Vector6d() << 1, 1, 1, 0.3, 0.3, 0.3).finished());
+  problem.pose_priors.push_back({0, far_away, 0.01, 0.01});  // fixed keyframe: ignored
+  problem.pose_priors.push_back({1, world.cam_from_odom[1], 0.01, 0.01});
+  const BundleResult result = SolveBundle(problem);
+  ASSERT_TRUE(result.success);
+  EXPECT_LT(TranslationError(result.cam_from_odom[0], world.cam_from_odom[0]), 1e-12);
+  EXPECT_LT(TranslationError(result.cam_from_odom[1], world.cam_from_odom[1]), 1e-6);
+  EXPECT_LT(result.cam_from_odom[1].rotation.angularDistance(world.cam_from_odom[1].rotation), 1e-6);
+}
+
 }  // namespace
 }  // namespace vloc::optim
