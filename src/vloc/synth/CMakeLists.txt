@@ -8,8 +8,8 @@ vloc_add_library(synth
     texture_library.cc
     world.cc
     lamp_volume.cc
+    lightmap.cc
     gl_renderer.cc
-    sensor.cc
     session.cc
     session_renderer.cc
     synth.cc
@@ -22,6 +22,7 @@ vloc_add_test(NAME vloc_synth_test
   SOURCES
     world_test.cc
     lamp_volume_test.cc
+    lightmap_test.cc
     synth_test.cc
   DEPS vloc::synth vloc::dataset vloc::testing vloc::features vloc::matching opencv_core)
 

@@ -3,37 +3,50 @@
 // GlRenderer: rasterises a synth::World with OpenGL 3.3 core through Mesa's software renderer
 // (llvmpipe), headless through EGL's surfaceless platform. No display or GPU is needed.
 //
-// Why OpenGL and not a hand-written rasteriser: llvmpipe gives perspective-correct, mipmapped,
-// anisotropically filtered texturing, 4x multisampled edges, exact occlusion and a sun shadow
-// map in ~400 lines here, and renders a 640x480 stereo pair with depth in a few milliseconds
-// on two cores, faster than a compact CPU rasteriser with the same filtering would be.
+// Why OpenGL and not a hand-written rasteriser: llvmpipe gives perspective-correct, mipmapped
+// texturing, multisampled edges and exact occlusion, JIT-compiled and spread over every core, in
+// a few hundred lines here; a compact CPU rasteriser with the same filtering would be slower.
 //
-// Outputs per view: linear scene radiance (RGB float, before the camera's response) and depth
-// along the camera z axis in metres, rendered into a 32-bit float colour attachment from the
-// perspective-correct interpolation of the camera-frame z (exact for planar triangles up to float
-// rounding; 0 = nothing hit). Camera frame: x right, y down, z forward; pixel (u, v) centred at
-// integer coordinates, v down. Near and far planes 0.05 m and 400 m.
+// Colour images: every view (one, or two side by side: left and right of a stereo pair) is the
+// average of the scene radiance over the view's sub-exposure poses (motion blur, accumulated with
+// additive blending in a half-float target), then the camera's response of synth/sensor.h with
+// its noise, applied in a full-screen pass, into one 8-bit RGBA target read back once.
+// Depth: camera z in metres from the perspective-correct interpolation of the camera-frame z into
+// a 32-bit float target (exact for planar triangles up to float rounding; 0 = nothing hit).
+// Camera frame: x right, y down, z forward; pixel (u, v) centred at integer coordinates, v down
+// (the renderer draws image row 0 at OpenGL's row 0, so no read-back flips rows). Near and far
+// planes 0.05 m and 400 m.
 //
 // Not thread-safe; one renderer per thread. Each call makes its context current.
 
+#include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "vloc/geometry/rigid3d.h"
 #include "vloc/synth/image.h"
 #include "vloc/synth/lighting.h"
+#include "vloc/synth/sensor.h"
 #include "vloc/synth/world.h"
 #include "vloc/util/status.h"
 
 namespace vloc::synth {
 
 struct GlRendererOptions {
-  int width = 640;
+  int width = 640;   // of one view
   int height = 480;
-  int msaa_samples = 4;       // 1 = no multisampling
+  int msaa_samples = 1;         // 1 = no multisampling
   float max_anisotropy = 1.0f;  // > 1 is slow on llvmpipe
   int shadow_map_size = 2048;
 
   Status Validate() const;
+};
+
+// One view of RenderColor: its sub-exposure poses (at least one, as many in every view; their
+// radiance is averaged) and the seed of its sensor noise.
+struct ColorView {
+  std::vector<Rigid3d> cam_from_worlds;
+  std::uint64_t noise_seed = 0;
 };
 
 class GlRenderer {
@@ -44,14 +57,21 @@ class GlRenderer {
   GlRenderer(const GlRenderer&) = delete;
   GlRenderer& operator=(const GlRenderer&) = delete;
 
-  // Uploads the world's meshes and textures, and renders the sun's shadow map for `lighting`.
-  // Replaces any scene loaded before.
+  // Uploads the world's meshes and textures and prepares the lighting. Replaces any scene
+  // loaded before.
   Status LoadScene(const World& world, const Lighting& lighting);
 
-  // Renders the loaded scene. `intrinsics` must have the renderer's width and height. Either
-  // output may be null.
-  Status Render(const Rigid3d& cam_from_world, const PinholeIntrinsics& intrinsics,
-                RadianceImage* radiance, DepthImage* depth);
+  // Renders one or two views (InvalidArgument otherwise, or for views without poses or with
+  // different numbers of them) through `sensor` with exposure scaled
+  // by `exposure_scale`, into `images` (resized to the number of views). `intrinsics` must have
+  // the renderer's width and height.
+  Status RenderColor(const std::vector<ColorView>& views, const PinholeIntrinsics& intrinsics,
+                     const SensorModel& sensor, double exposure_scale,
+                     std::vector<RgbImage>* images);
+
+  // Depth along z of the camera at `cam_from_world`.
+  Status RenderDepth(const Rigid3d& cam_from_world, const PinholeIntrinsics& intrinsics,
+                     DepthImage* depth);
 
   const GlRendererOptions& options() const { return options_; }
 

@@ -45,17 +45,3 @@ struct PinholeIntrinsics {
 };
 
 }  // namespace vloc::synth
-
-namespace vloc::synth {
-
-// Linear scene radiance, RGB floats interleaved, before the sensor model (synth/sensor.h).
-struct RadianceImage {
-  int width = 0;
-  int height = 0;
-  std::vector<float> data;
-
-  RadianceImage() = default;
-  RadianceImage(int w, int h) : width(w), height(h), data(static_cast<size_t>(3) * w * h, 0.0f) {}
-};
-
-}  // namespace vloc::synth

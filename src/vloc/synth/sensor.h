@@ -1,15 +1,13 @@
 #pragma once
 
-// The camera's response: scene radiance (synth/image.h RadianceImage) to an 8-bit image.
-//   x = exposure * radiance;  y = 1 - exp(-x)  (soft highlight roll-off)
-//   y = white_balance * y;  y = 0.5 + contrast * (y - 0.5) + black_level;  y = y^(1/gamma)
-//   value = 255 * y + N(0, read_noise^2 + shot_noise * 255 * y), rounded and clamped.
-// Noise is drawn from a hash of `noise_seed` and the pixel, so it is deterministic.
+// The camera's response: scene radiance to an 8-bit image, per channel c (applied by the
+// renderer's sensor pass, synth/internal/gl_shaders.h):
+//   x = exposure * exposure_scale * radiance;  y = 1 - exp(-x)  (soft highlight roll-off)
+//   y = clamp(0.5 + contrast * (white_balance_c * y - 0.5) + black_level, 0, 1);  y = y^(1/gamma)
+//   value = 255 * y + N(0, read_noise^2 + shot_noise * 255 * y), rounded and clamped to 0..255.
+// The noise comes from an integer hash of the pixel and a per-image seed, so it is deterministic.
 
 #include <Eigen/Core>
-#include <cstdint>
-
-#include "vloc/synth/image.h"
 
 namespace vloc::synth {
 
@@ -22,11 +20,5 @@ struct SensorModel {
   double read_noise = 0.8;  // standard deviation in 8-bit levels
   double shot_noise = 0.02;  // variance per 8-bit level of signal
 };
-
-RgbImage ApplySensor(const RadianceImage& radiance, const SensorModel& sensor,
-                     double exposure_scale, std::uint64_t noise_seed);
-
-// Average of equally weighted radiance images of one size (motion blur over sub-exposures).
-RadianceImage AverageRadiance(const std::vector<RadianceImage>& images);
 
 }  // namespace vloc::synth

@@ -43,19 +43,6 @@ Result<std::unique_ptr<SessionRenderer>> SessionRenderer::Create(const World& wo
   return renderer;
 }
 
-RadianceImage SessionRenderer::RenderBlurred(const std::vector<Rigid3d>& world_from_cams,
-                                             double baseline_shift, Status* status) {
-  std::vector<RadianceImage> images(world_from_cams.size());
-  // right_from_left: the right camera sits at +baseline along the left camera's x axis.
-  const Rigid3d shift(Eigen::Quaterniond::Identity(), Eigen::Vector3d(-baseline_shift, 0, 0));
-  for (size_t i = 0; i < world_from_cams.size(); ++i) {
-    const Rigid3d cam_from_world = shift * world_from_cams[i].Inverse();
-    *status = renderer_->Render(cam_from_world, intrinsics_, &images[i], nullptr);
-    if (!status->ok()) return {};
-  }
-  return images.size() == 1 ? std::move(images[0]) : AverageRadiance(images);
-}
-
 Status SessionRenderer::Render(double timestamp_s, const Rigid3d& world_from_cam,
                                const std::optional<Rigid3d>& previous,
                                const std::optional<Rigid3d>& next, double frame_interval_s,
@@ -79,20 +66,24 @@ Status SessionRenderer::Render(double timestamp_s, const Rigid3d& world_from_cam
       1.0 + spec_.exposure_variation *
                 std::sin(2.0 * 3.14159265358979 * timestamp_s / spec_.exposure_period_s);
   const auto frame_key = static_cast<std::int64_t>(std::llround(timestamp_s * 1e6));
-  Status status;
-  RadianceImage left = RenderBlurred(poses, 0.0, &status);
-  VLOC_RETURN_IF_ERROR(status);
-  frame->left = ApplySensor(left, spec_.sensor, exposure_scale, HashInts(seed_, frame_key, 0));
-  if (with_right) {
-    RadianceImage right = RenderBlurred(poses, baseline_m_, &status);
-    VLOC_RETURN_IF_ERROR(status);
-    frame->right = ApplySensor(right, spec_.sensor, exposure_scale, HashInts(seed_, frame_key, 1));
+  std::vector<ColorView> views(with_right ? 2 : 1);
+  for (size_t v = 0; v < views.size(); ++v) {
+    // right_from_left: the right camera sits at +baseline along the left camera's x axis.
+    const Rigid3d shift(Eigen::Quaterniond::Identity(),
+                        Eigen::Vector3d(v == 0 ? 0.0 : -baseline_m_, 0, 0));
+    for (const Rigid3d& pose : poses) views[v].cam_from_worlds.push_back(shift * pose.Inverse());
+    views[v].noise_seed = HashInts(seed_, frame_key, static_cast<std::int64_t>(v));
   }
+  std::vector<RgbImage> images;
+  VLOC_RETURN_IF_ERROR(
+      renderer_->RenderColor(views, intrinsics_, spec_.sensor, exposure_scale, &images));
+  frame->left = std::move(images[0]);
+  frame->right = with_right ? std::move(images[1]) : RgbImage();
   if (!with_depth) {
     frame->depth = DepthImage();
     return Status::Ok();
   }
-  return renderer_->Render(world_from_cam.Inverse(), intrinsics_, nullptr, &frame->depth);
+  return renderer_->RenderDepth(world_from_cam.Inverse(), intrinsics_, &frame->depth);
 }
 
 }  // namespace vloc::synth

@@ -47,8 +47,6 @@ class SessionRenderer {
 
  private:
   SessionRenderer() = default;
-  RadianceImage RenderBlurred(const std::vector<Rigid3d>& world_from_cams, double baseline_shift,
-                              Status* status);
 
   std::unique_ptr<GlRenderer> renderer_;
   SessionSpec spec_;

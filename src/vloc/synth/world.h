@@ -47,7 +47,9 @@ struct Vertex {
   float uv[2];
 };
 
-// Triangles of one material, indexed.
+// Triangles of one material, indexed: a list of planar quads, quad q being vertices 4q..4q+3 at
+// the corners c, c + edge_u, c + edge_u + edge_v, c + edge_v (the normal edge_u x edge_v points
+// to the side the quad is seen from), and indices 6q..6q+5 its two triangles.
 struct Mesh {
   int material = 0;
   std::vector<Vertex> vertices;
