@@ -37,6 +37,20 @@ FrameTracker::FrameTracker(const FrameTrackerOptions& options, const TrackingCam
   }
 }
 
+bool LocalMapView::empty() const {
+  return (snapshot == nullptr || snapshot->points.empty()) &&
+         (pending == nullptr || pending->points.empty());
+}
+
+const SnapshotPoint* LocalMapView::Find(PointId id) const {
+  for (const LocalMapSnapshot* source : {snapshot, pending}) {
+    if (source == nullptr) continue;
+    const int index = source->IndexOf(id);
+    if (index >= 0) return &source->points[index];
+  }
+  return nullptr;
+}
+
 namespace {
 
 bool ProjectInto(const TrackingCamera& camera, const Rigid3d& cam_from_odom,
@@ -57,7 +71,7 @@ bool ProjectInto(const TrackingCamera& camera, const Rigid3d& cam_from_odom,
 
 int FrameTracker::MatchLastFrame(const TrackingFrame& frame, const TrackingFrame& last,
                                  const std::vector<TrackedPoint>& last_points,
-                                 const Rigid3d& cam_from_odom, const LocalMapSnapshot* snapshot,
+                                 const Rigid3d& cam_from_odom, const LocalMapView& map,
                                  float radius_px, float ratio, Matches* matches) const {
   // Candidates: the last frame's tracked points, then its keypoints with depth (close first; far
   // ones only until there are last_frame_min_candidates).
@@ -68,9 +82,8 @@ int FrameTracker::MatchLastFrame(const TrackingFrame& frame, const TrackingFrame
     used[tp.keypoint] = 1;
     Eigen::Vector3d point = tp.point_in_odom;
     const PointId id = last.point_ids[tp.keypoint];
-    if (id.valid() && snapshot != nullptr) {
-      const int index = snapshot->IndexOf(id);
-      if (index >= 0) point = snapshot->points[index].point_in_odom;
+    if (id.valid()) {
+      if (const SnapshotPoint* sp = map.Find(id)) point = sp->point_in_odom;
     }
     cand_kp.push_back(tp.keypoint);
     cand_point.push_back(point);
@@ -122,6 +135,21 @@ int FrameTracker::MatchLastFrame(const TrackingFrame& frame, const TrackingFrame
 }
 
 int FrameTracker::MatchLocalMap(const TrackingFrame& frame, const Rigid3d& cam_from_odom,
+                                const LocalMapView& map, float radius_px, Matches* matches,
+                                int* in_view) const {
+  int added = 0;
+  int seen = 0;
+  for (const LocalMapSnapshot* source : {map.snapshot, map.pending}) {
+    if (source == nullptr || source->points.empty()) continue;
+    int source_in_view = 0;
+    added += MatchSnapshot(frame, cam_from_odom, *source, radius_px, matches, &source_in_view);
+    seen += source_in_view;
+  }
+  if (in_view != nullptr) *in_view = seen;
+  return added;
+}
+
+int FrameTracker::MatchSnapshot(const TrackingFrame& frame, const Rigid3d& cam_from_odom,
                                 const LocalMapSnapshot& snapshot, float radius_px,
                                 Matches* matches, int* in_view) const {
   // Keypoints matched to a local map point are taken; those matched to a temporary depth point
@@ -240,7 +268,7 @@ void FrameTracker::Finish(const optim::PoseRefinementResult& result, const Match
 TrackStats FrameTracker::Track(TrackingFrame* frame, const TrackingFrame& last,
                                const std::vector<TrackedPoint>& last_points,
                                const Rigid3d& cam_from_odom_prediction,
-                               const LocalMapSnapshot* snapshot,
+                               const LocalMapView& map,
                                std::vector<TrackedPoint>* tracked, bool motion_known) const {
   TrackStats stats;
   frame->cam_from_odom = cam_from_odom_prediction;
@@ -251,7 +279,7 @@ TrackStats FrameTracker::Track(TrackingFrame* frame, const TrackingFrame& last,
     // prediction (far points barely move, near ones are matched wrongly), so the pose comes
     // first from the wide ratio-tested search and is then refined by the guided search below.
     Matches wide;
-    MatchLastFrame(*frame, last, last_points, prediction, snapshot, options_.wide_radius_px,
+    MatchLastFrame(*frame, last, last_points, prediction, map, options_.wide_radius_px,
                    options_.wide_ratio, &wide);
     const optim::PoseRefinementResult coarse =
         Optimise(*frame, wide, prediction, &stats.pose_optimisation_ms, true);
@@ -262,12 +290,12 @@ TrackStats FrameTracker::Track(TrackingFrame* frame, const TrackingFrame& last,
   }
   Matches matches;
   stats.last_frame_matches =
-      MatchLastFrame(*frame, last, last_points, prediction, snapshot,
+      MatchLastFrame(*frame, last, last_points, prediction, map,
                      options_.last_frame_radius_px, 1.0F, &matches);
   if (stats.last_frame_matches < options_.min_last_frame_matches) {
     matches = Matches();
     stats.last_frame_matches =
-        MatchLastFrame(*frame, last, last_points, prediction, snapshot,
+        MatchLastFrame(*frame, last, last_points, prediction, map,
                        2.0F * options_.last_frame_radius_px, 1.0F, &matches);
   }
   Rigid3d pose = prediction;
@@ -281,7 +309,7 @@ TrackStats FrameTracker::Track(TrackingFrame* frame, const TrackingFrame& last,
     // to TrackReferenceKeyFrame here).
     Matches wide;
     const int wide_matches =
-        MatchLastFrame(*frame, last, last_points, prediction, snapshot,
+        MatchLastFrame(*frame, last, last_points, prediction, map,
                        options_.wide_radius_px, options_.wide_ratio, &wide);
     optim::PoseRefinementResult second =
         Optimise(*frame, wide, pose, &stats.pose_optimisation_ms, true);
@@ -306,8 +334,8 @@ TrackStats FrameTracker::Track(TrackingFrame* frame, const TrackingFrame& last,
   } else {
     matches = Matches();
   }
-  if (snapshot != nullptr) {
-    stats.local_map_matches = MatchLocalMap(*frame, pose, *snapshot,
+  if (!map.empty()) {
+    stats.local_map_matches = MatchLocalMap(*frame, pose, map,
                                             first.success ? options_.local_map_radius_px
                                                           : 3.0F * options_.local_map_radius_px,
                                             &matches, &stats.local_map_in_view);
@@ -344,20 +372,20 @@ TrackStats FrameTracker::Track(TrackingFrame* frame, const TrackingFrame& last,
 
 TrackStats FrameTracker::TrackLocalMapOnly(TrackingFrame* frame,
                                            const Rigid3d& cam_from_odom_prediction,
-                                           const LocalMapSnapshot& snapshot, float radius_factor,
+                                           const LocalMapView& map, float radius_factor,
                                            std::vector<TrackedPoint>* tracked) const {
   TrackStats stats;
   frame->cam_from_odom = cam_from_odom_prediction;
   Matches matches;
   stats.local_map_matches =
-      MatchLocalMap(*frame, cam_from_odom_prediction, snapshot,
+      MatchLocalMap(*frame, cam_from_odom_prediction, map,
                     radius_factor * options_.local_map_radius_px, &matches);
   optim::PoseRefinementResult result =
       Optimise(*frame, matches, cam_from_odom_prediction, &stats.pose_optimisation_ms);
   if (result.success) {
     // Second pass at the normal radius from the refined pose.
     Matches again;
-    stats.local_map_matches = MatchLocalMap(*frame, result.cam_from_world, snapshot,
+    stats.local_map_matches = MatchLocalMap(*frame, result.cam_from_world, map,
                                             options_.local_map_radius_px, &again);
     optim::PoseRefinementResult second =
         Optimise(*frame, again, result.cam_from_world, &stats.pose_optimisation_ms);

@@ -64,6 +64,20 @@ struct TrackStats {
   bool success = false;
 };
 
+// The local map as tracking sees it: the mapper's latest snapshot, and the new points of the
+// keyframes the tracker has handed over that the mapper has not published yet (ORB-SLAM creates
+// them in the tracking thread, so that the frames right after a keyframe track them; with a
+// mapper on another thread they would otherwise be invisible until its local BA is done). Either
+// may be null; a point id is in at most one of them.
+struct LocalMapView {
+  const LocalMapSnapshot* snapshot = nullptr;
+  const LocalMapSnapshot* pending = nullptr;
+
+  bool empty() const;
+  // The point with this id in the snapshot, then in the pending points; null when absent.
+  const SnapshotPoint* Find(PointId id) const;
+};
+
 // The 3D points a frame hands to the next: the inliers of its final pose optimisation.
 struct TrackedPoint {
   int keypoint = -1;
@@ -75,19 +89,19 @@ class FrameTracker {
   FrameTracker(const FrameTrackerOptions& options, const TrackingCamera& camera);
 
   // Tracks `frame` from `cam_from_odom_prediction`. `last` is the previous tracked frame with its
-  // `last_points`; `snapshot` may be null (no local map yet). On return frame->cam_from_odom is the
+  // `last_points`; `map` may be empty (no local map yet). On return frame->cam_from_odom is the
   // estimate (the prediction when it failed), frame->point_ids holds the inlier matches to local
   // map points, `tracked` the inliers for the next frame. `motion_known` false: the prediction is
   // only the last pose (no velocity yet), so the pose is first found by the wide search.
   TrackStats Track(TrackingFrame* frame, const TrackingFrame& last,
                    const std::vector<TrackedPoint>& last_points,
-                   const Rigid3d& cam_from_odom_prediction, const LocalMapSnapshot* snapshot,
+                   const Rigid3d& cam_from_odom_prediction, const LocalMapView& map,
                    std::vector<TrackedPoint>* tracked, bool motion_known = true) const;
 
   // Only the local-map step, from `cam_from_odom_prediction` with the radius multiplied by
   // `radius_factor` (recovery after a short loss).
   TrackStats TrackLocalMapOnly(TrackingFrame* frame, const Rigid3d& cam_from_odom_prediction,
-                               const LocalMapSnapshot& snapshot, float radius_factor,
+                               const LocalMapView& map, float radius_factor,
                                std::vector<TrackedPoint>* tracked) const;
 
   // The points a frame passes on when it has no tracking result of its own (a new map): every
@@ -102,11 +116,15 @@ class FrameTracker {
   };
   int MatchLastFrame(const TrackingFrame& frame, const TrackingFrame& last,
                      const std::vector<TrackedPoint>& last_points, const Rigid3d& cam_from_odom,
-                     const LocalMapSnapshot* snapshot, float radius_px, float ratio,
+                     const LocalMapView& map, float radius_px, float ratio,
                      Matches* matches) const;
+  // Both sources of `map`; returns the matches added, *in_view the points that passed the filters.
   int MatchLocalMap(const TrackingFrame& frame, const Rigid3d& cam_from_odom,
-                    const LocalMapSnapshot& snapshot, float radius_px, Matches* matches,
+                    const LocalMapView& map, float radius_px, Matches* matches,
                     int* in_view = nullptr) const;
+  int MatchSnapshot(const TrackingFrame& frame, const Rigid3d& cam_from_odom,
+                    const LocalMapSnapshot& snapshot, float radius_px, Matches* matches,
+                    int* in_view) const;
   // `intermediate`: a pose that only guides the local-map search (intermediate_rounds rounds).
   optim::PoseRefinementResult Optimise(const TrackingFrame& frame, const Matches& matches,
                                        const Rigid3d& initial, double* elapsed_ms,

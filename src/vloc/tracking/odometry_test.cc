@@ -25,7 +25,8 @@ struct RunResult {
 // Frames to render: index k is the pose poses[k]; `black` frames are all zero.
 RunResult Track(const testing::SyntheticScene& scene, SensorType sensor,
           const std::vector<Rigid3d>& poses, const std::vector<size_t>& frame_indices,
-          const std::vector<size_t>& black, bool recover_in_local_map = true) {
+          const std::vector<size_t>& black, bool recover_in_local_map = true,
+          bool run_mapper = true) {
   FrameBuilderOptions frame_options;
   frame_options.orb.num_features = 800;
   auto builder = FrameBuilder::Create(frame_options, scene.Calibration(sensor), sensor);
@@ -54,6 +55,7 @@ RunResult Track(const testing::SyntheticScene& scene, SensorType sensor,
     run.outcomes.push_back(tracker.Track(std::move(*tf), snapshot.get(), 0, &request));
     if (request.has_value()) {
       ++run.keyframes;
+      if (!run_mapper) continue;
       mapper.Process(std::move(*request));
       snapshot = mapper.Snapshot();
     }
@@ -99,6 +101,20 @@ TEST_F(OdometryTest, TracksSyntheticRgbdSequenceAccurately) {
   }
   const double ate = std::sqrt(sum_sq / poses.size());
   EXPECT_LT(ate, 0.01) << "ATE RMSE over a 0.65 m path";
+}
+
+// A mapper that has not processed any keyframe yet (another thread, busy): the frames after a
+// keyframe still find its new points in the local-map step (pending points), and track.
+TEST_F(OdometryTest, TracksTheNewPointsOfKeyframesTheMapperHasNotProcessed) {
+  const std::vector<Rigid3d> poses = testing::SmoothTrajectory(12);
+  const RunResult run = Track(scene_, SensorType::kRgbd, poses, Range(0, poses.size()), {},
+                              true, /*run_mapper=*/false);
+  EXPECT_EQ(run.losses, 0);
+  for (size_t k = 1; k < poses.size(); ++k) {
+    EXPECT_GT(run.outcomes[k].track.local_map_matches, 0) << "frame " << k;
+    EXPECT_GT(run.outcomes[k].track.map_inliers, 50) << "frame " << k;
+    EXPECT_LT(TranslationError(run.outcomes[k], poses[k]), 0.01) << "frame " << k;
+  }
 }
 
 TEST_F(OdometryTest, TracksSyntheticStereoSequence) {

@@ -1,5 +1,7 @@
 #include "vloc/tracking/odometry_tracker.h"
 
+#include <opencv2/core.hpp>
+
 #include <algorithm>
 #include <utility>
 
@@ -39,6 +41,63 @@ int OdometryTracker::NumWithDepth(const TrackingFrame& frame) const {
   return n;
 }
 
+void OdometryTracker::AddPending(const TrackingFrame& frame, KeyframeId keyframe,
+                                 const std::vector<int>& keypoints) {
+  if (keypoints.empty()) return;
+  const Rigid3d odom_from_cam = frame.cam_from_odom.Inverse();
+  const Eigen::Vector3d centre = odom_from_cam.translation;
+  const float top_scale = frame.level_sigma.empty() ? 1.0F : frame.level_sigma.back();
+  cv::Mat descriptors(static_cast<int>(keypoints.size()), frame.features.descriptors.cols, CV_8U);
+  int row = 0;
+  for (const int i : keypoints) {
+    SnapshotPoint sp;
+    sp.id = frame.point_ids[i];
+    sp.point_in_odom = odom_from_cam * frame.PointInCam(i, camera_.intrinsics);
+    const Eigen::Vector3d ray = sp.point_in_odom - centre;
+    const double distance = ray.norm();
+    if (distance > 0) sp.normal = ray / distance;
+    const int octave = frame.features.keypoints[i].octave;
+    const float scale = octave >= 0 && octave < static_cast<int>(frame.level_sigma.size())
+                            ? frame.level_sigma[octave]
+                            : 1.0F;
+    sp.max_distance_m = static_cast<float>(distance) * scale;
+    sp.min_distance_m = sp.max_distance_m / top_scale;
+    sp.num_observations = 1;
+    pending_.index[sp.id] = static_cast<int>(pending_.points.size());
+    pending_.points.push_back(sp);
+    frame.features.descriptors.row(i).copyTo(descriptors.row(row++));
+  }
+  if (pending_.descriptors.empty()) {
+    pending_.descriptors = descriptors;
+  } else {
+    cv::vconcat(pending_.descriptors, descriptors, pending_.descriptors);
+  }
+  pending_.map_epoch = map_epoch_;
+  pending_keyframes_.emplace_back(keyframe, static_cast<int>(keypoints.size()));
+}
+
+void OdometryTracker::PrunePending(const LocalMapSnapshot* snapshot) {
+  if (snapshot == nullptr || pending_keyframes_.empty()) return;
+  size_t drop_keyframes = 0;
+  int drop_points = 0;
+  while (drop_keyframes < pending_keyframes_.size() &&
+         !(snapshot->newest_keyframe < pending_keyframes_[drop_keyframes].first)) {
+    drop_points += pending_keyframes_[drop_keyframes].second;
+    ++drop_keyframes;
+  }
+  if (drop_keyframes == 0) return;
+  pending_keyframes_.erase(pending_keyframes_.begin(), pending_keyframes_.begin() + drop_keyframes);
+  pending_.points.erase(pending_.points.begin(), pending_.points.begin() + drop_points);
+  pending_.descriptors = pending_.points.empty()
+                             ? cv::Mat()
+                             : pending_.descriptors.rowRange(drop_points, pending_.descriptors.rows)
+                                   .clone();
+  pending_.index.clear();
+  for (size_t k = 0; k < pending_.points.size(); ++k) {
+    pending_.index[pending_.points[k].id] = static_cast<int>(k);
+  }
+}
+
 void OdometryTracker::MakeKeyframe(TrackingFrame* frame, bool new_map, FrameOutcome* outcome,
                                    std::optional<KeyframeRequest>* request) {
   KeyframeRequest r;
@@ -61,6 +120,7 @@ void OdometryTracker::MakeKeyframe(TrackingFrame* frame, bool new_map, FrameOutc
     frame->point_ids[i] = PointId(next_point_id_++);
     r.new_point_keypoints.push_back(i);
   }
+  AddPending(*frame, r.id, r.new_point_keypoints);
   r.frame = *frame;
   reference_ = r.id;
   reference_cam_from_odom_ = frame->cam_from_odom;
@@ -75,6 +135,8 @@ bool OdometryTracker::StartMap(TrackingFrame* frame, FrameOutcome* outcome,
   if (NumWithDepth(*frame) < options_.min_depth_keypoints_for_map) return false;
   ++map_epoch_;
   ++new_maps_;
+  pending_ = LocalMapSnapshot();
+  pending_keyframes_.clear();
   frame->cam_from_odom = last_good_cam_from_odom_;
   std::fill(frame->point_ids.begin(), frame->point_ids.end(), PointId());
   frame->num_tracked = 0;
@@ -103,6 +165,10 @@ FrameOutcome OdometryTracker::Track(TrackingFrame frame, const LocalMapSnapshot*
       reference_points_ = snapshot->newest_keyframe_points;
     }
   }
+  PrunePending(snapshot);
+  LocalMapView map;
+  map.snapshot = snapshot;
+  map.pending = pending_.points.empty() ? nullptr : &pending_;
   ++frames_since_keyframe_;
 
   bool tracked = false;
@@ -114,7 +180,7 @@ FrameOutcome OdometryTracker::Track(TrackingFrame frame, const LocalMapSnapshot*
   } else if (!lost_ && last_.has_value()) {
     const Rigid3d prediction = velocity_ * last_->cam_from_odom;
     std::vector<TrackedPoint> points;
-    outcome.track = tracker_.Track(&frame, *last_, last_points_, prediction, snapshot, &points,
+    outcome.track = tracker_.Track(&frame, *last_, last_points_, prediction, map, &points,
                                    velocity_known_);
     if (outcome.track.success) {
       tracked = true;
@@ -127,8 +193,8 @@ FrameOutcome OdometryTracker::Track(TrackingFrame frame, const LocalMapSnapshot*
   }
   if (lost_) {
     std::vector<TrackedPoint> points;
-    if (options_.recover_in_local_map && snapshot != nullptr && frame.size() > 0) {
-      outcome.track = tracker_.TrackLocalMapOnly(&frame, last_good_cam_from_odom_, *snapshot,
+    if (options_.recover_in_local_map && !map.empty() && frame.size() > 0) {
+      outcome.track = tracker_.TrackLocalMapOnly(&frame, last_good_cam_from_odom_, map,
                                                  options_.recovery_radius_factor, &points);
     }
     if (outcome.track.success) {

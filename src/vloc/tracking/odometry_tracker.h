@@ -12,6 +12,10 @@
 // map around the last good pose with a wider radius ("recovered"); failing that, a frame with
 // enough depth starts a new local map at the last good pose ("new map"), so the trajectory stays
 // continuous in odom.
+//
+// The new points of a keyframe are tracked from the next frame on, before the mapper has
+// processed that keyframe (they are kept as pending points until a snapshot includes it), so
+// that a mapper on another thread sees the same associations as one run inline.
 
 #include <optional>
 #include <vector>
@@ -78,6 +82,11 @@ class OdometryTracker {
   void MakeKeyframe(TrackingFrame* frame, bool new_map, FrameOutcome* outcome,
                     std::optional<KeyframeRequest>* request);
   int NumWithDepth(const TrackingFrame& frame) const;
+  // Pending points (LocalMapView::pending): the new points of keyframes handed over that the
+  // newest snapshot does not hold yet, in keyframe order.
+  void AddPending(const TrackingFrame& frame, KeyframeId keyframe,
+                  const std::vector<int>& keypoints);
+  void PrunePending(const LocalMapSnapshot* snapshot);
 
   OdometryTrackerOptions options_;
   TrackingCamera camera_;
@@ -98,6 +107,8 @@ class OdometryTracker {
   int frames_since_keyframe_ = 0;
   int losses_ = 0;
   int new_maps_ = 0;
+  LocalMapSnapshot pending_;
+  std::vector<std::pair<KeyframeId, int>> pending_keyframes_;  // (keyframe, its pending points)
 };
 
 }  // namespace vloc::tracking
