@@ -11,14 +11,16 @@
 //     "keyframes": inserted, "keyframes_kept": not culled, "losses": N, "new_maps": N,
 //     "lost_frames": N, "tracking_ms": {median, p99, mean, max},
 //     "stages_ms": { "extraction", "stereo", "tracking", "pose_optimisation", "local_ba",
-//                    "mapper": {median, p99, mean, max, count} } }
+//                    "mapper", "handoff_wait": {median, p99, mean, max, count} } }
 // tracking_ms is the whole per-frame time on the tracking thread (extraction to keyframe
 // decision); local_ba and mapper run on the mapper thread, per keyframe.
 // --config: YAML read into the options (pipeline/odometry_config.h); unknown keys are errors.
 
+#include <chrono>
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
@@ -45,6 +47,7 @@ struct OdometryFlags {
   long long max_frames = -1;
   int features = 0;
   bool single_thread = false;
+  bool realtime = false;
 };
 
 nlohmann::ordered_json LatencyJson(const std::vector<double>& samples) {
@@ -84,8 +87,18 @@ Status RunOdometry(const OdometryFlags& flags) {
                     "keyframe\n";
   {
     ProgressBar progress("odometry", static_cast<long long>(count));
+    const auto start = std::chrono::steady_clock::now();
+    double first_timestamp_s = 0.0;
     for (size_t i = 0; i < count; ++i) {
       VLOC_ASSIGN_OR_RETURN(const Frame frame, sequence.LoadFrame(i));
+      if (i == 0) first_timestamp_s = frame.timestamp_s;
+      if (flags.realtime) {
+        // As a camera delivers them (ORB-SLAM's examples wait the same way): frame i is not
+        // processed before its timestamp, counted from the first frame's.
+        std::this_thread::sleep_until(
+            start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                        std::chrono::duration<double>(frame.timestamp_s - first_timestamp_s)));
+      }
       VLOC_ASSIGN_OR_RETURN(const tracking::FrameOutcome outcome, odometry->Process(frame));
       if (outcome.state == tracking::FrameState::kLost ||
           outcome.state == tracking::FrameState::kNotInitialized) {
@@ -136,6 +149,7 @@ Status RunOdometry(const OdometryFlags& flags) {
     stages["pose_optimisation"] = LatencyJson(result.timings.pose_optimisation_ms);
     stages["local_ba"] = LatencyJson(result.timings.local_ba_ms);
     stages["mapper"] = LatencyJson(result.timings.mapper_ms);
+    stages["handoff_wait"] = LatencyJson(result.timings.handoff_wait_ms);
     j["stages_ms"] = stages;
     VLOC_RETURN_IF_ERROR(WriteFileAtomically(flags.stats_path, j.dump(2) + "\n"));
   }
@@ -166,6 +180,9 @@ void RegisterOdometryCommands(CLI::App& root, CommandTable& table) {
   command->add_option("--max-frames", flags->max_frames, "Process at most N frames");
   command->add_option("--features", flags->features,
                       "ORB features per image (default: 1000 RGB-D, 1200 stereo)");
+  command->add_flag("--realtime", flags->realtime,
+                    "Feed frames at their timestamps' pace, as a live camera (the mapper gets the "
+                    "frame period; ORB-SLAM's examples do the same)");
   command->add_flag("--single-thread", flags->single_thread,
                     "Run the local mapper inline (deterministic, slower per frame)");
 }

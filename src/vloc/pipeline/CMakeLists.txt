@@ -5,5 +5,5 @@ vloc_add_library(pipeline
   PRIVATE_DEPS Threads::Threads)
 
 vloc_add_test(NAME vloc_pipeline_test
-  SOURCES odometry_config_test.cc
-  DEPS vloc::pipeline vloc::testing)
+  SOURCES odometry_config_test.cc odometry_pipeline_test.cc
+  DEPS vloc::pipeline vloc::tracking_testing vloc::testing)

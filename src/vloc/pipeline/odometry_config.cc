@@ -5,6 +5,7 @@ namespace vloc::pipeline {
 Status ReadOdometryConfig(ConfigFile* config, const std::string& name, OdometryOptions* options) {
   ConfigSection top = config->Section("");
   top.Read("threaded", &options->threaded);
+  top.Read("handoff_frames", &options->handoff_frames);
 
   ConfigSection frame = config->Section("frame");
   tracking::FrameBuilderOptions& f = options->frame;

@@ -5,6 +5,7 @@
 // naming the file, line and key (util/config.h). Sections and keys (see configs/odometry_*.yaml):
 //
 //   threaded: bool
+//   handoff_frames: int (0: newest snapshot; N: deterministic hand-off N frames after a keyframe)
 //   frame:    num_features, right_num_features, scale_factor, num_levels, ini_fast_threshold,
 //             min_fast_threshold, rgbd_virtual_baseline_m, close_depth_baselines, min_depth_m,
 //             max_depth_m, stereo_max_hamming_bits

@@ -14,6 +14,7 @@ Status OdometryOptions::Validate() const {
   VLOC_RETURN_IF_ERROR(frame.Validate());
   VLOC_RETURN_IF_ERROR(tracker.Validate());
   VLOC_RETURN_IF_ERROR(mapper.Validate());
+  if (handoff_frames < 0) return InvalidArgument("odometry: handoff_frames must be >= 0");
   if (tracker.tracker.scale_levels != frame.orb.num_levels ||
       tracker.tracker.scale_factor != static_cast<float>(frame.orb.scale_factor)) {
     return InvalidArgument("odometry: tracker scale levels/factor must equal the ORB extractor's");
@@ -91,18 +92,39 @@ void OdometryPipeline::MapperLoop() {
       ++in_process_;
       abort_bundle_ = !queue_.empty();
     }
-    const tracking::MapperStats stats = mapper_.Process(
-        std::move(request),
-        options_.mapper.abort_bundle_for_new_keyframe ? &abort_bundle_ : nullptr);
+    // A deterministic hand-off needs the whole BA (an abort depends on timing).
+    const bool abort =
+        options_.mapper.abort_bundle_for_new_keyframe && options_.handoff_frames == 0;
+    const KeyframeId id = request.id;
+    const tracking::MapperStats stats =
+        mapper_.Process(std::move(request), abort ? &abort_bundle_ : nullptr);
     auto snapshot = mapper_.Snapshot();
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      snapshot_ = std::move(snapshot);
+      if (options_.handoff_frames > 0) {
+        done_[id] = std::move(snapshot);
+      } else {
+        snapshot_ = std::move(snapshot);
+      }
       --in_process_;
       mapper_local_ba_ms_.push_back(stats.local_ba_ms);
       mapper_total_ms_.push_back(stats.total_ms);
     }
     wake_.notify_all();
+  }
+}
+
+void OdometryPipeline::HandOff(size_t index) {
+  if (options_.handoff_frames == 0) return;
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (!handoffs_.empty() && handoffs_.front().second <= index) {
+    const KeyframeId id = handoffs_.front().first;
+    Stopwatch wait;
+    wake_.wait(lock, [&] { return done_.count(id) > 0; });
+    handoff_wait_ms_.push_back(wait.ElapsedMs());
+    snapshot_ = done_[id];
+    done_.erase(done_.begin(), done_.upper_bound(id));
+    handoffs_.pop_front();
   }
 }
 
@@ -112,18 +134,26 @@ Result<FrameOutcome> OdometryPipeline::Process(const Frame& frame) {
   VLOC_ASSIGN_OR_RETURN(tracking::TrackingFrame tracking_frame,
                         builder_.Build(frame, &frame_timings));
   Stopwatch track_watch;
+  HandOff(frame.index);
   std::shared_ptr<const LocalMapSnapshot> snapshot;
   int queue = 0;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     snapshot = snapshot_;
-    queue = static_cast<int>(queue_.size()) + in_process_;
+    // With a deterministic hand-off the mapper counts as busy with the keyframes not handed off
+    // yet, whatever it is doing.
+    queue = options_.handoff_frames > 0 ? static_cast<int>(handoffs_.size())
+                                        : static_cast<int>(queue_.size()) + in_process_;
   }
   std::optional<KeyframeRequest> request;
   FrameOutcome outcome = tracker_.Track(std::move(tracking_frame), snapshot.get(), queue, &request);
   const double track_ms = track_watch.ElapsedMs();
   if (request.has_value()) {
     ++keyframes_inserted_;
+    if (options_.handoff_frames > 0) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      handoffs_.emplace_back(request->id, frame.index + options_.handoff_frames);
+    }
     if (options_.threaded) {
       {
         std::lock_guard<std::mutex> lock(mutex_);
@@ -140,10 +170,16 @@ Result<FrameOutcome> OdometryPipeline::Process(const Frame& frame) {
   timings_.pose_optimisation_ms.push_back(outcome.track.pose_optimisation_ms);
   // Inline mapping runs after the frame's timing: it stands for the other core.
   if (request.has_value() && !options_.threaded) {
+    const KeyframeId id = request->id;
     const tracking::MapperStats stats = mapper_.Process(std::move(*request));
     mapper_local_ba_ms_.push_back(stats.local_ba_ms);
     mapper_total_ms_.push_back(stats.total_ms);
-    Publish(mapper_.Snapshot());
+    if (options_.handoff_frames > 0) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      done_[id] = mapper_.Snapshot();
+    } else {
+      Publish(mapper_.Snapshot());
+    }
   }
   outcomes_.push_back(outcome);
   return outcome;
@@ -166,6 +202,7 @@ OdometryResult OdometryPipeline::Finish() {
   result.timings = timings_;
   result.timings.local_ba_ms = mapper_local_ba_ms_;
   result.timings.mapper_ms = mapper_total_ms_;
+  result.timings.handoff_wait_ms = handoff_wait_ms_;
   std::map<KeyframeId, Rigid3d> keyframe_poses;
   for (const tracking::KeyframePose& kf : mapper_.AllKeyframePoses()) {
     keyframe_poses[kf.id] = kf.cam_from_odom;

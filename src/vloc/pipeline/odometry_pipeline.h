@@ -10,6 +10,13 @@
 //
 // With `threaded = false` the mapper runs inline after every keyframe: deterministic, for tests.
 //
+// handoff_frames = N > 0 makes the threaded pipeline deterministic: the mapper's result for a
+// keyframe inserted at frame f is handed to tracking exactly at frame f + N (tracking waits for
+// it there if the mapper is late, and does not see it earlier), and the keyframe decision counts
+// the mapper as busy with the keyframes not handed off yet, whatever it is doing. Threaded and single-thread runs then give the same
+// trajectory; with the mapper on the other core the wait is rare when N frames last longer than
+// one keyframe's mapping. N = 0: tracking never waits and takes the newest snapshot.
+//
 // Output poses are cam_from_odom, odom being the first good frame's camera. Trajectory() gives
 // every frame's pose relative to its reference keyframe composed with that keyframe's final
 // (bundle-adjusted) pose, as ORB-SLAM writes its trajectories; the poses as tracked live are in
@@ -18,6 +25,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <deque>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <thread>
@@ -38,6 +46,7 @@ struct OdometryOptions {
   tracking::OdometryTrackerOptions tracker;
   tracking::LocalMapperOptions mapper;
   bool threaded = true;
+  int handoff_frames = 0;  // see the header comment; 0: newest snapshot, never wait
   Status Validate() const;
   // Defaults by sensor (ORB-SLAM2's settings): stereo 1200 features and a 7 px last-frame radius,
   // RGB-D 1000 features and 15 px.
@@ -53,6 +62,7 @@ struct OdometryTimings {
   std::vector<double> pose_optimisation_ms;
   std::vector<double> local_ba_ms;      // per keyframe, mapper thread
   std::vector<double> mapper_ms;        // whole mapper step per keyframe
+  std::vector<double> handoff_wait_ms;  // handoff_frames > 0: tracking's waits for the mapper
 };
 
 struct OdometryResult {
@@ -85,6 +95,9 @@ class OdometryPipeline {
   OdometryPipeline(const OdometryOptions& options, tracking::FrameBuilder builder);
   void MapperLoop();
   void Publish(std::shared_ptr<const tracking::LocalMapSnapshot> snapshot);
+  // handoff_frames > 0: before tracking frame `index`, takes the snapshots of the keyframes due
+  // by then (waiting for the mapper when it has not finished one).
+  void HandOff(size_t index);
 
   OdometryOptions options_;
   tracking::FrameBuilder builder_;
@@ -102,6 +115,11 @@ class OdometryPipeline {
   bool stop_ = false;
   std::atomic<bool> abort_bundle_{false};  // a keyframe waits: the running local BA stops early
   std::shared_ptr<const tracking::LocalMapSnapshot> snapshot_;
+  // handoff_frames > 0: the mapper's snapshot after each keyframe, until handed off, and the
+  // keyframes waiting to be handed off with the frame index they are due at.
+  std::map<tracking::KeyframeId, std::shared_ptr<const tracking::LocalMapSnapshot>> done_;
+  std::deque<std::pair<tracking::KeyframeId, size_t>> handoffs_;
+  std::vector<double> handoff_wait_ms_;
   std::vector<double> mapper_local_ba_ms_;
   std::vector<double> mapper_total_ms_;
   std::thread thread_;

@@ -1,0 +1,91 @@
+// The odometry pipeline with the mapper on its own thread and inline, on the rendered test scene
+// of tracking/synthetic_scene.h: the deterministic hand-off gives the threaded run exactly the
+// inline run's trajectory, and the default (newest snapshot, never wait) tracks as accurately.
+
+#include "vloc/pipeline/odometry_pipeline.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "vloc/tracking/synthetic_scene.h"
+
+namespace vloc::pipeline {
+namespace {
+
+struct PipelineRun {
+  OdometryResult result;
+  std::vector<Rigid3d> live;  // cam_from_odom as tracked
+};
+
+PipelineRun RunPipeline(const tracking::testing::SyntheticScene& scene,
+                const std::vector<Rigid3d>& world_from_cam, bool threaded, int handoff_frames) {
+  OdometryOptions options = OdometryOptions::ForSensor(SensorType::kRgbd);
+  options.frame.orb.num_features = 800;
+  options.threaded = threaded;
+  options.handoff_frames = handoff_frames;
+  auto pipeline = OdometryPipeline::Create(options, scene.Calibration(SensorType::kRgbd),
+                                           SensorType::kRgbd);
+  EXPECT_TRUE(pipeline.ok()) << pipeline.status().ToString();
+  PipelineRun run;
+  for (size_t k = 0; k < world_from_cam.size(); ++k) {
+    const Frame frame =
+        scene.MakeFrame(k, 0.1 * static_cast<double>(k), world_from_cam[k], SensorType::kRgbd);
+    auto outcome = (*pipeline)->Process(frame);
+    EXPECT_TRUE(outcome.ok()) << outcome.status().ToString();
+    run.live.push_back(outcome->cam_from_odom);
+  }
+  run.result = (*pipeline)->Finish();
+  return run;
+}
+
+double TrajectoryRmse(const Trajectory& trajectory, const std::vector<Rigid3d>& world_from_cam) {
+  double sum_sq = 0;
+  for (size_t k = 0; k < trajectory.size(); ++k) {
+    sum_sq += (trajectory[k].world_from_cam.translation - world_from_cam[k].translation)
+                  .squaredNorm();
+  }
+  return std::sqrt(sum_sq / static_cast<double>(trajectory.size()));
+}
+
+class OdometryPipelineTest : public ::testing::Test {
+ protected:
+  OdometryPipelineTest() : scene_(tracking::testing::SyntheticCamera{}) {}
+  tracking::testing::SyntheticScene scene_;
+  const std::vector<Rigid3d> poses_ = tracking::testing::SmoothTrajectory(30);
+};
+
+TEST_F(OdometryPipelineTest, DeterministicHandOffGivesTheInlineTrajectory) {
+  const PipelineRun inline_run = RunPipeline(scene_, poses_, /*threaded=*/false, 3);
+  const PipelineRun threaded = RunPipeline(scene_, poses_, /*threaded=*/true, 3);
+  ASSERT_EQ(inline_run.live.size(), threaded.live.size());
+  EXPECT_EQ(inline_run.result.keyframes_inserted, threaded.result.keyframes_inserted);
+  EXPECT_GE(threaded.result.keyframes_inserted, 2) << "the map must grow for the test to bite";
+  for (size_t k = 0; k < inline_run.live.size(); ++k) {
+    const Rigid3d difference = inline_run.live[k] * threaded.live[k].Inverse();
+    EXPECT_LT(difference.translation.norm(), 1e-12) << "frame " << k;
+    EXPECT_LT(difference.RotationAngle(), 1e-12) << "frame " << k;
+  }
+  // One hand-off per keyframe inserted at least handoff_frames frames before the end.
+  EXPECT_GE(threaded.result.timings.handoff_wait_ms.size(), 1U);
+  EXPECT_LE(threaded.result.timings.handoff_wait_ms.size(),
+            static_cast<size_t>(threaded.result.keyframes_inserted));
+  EXPECT_LT(TrajectoryRmse(threaded.result.trajectory, poses_), 0.01);
+}
+
+TEST_F(OdometryPipelineTest, ThreadedNewestSnapshotTracksAccurately) {
+  const PipelineRun run = RunPipeline(scene_, poses_, /*threaded=*/true, 0);
+  EXPECT_EQ(run.result.losses, 0);
+  EXPECT_TRUE(run.result.timings.handoff_wait_ms.empty());
+  EXPECT_LT(TrajectoryRmse(run.result.trajectory, poses_), 0.01) << "ATE over a 0.65 m path";
+}
+
+TEST(OdometryOptions, NegativeHandOffIsRejected) {
+  OdometryOptions options = OdometryOptions::ForSensor(SensorType::kRgbd);
+  options.handoff_frames = -1;
+  EXPECT_FALSE(options.Validate().ok());
+}
+
+}  // namespace
+}  // namespace vloc::pipeline
