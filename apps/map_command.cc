@@ -1,6 +1,7 @@
 // `vloc map ...`: build, inspect, export and import prior maps (issue 6, paper Sec. III-A).
 //   vloc map build --sequence DIR --features NAME --out MAP [--poses FILE] [--model-dir D]
 //                  [--max-keyframes N] [--keyframe-distance M] [--keyframe-angle DEG]
+//                  [--refine-poses]  (poses refined too, with the reference poses as priors)
 //                  [--config FILE]   (YAML, keys in mapping/map_build_config.h; flags win)
 //   vloc map info MAP [--json]
 //   vloc map export-ply MAP OUT.ply [--ascii]
@@ -92,6 +93,7 @@ struct BuildFlags {
   std::optional<size_t> max_keyframes;
   std::optional<double> keyframe_distance_m;
   std::optional<double> keyframe_angle_deg;
+  bool refine_poses = false;  // set: on whatever the config says
   FeatureFlags features;
 };
 
@@ -111,6 +113,7 @@ Status RunBuild(const BuildFlags& flags) {
   if (flags.max_keyframes) options.max_keyframes = *flags.max_keyframes;
   if (flags.keyframe_distance_m) options.keyframe_distance_m = *flags.keyframe_distance_m;
   if (flags.keyframe_angle_deg) options.keyframe_angle_deg = *flags.keyframe_angle_deg;
+  if (flags.refine_poses) options.build.refine_poses = true;
   std::unique_ptr<ProgressBar> bar;
   const ProgressFunction progress = [&bar](size_t done, size_t count) {
     if (!bar) bar = std::make_unique<ProgressBar>("map build", static_cast<long long>(count));
@@ -302,6 +305,8 @@ void RegisterMapCommands(CLI::App& root, CommandTable& table) {
                 "New keyframe after this many metres (default 0.3)");
   b->add_option("--keyframe-angle", build->keyframe_angle_deg,
                 "... or this many degrees of rotation (default 8)");
+  b->add_flag("--refine-poses", build->refine_poses,
+              "Refine the keyframe poses too, with the reference poses as priors (build.refine_poses)");
   AddFeatureFlags(b, &build->features);
 
   auto info = std::make_shared<std::pair<std::string, bool>>("", false);

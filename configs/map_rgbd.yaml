@@ -2,8 +2,9 @@
 # written out. Depths come from the depth image at each keypoint and enter the refinement as
 # stereo observations with a virtual baseline. Looser pixel thresholds than the stereo defaults:
 # TUM's ground truth is 100 Hz motion capture, the camera has a rolling shutter and fr1 moves
-# fast, so exact poses reproject keypoints 2-3 px off (on fr1_rpy: 17.6 points per keyframe with
-# these, 6.6 with the stereo defaults). Keys: src/vloc/mapping/map_build_config.h.
+# fast, so exact poses reproject keypoints 2-3 px off (on fr1_rpy before the track building was
+# fixed: 17.6 points per keyframe with these, 6.6 with the stereo defaults; now 30.6 with these).
+# Keys: src/vloc/mapping/map_build_config.h.
 keyframes:
   distance_m: 0.3
   angle_deg: 8
@@ -14,13 +15,25 @@ build:
   projection_radius_px: 20
   ratio: 0.9
   epipolar_max_px: 4
-  epipolar_matching_with_depth: true
+  epipolar_matching_with_depth: true   # on fr1_rpy (no forward motion) they add good points
   min_views: 2
   min_redundancy_with_depth: 3
   max_reprojection_error_px: 4
   pixel_sigma_px: 2
   virtual_baseline_m: 0.08
   max_position_sigma_m: 0.1
+  # fr1_rpy with refine_poses (points/kf, median |depth image - point depth| in keyframes that
+  # do not observe the point, within 5 cm): 0 (off): 45.6, 2.5 cm, 69 %; 0.03: 30.6, 1.8 cm,
+  # 78 %; 0.015 (the stereo default): 19.5, 1.5 cm, 78 %. Kinect depth noise is ~1-3 %.
+  max_depth_disagreement: 0.03
+  max_point_distance_m: 0
+  # On here: the mocap poses are ~mm, but rolling shutter and 30 Hz frames against 100 Hz poses
+  # leave 2-3 px; refined poses (priors at the reference poses) give, at no disagreement filter,
+  # 45.6 instead of 40.4 points/kf with 30 instead of 23 thousand observations, and the median
+  # depth error above goes 3.05 -> 2.54 cm (5 mm / 0.1 deg priors; 10 mm / 0.3 deg: the same).
+  refine_poses: true
+  pose_prior_sigma_rotation_rad: 0.002
+  pose_prior_sigma_translation_m: 0.005
   max_depth_m: 40
   # Off for RGB-D: on fr1_rpy it keeps 12.4 instead of 17.6 points per keyframe, and there the
   # 2-3 px pose error, not the keypoints' 1-2 px jitter, limits the points.

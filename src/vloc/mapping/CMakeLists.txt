@@ -14,3 +14,10 @@ vloc_add_test(NAME vloc_mapping_test
 add_executable(vloc_mapping_synth_accuracy synth_map_accuracy.cc)
 target_link_libraries(vloc_mapping_synth_accuracy PRIVATE vloc::map vloc::synth)
 vloc_set_warnings(vloc_mapping_synth_accuracy)
+
+# Where map building on the synthetic world loses keypoints and what predicts its errors (a
+# measurement tool: funnel, error by per-point attribute, for several configs).
+add_executable(vloc_mapping_diagnose map_diagnose.cc)
+target_link_libraries(vloc_mapping_diagnose PRIVATE vloc::mapping vloc::map vloc::synth vloc::features
+                      vloc::dataset vloc::optim vloc::util)
+vloc_set_warnings(vloc_mapping_diagnose)

@@ -56,7 +56,12 @@ Status ReadSequenceMapOptions(ConfigFile& config, SequenceMapOptions* options) {
   b.Read("virtual_baseline_m", &build.virtual_baseline_m);
   b.Read("max_depth_m", &build.max_depth_m);
   b.Read("max_position_sigma_m", &build.max_position_sigma_m);
+  b.Read("max_depth_disagreement", &build.max_depth_disagreement);
+  b.Read("max_point_distance_m", &build.max_point_distance_m);
   b.Read("refine_points", &build.refine_points);
+  b.Read("refine_poses", &build.refine_poses);
+  b.Read("pose_prior_sigma_rotation_rad", &build.pose_prior_sigma_rotation_rad);
+  b.Read("pose_prior_sigma_translation_m", &build.pose_prior_sigma_translation_m);
   b.Read("subpixel_refinement", &build.subpixel_refinement);
   ConfigSection sp = b.Section("subpixel");
   sp.Read("half_window", &build.subpixel.half_window);

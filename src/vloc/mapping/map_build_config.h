@@ -13,8 +13,10 @@
 //   build:     {association_window, projection_radius_px, ratio, max_float_distance,
 //               max_binary_distance, epipolar_max_px, epipolar_matching_with_depth, min_views,
 //               min_redundancy_with_depth, min_parallax_deg, max_reprojection_error_px, pixel_sigma_px,
-//               virtual_baseline_m, max_depth_m, max_position_sigma_m, refine_points,
-//               subpixel_refinement,
+//               virtual_baseline_m, max_depth_m, max_position_sigma_m, max_depth_disagreement,
+//               max_point_distance_m,
+//               refine_points, refine_poses, pose_prior_sigma_rotation_rad,
+//               pose_prior_sigma_translation_m, subpixel_refinement,
 //               subpixel: {half_window, search_px, iterations, min_score, min_stddev}}
 //
 // Failure: the config's one-line errors (file, line, key), unknown keys included, and the

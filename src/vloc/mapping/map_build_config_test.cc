@@ -12,7 +12,9 @@ TEST(MapBuildConfigTest, ReadsKeysAndKeepsDefaults) {
   auto config = ConfigFile::Parse(
       "keyframes: {distance_m: 0.5, max_count: 40}\n"
       "stereo: {method: descriptor, patch: {min_score: 0.9}}\n"
-      "build: {min_views: 3, max_position_sigma_m: 0.02, epipolar_matching_with_depth: false,\n"
+      "build: {min_views: 3, max_position_sigma_m: 0.02, epipolar_matching_with_depth: true,\n"
+      "        max_depth_disagreement: 0.05, max_point_distance_m: 7, refine_poses: true,\n"
+      "        pose_prior_sigma_rotation_rad: 0.01, pose_prior_sigma_translation_m: 0.02,\n"
       "        subpixel_refinement: false, subpixel: {search_px: 4, min_score: 0.7}}\n",
       "map.yaml");
   ASSERT_TRUE(config.ok()) << config.status().ToString();
@@ -25,7 +27,12 @@ TEST(MapBuildConfigTest, ReadsKeysAndKeepsDefaults) {
   EXPECT_FLOAT_EQ(options.patch_stereo.min_score, 0.9F);
   EXPECT_EQ(options.build.min_views, 3);
   EXPECT_DOUBLE_EQ(options.build.max_position_sigma_m, 0.02);
-  EXPECT_FALSE(options.build.epipolar_matching_with_depth);
+  EXPECT_TRUE(options.build.epipolar_matching_with_depth);
+  EXPECT_DOUBLE_EQ(options.build.max_depth_disagreement, 0.05);
+  EXPECT_DOUBLE_EQ(options.build.max_point_distance_m, 7.0);
+  EXPECT_TRUE(options.build.refine_poses);
+  EXPECT_DOUBLE_EQ(options.build.pose_prior_sigma_rotation_rad, 0.01);
+  EXPECT_DOUBLE_EQ(options.build.pose_prior_sigma_translation_m, 0.02);
   EXPECT_FALSE(options.build.subpixel_refinement);
   EXPECT_EQ(options.build.subpixel.search_px, 4);
   EXPECT_FLOAT_EQ(options.build.subpixel.min_score, 0.7F);
@@ -42,7 +49,12 @@ TEST(MapBuildConfigTest, UnknownKeysBadValuesAndInvalidOptionsAreOneLineErrors) 
                         Case{"stereo: {method: sgm}\n", "stereo.method"},
                         Case{"build: {min_views: 1}\n", "min_views"},
                         Case{"build: {subpixel: {search_px: 0}}\n", "search_px"},
-                        Case{"build: {subpixel: {radius: 2}}\n", "build.subpixel.radius"}}) {
+                        Case{"build: {subpixel: {radius: 2}}\n", "build.subpixel.radius"},
+                        Case{"build: {max_depth_disagreement: -1}\n", "max_depth_disagreement"},
+                        Case{"build: {max_point_distance_m: -1}\n", "max_point_distance_m"},
+                        Case{"build: {refine_poses: yes please}\n", "build.refine_poses"},
+                        Case{"build: {refine_poses: true, pose_prior_sigma_rotation_rad: 0}\n",
+                             "pose prior sigmas"}}) {
     auto config = ConfigFile::Parse(c.text, "map.yaml");
     ASSERT_TRUE(config.ok()) << c.text;
     SequenceMapOptions options;
@@ -72,6 +84,16 @@ TEST(MapBuildConfigTest, ShippedConfigsAreTheDefaults) {
     EXPECT_EQ(options.build.subpixel.search_px, defaults.build.subpixel.search_px) << name;
     EXPECT_FLOAT_EQ(options.build.subpixel.min_score, defaults.build.subpixel.min_score) << name;
     EXPECT_EQ(options.patch_stereo.refine, defaults.patch_stereo.refine) << name;
+    const bool stereo = std::string(name) == "map_stereo.yaml";
+    // Stereo states the defaults but limits the point distance (indoor scale, see the file);
+    // RGB-D refines the poses and accepts the depth sensor's larger disagreement.
+    EXPECT_EQ(options.build.epipolar_matching_with_depth, !stereo) << name;
+    EXPECT_DOUBLE_EQ(options.build.max_point_distance_m, stereo ? 5.0 : defaults.build.max_point_distance_m) << name;
+    EXPECT_DOUBLE_EQ(options.build.max_depth_disagreement, stereo ? defaults.build.max_depth_disagreement : 0.03)
+        << name;
+    EXPECT_EQ(options.build.refine_poses, !stereo) << name;
+    EXPECT_DOUBLE_EQ(options.build.pose_prior_sigma_translation_m, defaults.build.pose_prior_sigma_translation_m)
+        << name;
   }
 }
 

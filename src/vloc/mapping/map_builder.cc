@@ -9,6 +9,7 @@
 #include <unordered_map>
 
 #include "vloc/geometry/triangulation.h"
+#include "vloc/mapping/internal/track_sets.h"
 #include "vloc/mapping/global_descriptor.h"
 #include "vloc/matching/descriptor_matcher.h"
 #include "vloc/matching/keypoint_grid.h"
@@ -22,25 +23,10 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / M_PI;
 
-// Union-find over global keypoint indices (offset of the keyframe + keypoint index).
-class DisjointSets {
- public:
-  explicit DisjointSets(size_t n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0); }
-  size_t Find(size_t x) {
-    while (parent_[x] != x) {
-      parent_[x] = parent_[parent_[x]];
-      x = parent_[x];
-    }
-    return x;
-  }
-  void Union(size_t a, size_t b) {
-    a = Find(a);
-    b = Find(b);
-    if (a != b) parent_[std::max(a, b)] = std::min(a, b);
-  }
-
- private:
-  std::vector<size_t> parent_;
+// A candidate association of keypoint a (global index) with keypoint b.
+struct CandidateMatch {
+  size_t a = 0, b = 0;
+  float distance = 0.0F;  // descriptor distance; lower merges first
 };
 
 struct Observation {
@@ -95,6 +81,12 @@ Status MapBuildOptions::Validate() const {
     return InvalidArgument("map build: min_redundancy_with_depth must be >= 0");
   if (!(max_position_sigma_m >= 0))
     return InvalidArgument("map build: max_position_sigma_m must be >= 0");
+  if (!(max_point_distance_m >= 0))
+    return InvalidArgument("map build: max_point_distance_m must be >= 0");
+  if (!(max_depth_disagreement >= 0))
+    return InvalidArgument("map build: max_depth_disagreement must be >= 0");
+  if (refine_poses && !(pose_prior_sigma_rotation_rad > 0 && pose_prior_sigma_translation_m > 0))
+    return InvalidArgument("map build: pose prior sigmas must be > 0");
   return subpixel.Validate();
 }
 
@@ -158,6 +150,7 @@ Result<PriorMap> BuildMap(const std::vector<Camera>& cameras,
   for (size_t i = 0; i < keyframes.size(); ++i) {
     undistorted.push_back(Undistort(camera_of(i), keyframes[i].features));
   }
+  st.keypoints = static_cast<long long>(offsets.back());
   auto depth_of = [&](size_t i, size_t k) -> double {
     const auto& d = keyframes[i].depth_m;
     if (d.empty() || !undistorted[i].valid[k]) return 0.0;
@@ -165,9 +158,13 @@ Result<PriorMap> BuildMap(const std::vector<Camera>& cameras,
     return (z > 0 && z <= options.max_depth_m) ? z : 0.0;
   };
 
+  for (size_t i = 0; i < keyframes.size(); ++i) {
+    for (size_t k = 0; k < keyframes[i].features.size(); ++k) st.keypoints_with_depth += depth_of(i, k) > 0 ? 1 : 0;
+  }
+
   // 1. Association.
   Stopwatch association_clock;
-  DisjointSets sets(offsets.back());
+  std::vector<CandidateMatch> candidates;
   std::vector<KeypointGrid> grids;
   grids.reserve(keyframes.size());
   for (const MappingKeyframe& kf : keyframes) grids.emplace_back(kf.features.keypoints, 16.0F);
@@ -207,7 +204,10 @@ Result<PriorMap> BuildMap(const std::vector<Camera>& cameras,
         for (size_t q = 0; q < lifted.size(); ++q) source.descriptors.row(lifted[q]).copyTo(query.row(static_cast<int>(q)));
         VLOC_ASSIGN_OR_RETURN(const std::vector<Match> matches,
                               MatchByProjection(query, predictions, target, grids[i], projection_options));
-        for (const Match& m : matches) sets.Union(offsets[j] + lifted[m.query], offsets[i] + m.train);
+        for (const Match& m : matches) {
+          candidates.push_back({offsets[j] + lifted[m.query], offsets[i] + m.train, m.distance});
+        }
+        st.projection_matches += static_cast<long long>(matches.size());
       }
       if (!keyframes[j].depth_m.empty() && !options.epipolar_matching_with_depth) continue;
       // Descriptor matches that satisfy the epipolar constraint: the only association of
@@ -224,11 +224,20 @@ Result<PriorMap> BuildMap(const std::vector<Camera>& cameras,
         if (!(norm > 0)) continue;
         const double distance_px =
             std::abs(xi.dot(line)) / norm * 0.5 * (camera_of(i).fx() + camera_of(i).fy());
-        if (distance_px <= options.epipolar_max_px) sets.Union(offsets[j] + m.query, offsets[i] + m.train);
+        if (distance_px <= options.epipolar_max_px) {
+          candidates.push_back({offsets[j] + m.query, offsets[i] + m.train, m.distance});
+          ++st.epipolar_matches;
+        }
       }
     }
   }
-  // Tracks: keypoints grouped by root; tracks with two keypoints of one keyframe lose those.
+  // Tracks: candidates merged best first, never two keypoints of one keyframe in a track.
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [](const CandidateMatch& x, const CandidateMatch& y) { return x.distance < y.distance; });
+  internal::TrackSets sets(offsets);
+  for (const CandidateMatch& c : candidates) {
+    if (!sets.TryUnion(c.a, c.b)) ++st.conflicting_matches;
+  }
   std::unordered_map<size_t, std::vector<Observation>> by_root;
   for (size_t i = 0; i < keyframes.size(); ++i) {
     for (size_t k = 0; k < keyframes[i].features.size(); ++k) {
@@ -245,11 +254,9 @@ Result<PriorMap> BuildMap(const std::vector<Camera>& cameras,
   std::sort(roots.begin(), roots.end());  // deterministic order
   for (size_t root : roots) {
     const std::vector<Observation>& all = by_root[root];
-    std::unordered_map<int, int> per_keyframe;
-    for (const Observation& o : all) ++per_keyframe[o.keyframe];
     std::vector<Observation> track;
     for (const Observation& o : all) {
-      if (per_keyframe[o.keyframe] == 1 && undistorted[o.keyframe].valid[o.keypoint]) track.push_back(o);
+      if (undistorted[o.keyframe].valid[o.keypoint]) track.push_back(o);
     }
     if (static_cast<int>(track.size()) >= options.min_views) tracks.push_back(std::move(track));
   }
@@ -315,7 +322,13 @@ Result<PriorMap> BuildMap(const std::vector<Camera>& cameras,
   tri_options.min_parallax_deg = 0.0;  // checked below, only for points without depth
   optim::BundleProblem problem;
   problem.intrinsics = {fx, fy, cx, cy, options.virtual_baseline_m};
-  for (const MappingKeyframe& kf : keyframes) problem.keyframes.push_back({kf.cam_from_map, true});
+  for (size_t i = 0; i < keyframes.size(); ++i) {
+    problem.keyframes.push_back({keyframes[i].cam_from_map, !options.refine_poses});
+    if (options.refine_poses) {
+      problem.pose_priors.push_back({static_cast<int>(i), keyframes[i].cam_from_map,
+                                     options.pose_prior_sigma_rotation_rad, options.pose_prior_sigma_translation_m});
+    }
+  }
   std::vector<int> track_of_point;
   std::vector<size_t> first_observation;  // index into problem.observations per point
   for (size_t t = 0; t < tracks.size(); ++t) {
@@ -369,12 +382,18 @@ Result<PriorMap> BuildMap(const std::vector<Camera>& cameras,
   Stopwatch refinement_clock;
   std::vector<Eigen::Vector3d> refined(problem.points.size());
   std::vector<char> inlier(problem.observations.size(), 1);
+  std::vector<Rigid3d> cam_from_map;  // the given poses, or refined around them
+  for (const MappingKeyframe& kf : keyframes) cam_from_map.push_back(kf.cam_from_map);
   for (size_t p = 0; p < problem.points.size(); ++p) refined[p] = problem.points[p].point_in_odom;
-  if (options.refine_points && !problem.points.empty()) {
-    const optim::BundleResult result = optim::SolveBundle(problem);
+  if ((options.refine_points || options.refine_poses) && !problem.points.empty()) {
+    optim::BundleOptions bundle_options;
+    // Free poses: the sparse Schur complement over hundreds of keyframes.
+    if (options.refine_poses) bundle_options.linear_solver = optim::BundleLinearSolver::kSparseSchur;
+    const optim::BundleResult result = optim::SolveBundle(problem, bundle_options);
     if (result.success) {
       refined = result.points_in_odom;
       inlier = result.observation_inliers;
+      if (options.refine_poses) cam_from_map = result.cam_from_odom;
     }
   }
   st.refinement_ms = refinement_clock.ElapsedMs();
@@ -390,6 +409,7 @@ Result<PriorMap> BuildMap(const std::vector<Camera>& cameras,
                 << ",\"projection_radius_px\":" << options.projection_radius_px
                 << ",\"min_views\":" << options.min_views
                 << ",\"max_reprojection_error_px\":" << options.max_reprojection_error_px
+                << ",\"refine_poses\":" << (options.refine_poses ? "true" : "false")
                 << ",\"global_descriptor\":\"l2_normalised_mean\"}";
   metadata.build_options = build_options.str();
   PriorMap map(metadata);
@@ -399,13 +419,13 @@ Result<PriorMap> BuildMap(const std::vector<Camera>& cameras,
     kf.timestamp_s = keyframes[i].timestamp_s;
     kf.name = keyframes[i].name;
     kf.camera = keyframes[i].camera;
-    kf.cam_from_map = keyframes[i].cam_from_map;
+    kf.cam_from_map = cam_from_map[i];
     kf.keypoints = std::move(keypoints_out[i]);
     kf.global_descriptor = ComputeGlobalDescriptor(keyframes[i].features.descriptors, type);
     VLOC_RETURN_IF_ERROR(map.AddKeyframe(std::move(kf)));
   }
   std::vector<Eigen::Vector3d> centers;
-  for (const MappingKeyframe& kf : keyframes) centers.push_back(kf.cam_from_map.Inverse().translation);
+  for (const Rigid3d& pose : cam_from_map) centers.push_back(pose.Inverse().translation);
   uint32_t next_id = 0;
   for (size_t p = 0; p < refined.size(); ++p) {
     const Eigen::Vector3d& x = refined[p];
@@ -413,30 +433,48 @@ Result<PriorMap> BuildMap(const std::vector<Camera>& cameras,
     std::vector<Observation> kept;
     double squared_error = 0.0;
     bool has_depth = false;
+    double max_disagreement = 0.0;  // relative, over the observations with a depth
     Eigen::Matrix3d information = Eigen::Matrix3d::Zero();  // of point_in_map, from whitened residuals
     int residual_rows = 0;
     for (size_t o = first_observation[p]; o < first_observation[p + 1]; ++o) {
       if (!inlier[o]) continue;
       const optim::BundleObservation& obs = problem.observations[o];
-      const Eigen::Vector3d in_cam = keyframes[obs.keyframe].cam_from_map * x;
+      const Eigen::Vector3d in_cam = cam_from_map[obs.keyframe] * x;
       if (in_cam.z() <= 0) continue;
       const Eigen::Vector2d pixel(fx * in_cam.x() / in_cam.z() + cx, fy * in_cam.y() / in_cam.z() + cy);
       squared_error += (pixel - obs.observation.pixel).squaredNorm();
       has_depth = has_depth || obs.observation.is_stereo();
+      if (obs.observation.is_stereo()) {
+        const double z = options.virtual_baseline_m * fx / (obs.observation.pixel.x() - obs.observation.right_u);
+        max_disagreement = std::max(max_disagreement, std::abs(z - in_cam.z()) / in_cam.z());
+      }
       double residual[3];
       Eigen::Matrix3d d_residual_d_point;
       if (optim::ProjectionResidual(problem.intrinsics, obs.observation, in_cam, residual, &d_residual_d_point)) {
         const int rows = obs.observation.residual_size();
         residual_rows += rows;
         const Eigen::MatrixXd j = d_residual_d_point.topRows(rows) *
-                                  keyframes[obs.keyframe].cam_from_map.rotation.toRotationMatrix();
+                                  cam_from_map[obs.keyframe].rotation.toRotationMatrix();
         information += j.transpose() * j;
       }
       kept.push_back(tracks[track_of_point[p]][o - first_observation[p]]);
     }
-    if (static_cast<int>(kept.size()) < options.min_views) continue;
-    if (std::sqrt(squared_error / kept.size()) > options.max_reprojection_error_px) continue;
-    if (has_depth && residual_rows - 3 < options.min_redundancy_with_depth) continue;
+    if (static_cast<int>(kept.size()) < options.min_views) {
+      ++st.dropped_views;
+      continue;
+    }
+    if (std::sqrt(squared_error / kept.size()) > options.max_reprojection_error_px) {
+      ++st.dropped_reprojection;
+      continue;
+    }
+    if (has_depth && residual_rows - 3 < options.min_redundancy_with_depth) {
+      ++st.dropped_redundancy;
+      continue;
+    }
+    if (options.max_depth_disagreement > 0 && max_disagreement > options.max_depth_disagreement) {
+      ++st.dropped_depth_disagreement;
+      continue;
+    }
     // Position uncertainty: the largest standard deviation of the point under the pixel noise
     // (inverse of the smallest eigenvalue of the information matrix, poses taken as exact).
     if (options.max_position_sigma_m > 0) {
@@ -444,6 +482,7 @@ Result<PriorMap> BuildMap(const std::vector<Camera>& cameras,
                                         information, Eigen::EigenvaluesOnly).eigenvalues()(0);
       if (!(min_eigenvalue > 0) ||
           1.0 / std::sqrt(min_eigenvalue) > options.max_position_sigma_m) {
+        ++st.dropped_sigma;
         continue;
       }
     }
@@ -468,7 +507,14 @@ Result<PriorMap> BuildMap(const std::vector<Camera>& cameras,
         parallax = std::max(parallax, std::acos(std::clamp(directions[a].dot(directions[b]), -1.0, 1.0)));
       }
     }
-    if (!has_depth && parallax * kRadToDeg < options.min_parallax_deg) continue;
+    if (options.max_point_distance_m > 0 && min_distance > options.max_point_distance_m) {
+      ++st.dropped_distance;
+      continue;
+    }
+    if (!has_depth && parallax * kRadToDeg < options.min_parallax_deg) {
+      ++st.dropped_parallax;
+      continue;
+    }
     // Medoid descriptor (over at most 32 observations, evenly spaced, to bound the cost).
     const size_t n = kept.size();
     const size_t step = n > 32 ? (n + 31) / 32 : 1;

@@ -12,8 +12,10 @@
 //        epipolar constraint of the known poses (distance to the epipolar line below
 //        `epipolar_max_px`): for monocular image sets the only association, with depth (unless
 //        `epipolar_matching_with_depth` is off) the one of the keypoints without a depth.
-//      Matches are merged into tracks (union-find); a track that holds two keypoints of one
-//      keyframe keeps neither of them.
+//      All candidate matches are merged into tracks best first (lowest descriptor distance);
+//      a merge that would put two keypoints of one keyframe into a track is refused. (The
+//      earlier union-find over all matches, which then dropped every keypoint of a conflicting
+//      track, lost 58 % of the test world's keypoints to chained matches.)
 //   1b. With `subpixel_refinement` and keyframe images: every observation of a track is aligned
 //      to the track's reference observation (the middle one in keyframe order, so the views
 //      differ least from it) by patch correlation (subpixel_refine.h); observations that do not
@@ -26,10 +28,14 @@
 //      linear over all views, with parallax and ray-error checks), then refined with every pose
 //      fixed (optim::SolveBundle, robust, paper eq. 4); observations with a depth enter as stereo
 //      observations with a virtual baseline, so the depth measurement constrains the point too.
+//      With `refine_poses` the poses are free in that refinement, each held near its given pose
+//      by a Gaussian prior (pose_prior_sigma_*), and the map keeps the refined poses.
 //   3. Points with fewer than `min_views` inlier views, (with a depth) fewer than
 //      `min_redundancy_with_depth` redundant measurements, a reprojection RMS above
-//      `max_reprojection_error_px`, a position standard deviation above `max_position_sigma_m`
-//      or too little parallax (monocular points) are dropped.
+//      `max_reprojection_error_px`, a depth in some view that disagrees with a measured depth by
+//      more than `max_depth_disagreement`, a position standard deviation above
+//      `max_position_sigma_m`, a distance to the nearest observing camera above
+//      `max_point_distance_m` or too little parallax (monocular points) are dropped.
 //   4. Per point: the medoid descriptor of its observations, the unit mean direction from the
 //      point to its cameras with the largest angle to it, the camera distance range. Per
 //      keyframe: a global descriptor (global_descriptor.h).
@@ -72,7 +78,10 @@ struct MapBuildOptions {
   double epipolar_max_px = 2.0;      // monocular matches: distance to the epipolar line
   // Keyframes with depth are matched along epipolar lines too (not only by projection of the
   // keypoints that have a depth), so keypoints without a depth also get tracks.
-  bool epipolar_matching_with_depth = true;
+  // Off by default: on the test world those matches (along long epipolar lines of forward
+  // motion) added 30 % more points but doubled the wrong associations (RMS to the surface
+  // 2.3 -> 3.3 cm at the default filters).
+  bool epipolar_matching_with_depth = false;
   int min_views = 2;                 // keyframes a point must be seen from
   // Points with a depth measurement need this many measurements beyond the 3 a point needs
   // (inlier residual rows, 2 per view and 3 with a depth, minus 3). Two views with one depth give
@@ -87,7 +96,20 @@ struct MapBuildOptions {
   // Points whose position standard deviation (largest axis of the covariance under
   // pixel_sigma_px, poses exact) exceeds this are dropped; 0 keeps all.
   double max_position_sigma_m = 0.1;
+  // Points whose refined depth in a camera differs from that camera's measured depth by more
+  // than this fraction are dropped (a wrong stereo match or a wrong association); 0 keeps all.
+  double max_depth_disagreement = 0.015;
+  // Points farther than this from every camera that sees them are dropped; 0 keeps all. At long
+  // range a short stereo baseline and forward motion give poorly constrained depths (test world:
+  // 5 m brings the RMS to the surface from 2.3 to 1.9 cm at 80 % of the points; off by default
+  // because it is a property of the scene, not of the sensor).
+  double max_point_distance_m = 0.0;
   bool refine_points = true;
+  // Refine the keyframe poses too, each with a 6-DOF Gaussian prior at its given pose (the
+  // reference poses; optim::BundlePosePrior). The map keeps the refined poses.
+  bool refine_poses = false;
+  double pose_prior_sigma_rotation_rad = 0.002;
+  double pose_prior_sigma_translation_m = 0.005;
   // Step 1b (sub-pixel alignment of track observations to a reference, needs images).
   bool subpixel_refinement = true;
   SubpixelOptions subpixel;
@@ -102,6 +124,19 @@ struct MapBuildStats {
   long long observations = 0;
   long long subpixel_aligned = 0;   // observations moved to their reference (step 1b)
   long long subpixel_rejected = 0;  // observations dropped because they did not align
+  long long keypoints = 0;
+  long long keypoints_with_depth = 0;
+  long long projection_matches = 0;  // pairs associated by projecting a keypoint with depth
+  long long epipolar_matches = 0;    // pairs associated by descriptor + epipolar constraint
+  long long conflicting_matches = 0;  // not merged: the tracks shared a keyframe
+  // Triangulated points dropped by each filter of step 3 (the first that fails).
+  long long dropped_views = 0;
+  long long dropped_reprojection = 0;
+  long long dropped_redundancy = 0;
+  long long dropped_sigma = 0;
+  long long dropped_depth_disagreement = 0;
+  long long dropped_distance = 0;
+  long long dropped_parallax = 0;
   double association_ms = 0.0;
   double subpixel_ms = 0.0;
   double triangulation_ms = 0.0;

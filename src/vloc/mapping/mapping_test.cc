@@ -12,6 +12,7 @@
 #include "vloc/map/map_io.h"
 #include "vloc/mapping/colmap_model.h"
 #include "vloc/mapping/global_descriptor.h"
+#include "vloc/mapping/internal/track_sets.h"
 #include "vloc/mapping/keyframe_depth.h"
 #include "vloc/mapping/map_builder.h"
 #include "vloc/mapping/sequence_mapper.h"
@@ -199,6 +200,92 @@ TEST(BuildMapTest, DepthPointsAreAccurate) {
     for (float v : kf.global_descriptor) n += v * v;
     EXPECT_NEAR(n, 1.0, 1e-4);
   }
+}
+
+TEST(TrackSetsTest, MergesChainsAndRefusesTwoKeypointsOfOneKeyframe) {
+  // Three keyframes with 3 keypoints each: global indices 0-2, 3-5, 6-8.
+  internal::TrackSets sets({0, 3, 6, 9});
+  EXPECT_TRUE(sets.TryUnion(0, 3));  // kf0.0 - kf1.0
+  EXPECT_TRUE(sets.TryUnion(3, 6));  // kf1.0 - kf2.0: chain of three keyframes
+  EXPECT_EQ(sets.Find(0), sets.Find(6));
+  EXPECT_TRUE(sets.TryUnion(6, 0));   // already one set
+  EXPECT_FALSE(sets.TryUnion(0, 7));  // kf2.1 would be a second keypoint of keyframe 2
+  EXPECT_NE(sets.Find(7), sets.Find(0));
+  EXPECT_FALSE(sets.TryUnion(4, 0));  // nor a second of keyframe 1
+  EXPECT_TRUE(sets.TryUnion(4, 7));   // a separate track
+  EXPECT_FALSE(sets.TryUnion(4, 0));  // two tracks sharing keyframes 1 and 2 stay apart
+  EXPECT_EQ(sets.Find(4), sets.Find(7));
+}
+
+// Points whose depths all carry the same bias (a consistent wrong stereo match) survive the
+// robust refinement as inliers; max_depth_disagreement (its default) drops them and keeps the
+// others.
+TEST(BuildMapTest, DepthDisagreementFilterDropsBiasedDepths) {
+  SyntheticScene scene = MakeScene(8, /*with_depth=*/true, 0.3, 7);
+  for (size_t k = 0; k < scene.keyframes.size(); ++k) {
+    for (size_t i = 0; i < scene.truth[k].size(); ++i) {
+      if (scene.truth[k][i] >= 0 && scene.truth[k][i] % 5 == 0) scene.keyframes[k].depth_m[i] *= 1.08F;
+    }
+  }
+  auto count_biased = [&](const PriorMap& map) {
+    size_t biased = 0;
+    for (const MapPoint& p : map.points()) {
+      const int t = scene.truth[p.observations[0].keyframe.value][p.observations[0].keypoint];
+      biased += (t >= 0 && t % 5 == 0) ? 1 : 0;
+    }
+    return biased;
+  };
+  MapBuildOptions options;
+  options.max_depth_disagreement = 0.0;  // off
+  Result<PriorMap> loose = BuildMap(kCamera, scene.keyframes, options);
+  ASSERT_TRUE(loose.ok()) << loose.status().ToString();
+  options.max_depth_disagreement = MapBuildOptions().max_depth_disagreement;  // the default
+  MapBuildStats stats;
+  Result<PriorMap> strict = BuildMap(kCamera, scene.keyframes, options, &stats);
+  ASSERT_TRUE(strict.ok()) << strict.status().ToString();
+  EXPECT_GT(count_biased(*loose), 50u);
+  EXPECT_LT(count_biased(*strict), count_biased(*loose) / 5);
+  EXPECT_GT(stats.dropped_depth_disagreement, 0);
+  EXPECT_GT(strict->points().size() - count_biased(*strict), 0.8 * (loose->points().size() - count_biased(*loose)));
+}
+
+// With refine_poses the poses move towards the truth from noisy reference poses (the priors hold
+// them near the references); without it the map keeps the given poses exactly.
+TEST(BuildMapTest, RefinePosesWithPriorsImprovesNoisyPoses) {
+  SyntheticScene scene = MakeScene(8, /*with_depth=*/true, 0.3, 8);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::vector<Rigid3d> truth;
+  for (MappingKeyframe& kf : scene.keyframes) {
+    truth.push_back(kf.cam_from_map);
+    Vector6d delta;
+    delta << 0.02 * noise(rng), 0.02 * noise(rng), 0.02 * noise(rng), 0.003 * noise(rng),
+        0.003 * noise(rng), 0.003 * noise(rng);
+    kf.cam_from_map = Rigid3d::Exp(delta) * kf.cam_from_map;
+  }
+  auto rms_center_error = [&](const PriorMap& map) {
+    double sum = 0;
+    for (size_t k = 0; k < truth.size(); ++k) {
+      sum += (map.keyframes()[k].center_in_map() - truth[k].Inverse().translation).squaredNorm();
+    }
+    return std::sqrt(sum / truth.size());
+  };
+  MapBuildOptions options;
+  Result<PriorMap> fixed = BuildMap(kCamera, scene.keyframes, options);
+  ASSERT_TRUE(fixed.ok()) << fixed.status().ToString();
+  for (size_t k = 0; k < truth.size(); ++k) {
+    EXPECT_EQ(fixed->keyframes()[k].cam_from_map.translation, scene.keyframes[k].cam_from_map.translation);
+  }
+  options.refine_poses = true;
+  options.pose_prior_sigma_translation_m = 0.05;
+  options.pose_prior_sigma_rotation_rad = 0.01;
+  Result<PriorMap> refined = BuildMap(kCamera, scene.keyframes, options);
+  ASSERT_TRUE(refined.ok()) << refined.status().ToString();
+  const double before = rms_center_error(*fixed), after = rms_center_error(*refined);
+  EXPECT_LT(after, 0.6 * before) << before << " -> " << after;
+  EXPECT_GE(Evaluate(*refined, scene).points, Evaluate(*fixed, scene).points);
+  options.pose_prior_sigma_translation_m = 0;
+  EXPECT_FALSE(BuildMap(kCamera, scene.keyframes, options).ok());
 }
 
 TEST(BuildMapTest, RoundTripBuildSaveLoadQuery) {

@@ -43,12 +43,32 @@ Status SequenceMapOptions::Validate() const {
   return build.Validate();
 }
 
-Result<PriorMap> BuildMapFromSequence(const Sequence& sequence, const Trajectory* poses,
-                                      const FeatureFunction& extract,
-                                      const SequenceMapOptions& options,
-                                      const ProgressFunction& progress, SequenceMapStats* stats) {
+Status ComputeKeyframeDepth(const Sequence& sequence, const Frame& frame, const FeatureFunction& extract,
+                            const SequenceMapOptions& options, MappingKeyframe* keyframe) {
+  const SequenceCalibration& calibration = sequence.calibration();
+  keyframe->depth_m.clear();
+  if (sequence.sensor() == SensorType::kStereo && !frame.right.empty() &&
+      options.stereo_method == StereoMethod::kPatch) {
+    VLOC_ASSIGN_OR_RETURN(keyframe->depth_m,
+                          PatchStereoDepth(frame.left, frame.right, keyframe->features.keypoints,
+                                           calibration.camera.fx(), calibration.baseline_m,
+                                           options.patch_stereo));
+  } else if (sequence.sensor() == SensorType::kStereo && !frame.right.empty()) {
+    VLOC_ASSIGN_OR_RETURN(const FeatureSet right, extract(frame.right));
+    VLOC_ASSIGN_OR_RETURN(keyframe->depth_m, StereoDepth(keyframe->features, right, calibration.camera.fx(),
+                                                         calibration.baseline_m, options.stereo));
+  } else if (sequence.sensor() == SensorType::kRgbd && !frame.depth.empty()) {
+    keyframe->depth_m = DepthFromImage(frame.depth, keyframe->features.keypoints);
+  }
+  return Status::Ok();
+}
+
+Result<std::vector<MappingKeyframe>> LoadMappingKeyframes(const Sequence& sequence, const Trajectory* poses,
+                                                          const FeatureFunction& extract,
+                                                          const SequenceMapOptions& options,
+                                                          const ProgressFunction& progress,
+                                                          SequenceMapStats* stats) {
   VLOC_RETURN_IF_ERROR(options.Validate());
-  Stopwatch total;
   SequenceMapStats local;
   SequenceMapStats& st = stats ? *stats : local;
   st = SequenceMapStats();
@@ -68,9 +88,9 @@ Result<PriorMap> BuildMapFromSequence(const Sequence& sequence, const Trajectory
                                        " s of a frame of " + name
                                  : "map build: " + name + " has no reference poses (give --poses FILE)");
   }
-  const std::vector<size_t> selected = SelectKeyframes(
-      world_from_cam, options.keyframe_distance_m, options.keyframe_angle_deg, options.max_keyframes);
-  const SequenceCalibration& calibration = sequence.calibration();
+  st.keyframe_frames = SelectKeyframes(world_from_cam, options.keyframe_distance_m,
+                                       options.keyframe_angle_deg, options.max_keyframes);
+  const std::vector<size_t>& selected = st.keyframe_frames;
   std::vector<MappingKeyframe> keyframes;
   keyframes.reserve(selected.size());
   Stopwatch features_clock;
@@ -91,22 +111,24 @@ Result<PriorMap> BuildMapFromSequence(const Sequence& sequence, const Trajectory
         kf.image = frame.left;
       }
     }
-    if (sequence.sensor() == SensorType::kStereo && !frame.right.empty() &&
-        options.stereo_method == StereoMethod::kPatch) {
-      VLOC_ASSIGN_OR_RETURN(kf.depth_m, PatchStereoDepth(frame.left, frame.right, kf.features.keypoints,
-                                                         calibration.camera.fx(), calibration.baseline_m,
-                                                         options.patch_stereo));
-    } else if (sequence.sensor() == SensorType::kStereo && !frame.right.empty()) {
-      VLOC_ASSIGN_OR_RETURN(const FeatureSet right, extract(frame.right));
-      VLOC_ASSIGN_OR_RETURN(kf.depth_m, StereoDepth(kf.features, right, calibration.camera.fx(),
-                                                    calibration.baseline_m, options.stereo));
-    } else if (sequence.sensor() == SensorType::kRgbd && !frame.depth.empty()) {
-      kf.depth_m = DepthFromImage(frame.depth, kf.features.keypoints);
-    }
+    VLOC_RETURN_IF_ERROR(ComputeKeyframeDepth(sequence, frame, extract, options, &kf));
     keyframes.push_back(std::move(kf));
     if (progress) progress(n + 1, selected.size());
   }
   st.features_ms = features_clock.ElapsedMs();
+  return keyframes;
+}
+
+Result<PriorMap> BuildMapFromSequence(const Sequence& sequence, const Trajectory* poses,
+                                      const FeatureFunction& extract,
+                                      const SequenceMapOptions& options,
+                                      const ProgressFunction& progress, SequenceMapStats* stats) {
+  Stopwatch total;
+  SequenceMapStats local;
+  SequenceMapStats& st = stats ? *stats : local;
+  VLOC_ASSIGN_OR_RETURN(const std::vector<MappingKeyframe> keyframes,
+                        LoadMappingKeyframes(sequence, poses, extract, options, progress, &st));
+  const SequenceCalibration& calibration = sequence.calibration();
   MapBuildOptions build = options.build;
   if (sequence.sensor() == SensorType::kStereo) build.virtual_baseline_m = calibration.baseline_m;
   VLOC_ASSIGN_OR_RETURN(PriorMap map, BuildMap(calibration.camera, keyframes, build, &st.build));

@@ -47,10 +47,25 @@ struct SequenceMapOptions {
 struct SequenceMapStats {
   size_t frames = 0;
   size_t frames_with_pose = 0;
+  std::vector<size_t> keyframe_frames;  // sequence frame index of each keyframe
   MapBuildStats build;
   double features_ms = 0.0;  // extraction and depth, all keyframes
   double total_ms = 0.0;
 };
+
+// Keyframe selection, features and depths: the keyframes BuildMapFromSequence gives BuildMap
+// (before the stereo baseline is put into the build options). Failure: as BuildMapFromSequence.
+Result<std::vector<MappingKeyframe>> LoadMappingKeyframes(const Sequence& sequence, const Trajectory* poses,
+                                                          const FeatureFunction& extract,
+                                                          const SequenceMapOptions& options,
+                                                          const ProgressFunction& progress = nullptr,
+                                                          SequenceMapStats* stats = nullptr);
+
+// The depths of keyframe->features.keypoints for `frame` by the options' stereo method (stereo
+// sequences with a right image; kDescriptor extracts the right image's features), the depth image
+// (RGB-D) or none (empty depth_m). Failure: the extractor's or the stereo matcher's status.
+Status ComputeKeyframeDepth(const Sequence& sequence, const Frame& frame, const FeatureFunction& extract,
+                            const SequenceMapOptions& options, MappingKeyframe* keyframe);
 
 // Failure: FailedPrecondition-like kInvalidArgument "... has no reference poses" when neither the
 // sequence nor `poses` gives a pose for any frame; the frame loader's and extractor's statuses.
