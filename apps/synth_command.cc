@@ -28,12 +28,15 @@ struct SynthArgs {
   int frames = 0;
   std::string sessions;
   std::string size;
+  int msaa = 1;
   std::string check_dir;
   int check_pairs = 12;
-  std::string check_models = "orb";
-  std::string model_dir;
-  std::string backend = "ort";
-  int max_keypoints = 1000;
+  // The check's features: `name` is a comma-separated list (each built with the other flags).
+  ExtractorFlags features = [] {
+    ExtractorFlags flags;
+    flags.name = "orb";
+    return flags;
+  }();
   // Matching: < 0 = the feature's default (ORB: ratio 0.8, no distance bound; learned features:
   // mutual nearest neighbours only with cosine similarity >= 0.82, as XFeat's own matcher).
   float ratio = -1.0F;
@@ -53,6 +56,7 @@ Status RunSynth(const SynthArgs& args) {
     options.width = size.width;
     options.height = size.height;
   }
+  options.msaa_samples = args.msaa;
   VLOC_ASSIGN_OR_RETURN(const synth::SynthStats stats, synth::RenderSynthDataset(options));
   spdlog::info("synth: {} frames in {:.1f} s ({:.1f} frames/s rendering, {:.1f} frames/s with "
                "writing) to {}",
@@ -64,11 +68,8 @@ Status RunSynth(const SynthArgs& args) {
 // The check's matcher for one feature: its extractor on both images, then mutual nearest
 // neighbours with the ratio test (matching/descriptor_matcher.h).
 Result<synth::CheckFeature> MakeCheckFeature(const SynthArgs& args, const std::string& name) {
-  ExtractorFlags flags;
+  ExtractorFlags flags = args.features;
   flags.name = name;
-  flags.backend = args.backend;
-  flags.model_dir = args.model_dir;
-  flags.max_keypoints = args.max_keypoints;
   VLOC_ASSIGN_OR_RETURN(ExtractorFunction extract, MakeExtractorByName(flags));
   DescriptorMatchOptions match_options;
   const bool orb = name == "orb";
@@ -85,7 +86,7 @@ Result<synth::CheckFeature> MakeCheckFeature(const SynthArgs& args, const std::s
   feature.name = name;
   char description[160];
   std::snprintf(description, sizeof(description), "%d keypoints, mutual nearest neighbours%s%s",
-                args.max_keypoints,
+                flags.max_keypoints,
                 match_options.ratio < 1 ? (", ratio " + std::to_string(match_options.ratio).substr(0, 4)).c_str() : "",
                 std::isfinite(match_options.max_distance)
                     ? (", distance <= " + std::to_string(match_options.max_distance).substr(0, 4)).c_str()
@@ -113,7 +114,7 @@ Status RunCheck(const SynthArgs& args) {
   synth::CheckOptions options;
   options.max_pairs_per_session = args.check_pairs;
   std::vector<synth::CheckFeature> features;
-  for (const std::string& name : SplitFields(args.check_models, ",")) {
+  for (const std::string& name : SplitFields(args.features.name, ",")) {
     VLOC_ASSIGN_OR_RETURN(synth::CheckFeature feature, MakeCheckFeature(args, name));
     features.push_back(std::move(feature));
   }
@@ -148,19 +149,16 @@ void RegisterSynthCommands(CLI::App& root, CommandTable& table) {
   synth->add_option("--sessions", args->sessions,
                     "Comma-separated sessions: day, night, dusk, season, fog (each also _reverse)");
   synth->add_option("--size", args->size, "Image size WxH (default 640x480)");
+  synth->add_option("--msaa", args->msaa, "Multisamples per pixel for edges, 1..16 (textures are "
+                                          "mipmapped either way)")->capture_default_str();
   *check = table.Add(*synth, "check",
                      "Measure correct matches (ORB, learned features) within and across "
                      "conditions of a synth folder",
                      [args]() { return RunCheck(*args); });
   (*check)->add_option("dir", args->check_dir, "Folder written by vloc synth")->required();
   (*check)->add_option("--pairs", args->check_pairs, "Frame pairs per session")->capture_default_str();
-  (*check)->add_option("--model", args->check_models,
-                       "Comma-separated features: orb, xfeat, superpoint, alike_t, disk, d2net")
-      ->capture_default_str();
-  (*check)->add_option("--model-dir", args->model_dir,
-                       "Folder of the learned models (default: $VLOC_MODEL_DIR, else ../shared/models)");
-  (*check)->add_option("--backend", args->backend, "Learned models: ort | opencv")->capture_default_str();
-  (*check)->add_option("--max-keypoints", args->max_keypoints, "Features per image")->capture_default_str();
+  AddExtractorOptions(*check, &args->features,
+                      "Comma-separated features: orb, xfeat, superpoint, alike_t, disk, d2net");
   (*check)->add_option("--ratio", args->ratio,
                        "Lowe's ratio test for every feature (1 disables it; default: 0.8 for orb, "
                        "1 for learned features)");

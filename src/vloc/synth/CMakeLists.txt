@@ -23,6 +23,7 @@ vloc_add_test(NAME vloc_synth_test
     world_test.cc
     lamp_volume_test.cc
     lightmap_test.cc
+    gl_renderer_test.cc
     synth_test.cc
   DEPS vloc::synth vloc::dataset vloc::testing vloc::features vloc::matching opencv_core)
 

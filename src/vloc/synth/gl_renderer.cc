@@ -259,7 +259,7 @@ Result<std::unique_ptr<GlRenderer>> GlRenderer::Create(const GlRendererOptions& 
                                    std::tie(s.sub_fbo, s.sub_color, s.sub_depth)}) {
     glGenFramebuffers(1, &fbo);
     glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-    color = AttachColorTexture(GL_RGBA16F, GL_RGBA, GL_FLOAT, w2, h);
+    color = AttachColorTexture(GL_RGBA32F, GL_RGBA, GL_FLOAT, w2, h);
     if (samples == 1) depth = AttachDepthRenderbuffer(1, w2, h);
     if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
       return Internal("synth renderer: radiance framebuffer incomplete");
@@ -483,7 +483,9 @@ Status GlRenderer::Impl::BakeLight(const World& world, const Lighting& lighting,
   Eigen::Vector3f lamp_origin = Eigen::Vector3f::Zero(), lamp_spacing = Eigen::Vector3f::Ones(),
                   lamp_grid = Eigen::Vector3f::Ones();
   if (lamps_on) {
-    const LampVolume volume = BakeLampVolume(lamps, world.size());
+    // Sampled only by the bake; lamp light is smooth at this spacing away from the tubes (a
+    // quarter of the grid points of lamp_volume.h's defaults, 1 s less setup per session).
+    const LampVolume volume = BakeLampVolume(lamps, world.size(), 0.25, 0.15);
     const size_t points = volume.irradiance.size() / 6;
     std::vector<float> slabs(6 * points);
     for (size_t d = 0; d < 6; ++d) {

@@ -29,11 +29,13 @@ PinholeIntrinsics DefaultIntrinsics(int width, int height);
 class SessionRenderer {
  public:
   // Builds nothing: `world` must outlive the renderer and be the session's variant.
+  // `msaa_samples` 1 (the default, as SynthOptions's) renders edges without multisampling; the
+  // textures are mipmapped either way.
   static Result<std::unique_ptr<SessionRenderer>> Create(const World& world, const SessionSpec& spec,
                                                          const PinholeIntrinsics& intrinsics,
                                                          double baseline_m, std::uint64_t seed,
                                                          float max_anisotropy = 1.0f,
-                                                         int msaa_samples = 4);
+                                                         int msaa_samples = 1);
 
   // Frame at time `timestamp_s` and pose `world_from_cam`; `previous`/`next` are the poses of
   // the neighbouring frames (for motion blur; may be empty: both empty = no blur) and

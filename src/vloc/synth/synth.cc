@@ -2,10 +2,14 @@
 
 #include <opencv2/core.hpp>
 
+#include <condition_variable>
+#include <deque>
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <sstream>
+#include <thread>
 
 #include "vloc/camera/camera.h"
 #include "vloc/dataset/vloc_format.h"
@@ -32,6 +36,89 @@ cv::Mat ToBgrMat(const RgbImage& image) {
   return mat;
 }
 
+// Writes the frames of one sequence on its own thread (PNG encoding overlaps the rendering of
+// the next frames), through a queue of at most `capacity` frames. The first error stops the
+// writing and is returned by Push (for later frames) and Finish.
+class AsyncSequenceWriter {
+ public:
+  AsyncSequenceWriter(VlocSequenceWriter* writer, bool rgbd, size_t capacity)
+      : writer_(writer), rgbd_(rgbd), capacity_(capacity), thread_([this] { Run(); }) {}
+  ~AsyncSequenceWriter() { (void)Finish(); }
+
+  Status Push(size_t index, const StampedPose& pose, StereoFrame frame) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    space_.wait(lock, [&] { return queue_.size() < capacity_ || !status_.ok(); });
+    if (!status_.ok()) return status_;
+    queue_.push_back({index, pose, std::move(frame)});
+    ready_.notify_one();
+    return Status::Ok();
+  }
+
+  // Waits for every queued frame, then finishes the sequence (groundtruth.txt, frames.txt, ...).
+  Status Finish() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (done_) return status_;
+      done_ = true;
+    }
+    ready_.notify_one();
+    thread_.join();
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (status_.ok()) status_ = writer_->Finish();
+    return status_;
+  }
+
+ private:
+  struct Item {
+    size_t index;
+    StampedPose pose;
+    StereoFrame frame;
+  };
+
+  void Run() {
+    for (;;) {
+      Item item;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        ready_.wait(lock, [&] { return !queue_.empty() || done_; });
+        if (queue_.empty() || !status_.ok()) return;
+        item = std::move(queue_.front());
+        queue_.pop_front();
+      }
+      space_.notify_one();
+      Frame frame;
+      frame.index = item.index;
+      frame.timestamp_s = item.pose.timestamp_s;
+      frame.left = ToBgrMat(item.frame.left);
+      if (rgbd_) {
+        const DepthImage& depth = item.frame.depth;
+        frame.depth = cv::Mat(depth.height, depth.width, CV_32FC1,
+                              const_cast<float*>(depth.data.data()));
+      } else {
+        frame.right = ToBgrMat(item.frame.right);
+      }
+      Status status = writer_->AddFrame(frame);
+      if (status.ok()) status = writer_->AddReferencePose(item.pose);
+      if (!status.ok()) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        status_ = status;
+        space_.notify_all();
+        return;
+      }
+    }
+  }
+
+  VlocSequenceWriter* writer_;
+  const bool rgbd_;
+  const size_t capacity_;
+  std::mutex mutex_;
+  std::condition_variable ready_, space_;
+  std::deque<Item> queue_;
+  Status status_ = Status::Ok();
+  bool done_ = false;
+  std::thread thread_;  // last: starts after the members above exist
+};
+
 }  // namespace
 
 std::uint64_t SessionSeed(std::uint64_t seed, const std::string& name) {
@@ -48,6 +135,9 @@ Status SynthOptions::Validate() const {
   }
   if (sessions.empty()) return InvalidArgument("synth: no sessions given");
   for (const std::string& name : sessions) VLOC_RETURN_IF_ERROR(MakeSessionSpec(name).status());
+  if (msaa_samples < 1 || msaa_samples > 16) {
+    return InvalidArgument("synth: --msaa must be in 1..16");
+  }
   if (!(fps > 0) || !(speed_mps > 0) || !(baseline_m > 0)) {
     return InvalidArgument("synth: fps, speed and baseline must be > 0");
   }
@@ -92,7 +182,8 @@ Result<SynthStats> RenderSynthDataset(const SynthOptions& options) {
     const World& world = *cached;
     const std::uint64_t session_seed = SessionSeed(options.seed, name);
     VLOC_ASSIGN_OR_RETURN(auto renderer,
-                          SessionRenderer::Create(world, spec, k, options.baseline_m, session_seed));
+                          SessionRenderer::Create(world, spec, k, options.baseline_m, session_seed,
+                                                  1.0f, options.msaa_samples));
     TrajectoryOptions trajectory_options;
     trajectory_options.num_frames = options.num_frames;
     trajectory_options.fps = options.fps;
@@ -114,6 +205,7 @@ Result<SynthStats> RenderSynthDataset(const SynthOptions& options) {
     }
     VLOC_ASSIGN_OR_RETURN(auto writer,
                           VlocSequenceWriter::Create(JoinPath(options.out_dir, name), header));
+    AsyncSequenceWriter async_writer(&writer, options.rgbd, 4);
     for (size_t i = 0; i < trajectory.size(); ++i) {
       Stopwatch render_clock;
       std::optional<Rigid3d> previous, next;
@@ -124,21 +216,11 @@ Result<SynthStats> RenderSynthDataset(const SynthOptions& options) {
                                             previous, next, 1.0 / options.fps, !options.rgbd,
                                             options.rgbd, &rendered));
       stats.render_seconds += render_clock.ElapsedMs() / 1000.0;
-      Frame frame;
-      frame.index = i;
-      frame.timestamp_s = trajectory[i].timestamp_s;
-      frame.left = ToBgrMat(rendered.left);
-      if (options.rgbd) {
-        frame.depth = cv::Mat(k.height, k.width, CV_32FC1, rendered.depth.data.data()).clone();
-      } else {
-        frame.right = ToBgrMat(rendered.right);
-      }
-      VLOC_RETURN_IF_ERROR(writer.AddFrame(frame));
-      VLOC_RETURN_IF_ERROR(writer.AddReferencePose(trajectory[i]));
+      VLOC_RETURN_IF_ERROR(async_writer.Push(i, trajectory[i], std::move(rendered)));
       ++stats.frames;
       if (progress) progress->Update(stats.frames);
     }
-    VLOC_RETURN_IF_ERROR(writer.Finish());
+    VLOC_RETURN_IF_ERROR(async_writer.Finish());
   }
   if (progress) progress->Finish();
   std::ostringstream manifest;

@@ -25,6 +25,7 @@ struct SynthOptions {
   int width = 640;
   int height = 480;
   bool rgbd = false;
+  int msaa_samples = 1;  // multisampling of edges (textures are mipmapped either way)
   double baseline_m = 0.12;
   double fps = 10.0;
   double speed_mps = 5.0;
@@ -40,7 +41,9 @@ Result<SynthOptions> PresetOptions(const std::string& preset);
 
 struct SynthStats {
   long long frames = 0;
-  double render_seconds = 0.0;  // rendering and sensor model, without file writing
+  // Rendering and sensor model on the calling thread; PNG encoding and writing run on another
+  // thread beside it (at most four frames behind).
+  double render_seconds = 0.0;
   double total_seconds = 0.0;
 };
 

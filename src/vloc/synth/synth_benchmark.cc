@@ -1,6 +1,7 @@
-// Render speed of the synthetic world at 640x480: stereo frames (two radiance views + sensor
-// model, optionally the depth) per second for the day and night sessions, and `vloc synth` end to
-// end with PNG writing. A benchmark, not a test.
+// Render speed of the synthetic world at 640x480: stereo frames (both views through the sensor
+// model, images in memory, optionally the depth) per second per condition, and `vloc synth` end
+// to end with PNG writing (on its own thread beside the rendering) per condition. A benchmark,
+// not a test.
 //   vloc_synth_benchmark [--benchmark_filter=...]
 
 #include <benchmark/benchmark.h>
@@ -25,9 +26,8 @@ double ProcessCpuSeconds() {
 
 // One frame as `vloc synth` renders it (neighbouring poses given, so night has its motion blur).
 void BM_StereoFrame(benchmark::State& state, const char* session, bool with_depth, int msaa) {
-  const World world = World::Build({1, 0});
   SessionSpec spec = MakeSessionSpec(session).value();
-  spec.world_variant = 0;
+  const World world = World::Build({1, spec.world_variant});
   TrajectoryOptions trajectory_options;
   trajectory_options.num_frames = 50;
   const Trajectory trajectory = MakeTrajectory(world.loop(), trajectory_options);
@@ -62,14 +62,16 @@ void BM_StereoFrame(benchmark::State& state, const char* session, bool with_dept
                                              benchmark::Counter::kIsRate);
 }
 
-// `vloc synth` end to end for one day session of 30 frames: rendering, PNG encoding and writing.
-void BM_WriteDataset(benchmark::State& state) {
+// `vloc synth` end to end for one session of 40 frames: setup (world, light baking), rendering,
+// PNG encoding and writing.
+void BM_WriteDataset(benchmark::State& state, const char* session) {
   SynthOptions options;
-  options.num_frames = 30;
-  options.sessions = {"day"};
+  options.num_frames = 40;
+  options.sessions = {session};
   options.show_progress = false;
   options.out_dir = (std::filesystem::temp_directory_path() / "vloc_synth_benchmark").string();
   SynthStats stats;
+  const double cpu_start = ProcessCpuSeconds();
   for (auto _ : state) {
     auto result = RenderSynthDataset(options);
     if (!result.ok()) {
@@ -79,15 +81,31 @@ void BM_WriteDataset(benchmark::State& state) {
     stats = *result;
   }
   std::filesystem::remove_all(options.out_dir);
+  state.counters["cpu_ms_per_frame"] = 1e3 * (ProcessCpuSeconds() - cpu_start) / stats.frames;
   state.counters["fps_rendering"] = stats.frames / std::max(stats.render_seconds, 1e-9);
   state.counters["fps_with_writing"] = stats.frames / std::max(stats.total_seconds, 1e-9);
 }
 
-BENCHMARK_CAPTURE(BM_StereoFrame, day_stereo_msaa4, "day", false, 4)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(BM_StereoFrame, day_stereo_depth_msaa4, "day", true, 4)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(BM_StereoFrame, day_stereo_nomsaa, "day", false, 1)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(BM_StereoFrame, night_stereo_blur3_msaa4, "night", false, 4)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_WriteDataset)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+#define VLOC_STEREO(name, session, depth, msaa) \
+  BENCHMARK_CAPTURE(BM_StereoFrame, name, session, depth, msaa) \
+      ->Unit(benchmark::kMillisecond)->UseRealTime()
+VLOC_STEREO(day, "day", false, 1);
+VLOC_STEREO(day_msaa2, "day", false, 2);
+VLOC_STEREO(day_msaa4, "day", false, 4);
+VLOC_STEREO(day_with_depth, "day", true, 1);
+VLOC_STEREO(night_blur3, "night", false, 1);
+VLOC_STEREO(dusk, "dusk", false, 1);
+VLOC_STEREO(season, "season", false, 1);
+VLOC_STEREO(fog, "fog", false, 1);
+#undef VLOC_STEREO
+#define VLOC_WRITE(session) \
+  BENCHMARK_CAPTURE(BM_WriteDataset, session, #session) \
+      ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1)
+VLOC_WRITE(day);
+VLOC_WRITE(night);
+VLOC_WRITE(dusk);
+VLOC_WRITE(fog);
+#undef VLOC_WRITE
 
 }  // namespace
 }  // namespace vloc::synth
