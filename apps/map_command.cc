@@ -33,32 +33,22 @@
 namespace vloc::apps {
 namespace {
 
-struct FeatureFlags {
-  std::string features = "xfeat";
-  std::string model_dir;
-  std::string backend = "ort";
-  int max_keypoints = 1000;
-};
+// The extractor flags (--features NAME, --max-keypoints, --model-dir, --backend, --threads), as
+// the other commands that extract features register them (extractor_by_name.h).
+ExtractorFlags MapExtractorFlags() {
+  ExtractorFlags flags;
+  flags.name = "xfeat";
+  flags.flag = "--features";
+  return flags;
+}
 
 // The extractor the flags name, as a FeatureFunction (holds the extractor).
-Result<FeatureFunction> MakeFeatureFunction(const FeatureFlags& flags) {
-  ExtractorFlags extractor_flags;
-  extractor_flags.name = flags.features;
-  extractor_flags.flag = "--features";
-  extractor_flags.backend = flags.backend;
-  extractor_flags.model_dir = flags.model_dir;
-  extractor_flags.max_keypoints = flags.max_keypoints;
-  VLOC_ASSIGN_OR_RETURN(ExtractorFunction extract, MakeExtractorByName(extractor_flags));
+Result<FeatureFunction> MakeFeatureFunction(const ExtractorFlags& flags) {
+  VLOC_ASSIGN_OR_RETURN(ExtractorFunction extract, MakeExtractorByName(flags));
   return FeatureFunction(std::move(extract));
 }
 
-void AddFeatureFlags(CLI::App* app, FeatureFlags* flags) {
-  app->add_option("--features", flags->features, "orb | xfeat | superpoint | alike_t | disk | d2net")
-      ->capture_default_str();
-  app->add_option("--model-dir", flags->model_dir, "Folder of the ONNX models (default: $VLOC_MODEL_DIR)");
-  app->add_option("--backend", flags->backend, "ort | opencv")->capture_default_str();
-  app->add_option("--max-keypoints", flags->max_keypoints, "Keypoints per keyframe")->capture_default_str();
-}
+constexpr const char* kFeatureNames = "orb | xfeat | superpoint | alike_t | disk | d2net";
 
 std::string FeatureTag(const std::string& name) {
   const size_t slash = name.find_last_of('/');
@@ -94,7 +84,7 @@ struct BuildFlags {
   std::optional<double> keyframe_distance_m;
   std::optional<double> keyframe_angle_deg;
   bool refine_poses = false;  // set: on whatever the config says
-  FeatureFlags features;
+  ExtractorFlags features = MapExtractorFlags();
 };
 
 Status RunBuild(const BuildFlags& flags) {
@@ -130,7 +120,7 @@ struct ImportFlags {
   std::string model;
   std::string images;
   std::string out;
-  FeatureFlags features;
+  ExtractorFlags features = MapExtractorFlags();
 };
 
 Status RunImportColmap(const ImportFlags& flags) {
@@ -307,7 +297,7 @@ void RegisterMapCommands(CLI::App& root, CommandTable& table) {
                 "... or this many degrees of rotation (default 8)");
   b->add_flag("--refine-poses", build->refine_poses,
               "Refine the keyframe poses too, with the reference poses as priors (build.refine_poses)");
-  AddFeatureFlags(b, &build->features);
+  AddExtractorOptions(b, &build->features, kFeatureNames);
 
   auto info = std::make_shared<std::pair<std::string, bool>>("", false);
   CLI::App* i = table.Add(*group, "info", "Counts, size and extent of a map",
@@ -329,7 +319,7 @@ void RegisterMapCommands(CLI::App& root, CommandTable& table) {
   c->add_option("--model", import->model, "COLMAP sparse model folder (text or binary)")->required();
   c->add_option("--images", import->images, "Image folder")->required();
   c->add_option("--out", import->out, "Output map file (.vmap)")->required();
-  AddFeatureFlags(c, &import->features);
+  AddExtractorOptions(c, &import->features, kFeatureNames);
 }
 
 }  // namespace vloc::apps
