@@ -408,7 +408,9 @@ void LocalMapper::RunLocalBundle(KeyframeId id, const std::atomic<bool>* abort,
 
 int LocalMapper::CullKeyframes(KeyframeId id) {
   int culled = 0;
-  for (const auto& [kid, n] : map_.Covisible(id, 1, options_.covisible_keyframes)) {
+  // Every keyframe covisible with the new one, as ORB-SLAM's KeyFrameCulling (not only the BA
+  // window's): a redundant keyframe is often not among the ones sharing most points.
+  for (const auto& [kid, n] : map_.Covisible(id, 1, map_.keyframes().size())) {
     if (kid == oldest_of_map_ || kid == id) continue;
     const MapKeyframe* kf = map_.keyframe(kid);
     if (kf == nullptr) continue;

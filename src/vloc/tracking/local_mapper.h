@@ -17,8 +17,9 @@
 //      poses): the keyframe and its covisible keyframes are free, other keyframes observing their
 //      points are fixed, and the oldest keyframe of a map is always fixed (it pins the odom
 //      frame); outlier observations are removed;
-//   6. culling of redundant keyframes (90 % of their points seen by >= 3 other keyframes at the
-//      same or a finer scale), and of keyframes beyond the window size (oldest first).
+//   6. culling of redundant keyframes among all covisible ones of the new keyframe (90 % of
+//      their close points seen by >= 3 other keyframes at the same or a finer scale), and of
+//      keyframes beyond the window size (oldest first).
 
 #include <atomic>
 #include <functional>
