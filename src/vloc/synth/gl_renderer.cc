@@ -11,7 +11,6 @@
 #include <cstddef>
 #include <cstring>
 #include <string>
-#include <tuple>
 #include <vector>
 
 #include "vloc/synth/internal/gl_shaders.h"
@@ -72,6 +71,8 @@ Matrix4f ClipFromCam(const PinholeIntrinsics& k, double near_m, double far_m) {
   return p.cast<float>();
 }
 
+constexpr double kNearM = 0.05, kFarM = 400.0;  // clip planes
+
 struct DrawRange {
   int material = 0;
   GLsizei count = 0;
@@ -99,15 +100,12 @@ struct GlRenderer::Impl {
   EGLDisplay display = EGL_NO_DISPLAY;
   EGLContext context = EGL_NO_CONTEXT;
   GLuint depth_program = 0, shadow_program = 0;
-  GLuint sensor_programs[2] = {0, 0};       // without, with noise
+  GLuint sensor_programs[4] = {0, 0, 0, 0};  // [2 * blur + noise]
   GLuint radiance_program = 0;  // specialised to the lighting (fog or not)
-  // Radiance of the views side by side (2 width x height). With one sub-exposure, drawn into
-  // accumulate_fbo (or into msaa_fbo and resolved there); with several, each is drawn into
-  // sub_fbo (or msaa_fbo, resolved into sub_fbo) and added into accumulate_fbo.
+  // Radiance of the views side by side (2 width x height) and its depth, drawn into scene_fbo
+  // (or into msaa_fbo and resolved there).
   GLuint msaa_fbo = 0, msaa_color = 0, msaa_depth = 0;
-  GLuint accumulate_fbo = 0, accumulate_color = 0, accumulate_depth = 0;
-  GLuint sub_fbo = 0, sub_color = 0, sub_depth = 0;
-  GLuint copy_program = 0;
+  GLuint scene_fbo = 0, scene_color = 0, scene_depth = 0;  // textures
   GLuint sensor_fbo = 0, sensor_color = 0;  // 8-bit RGBA, 2 width x height
   GLuint depth_fbo = 0, depth_color = 0, depth_depth = 0;
   GLuint shadow_fbo = 0, shadow_texture = 0;
@@ -166,17 +164,16 @@ GlRenderer::~GlRenderer() {
   Impl& s = *impl_;
   if (s.MakeCurrent()) {
     s.ReleaseScene();
-    const GLuint fbos[] = {s.msaa_fbo,   s.accumulate_fbo, s.sub_fbo,
-                           s.sensor_fbo, s.depth_fbo,      s.shadow_fbo};
-    glDeleteFramebuffers(6, fbos);
-    const GLuint rbs[] = {s.msaa_color, s.msaa_depth, s.accumulate_depth, s.sub_depth, s.depth_depth};
-    glDeleteRenderbuffers(5, rbs);
-    const GLuint tex[] = {s.accumulate_color, s.sub_color, s.sensor_color, s.depth_color,
+    const GLuint fbos[] = {s.msaa_fbo, s.scene_fbo, s.sensor_fbo, s.depth_fbo, s.shadow_fbo};
+    glDeleteFramebuffers(5, fbos);
+    const GLuint rbs[] = {s.msaa_color, s.msaa_depth, s.depth_depth};
+    glDeleteRenderbuffers(3, rbs);
+    const GLuint tex[] = {s.scene_color, s.scene_depth, s.sensor_color, s.depth_color,
                           s.shadow_texture};
     glDeleteTextures(5, tex);
     glDeleteVertexArrays(1, &s.empty_vao);
-    for (GLuint p : {s.depth_program, s.shadow_program, s.copy_program, s.sensor_programs[0],
-                     s.sensor_programs[1]}) {
+    for (GLuint p : {s.depth_program, s.shadow_program, s.sensor_programs[0], s.sensor_programs[1],
+                     s.sensor_programs[2], s.sensor_programs[3]}) {
       glDeleteProgram(p);
     }
   }
@@ -243,27 +240,31 @@ Result<std::unique_ptr<GlRenderer>> GlRenderer::Create(const GlRendererOptions& 
                         CompileProgram(internal::kSceneVertexShader, internal::kDepthFragmentShader));
   VLOC_ASSIGN_OR_RETURN(s.shadow_program,
                         CompileProgram(internal::kShadowVertexShader, internal::kShadowFragmentShader));
-  for (int noise = 0; noise < 2; ++noise) {
-    const std::string source = std::string("#version 330 core\n#define NOISE ") +
-                               std::to_string(noise) + "\n" + internal::kSensorFragmentShader;
-    VLOC_ASSIGN_OR_RETURN(s.sensor_programs[noise],
+  for (int variant = 0; variant < 4; ++variant) {
+    const std::string source = "#version 330 core\n#define NOISE " + std::to_string(variant % 2) +
+                               "\n#define BLUR " + std::to_string(variant / 2) + "\n" +
+                               internal::kSensorFragmentShader;
+    VLOC_ASSIGN_OR_RETURN(s.sensor_programs[variant],
                           CompileProgram(internal::kFullScreenVertexShader, source.c_str()));
   }
-  VLOC_ASSIGN_OR_RETURN(s.copy_program,
-                        CompileProgram(internal::kFullScreenVertexShader, internal::kCopyFragmentShader));
   glGenVertexArrays(1, &s.empty_vao);
 
   const int w = options.width, h = options.height, w2 = 2 * options.width;
   const int samples = options.msaa_samples;
-  for (auto [fbo, color, depth] : {std::tie(s.accumulate_fbo, s.accumulate_color, s.accumulate_depth),
-                                   std::tie(s.sub_fbo, s.sub_color, s.sub_depth)}) {
-    glGenFramebuffers(1, &fbo);
-    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-    color = AttachColorTexture(GL_RGBA32F, GL_RGBA, GL_FLOAT, w2, h);
-    if (samples == 1) depth = AttachDepthRenderbuffer(1, w2, h);
-    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
-      return Internal("synth renderer: radiance framebuffer incomplete");
-    }
+  glGenFramebuffers(1, &s.scene_fbo);
+  glBindFramebuffer(GL_FRAMEBUFFER, s.scene_fbo);
+  s.scene_color = AttachColorTexture(GL_RGBA16F, GL_RGBA, GL_FLOAT, w2, h);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);  // blur taps between texels
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  glGenTextures(1, &s.scene_depth);
+  glBindTexture(GL_TEXTURE_2D, s.scene_depth);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT32F, w2, h, 0, GL_DEPTH_COMPONENT, GL_FLOAT,
+               nullptr);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, s.scene_depth, 0);
+  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+    return Internal("synth renderer: radiance framebuffer incomplete");
   }
   if (samples > 1) {
     glGenFramebuffers(1, &s.msaa_fbo);
@@ -621,94 +622,97 @@ Status GlRenderer::RenderColor(const std::vector<ColorView>& views,
   }
   const size_t sub_exposures = views[0].cam_from_worlds.size();
   for (const ColorView& view : views) {
-    if (view.cam_from_worlds.empty() || view.cam_from_worlds.size() != sub_exposures) {
-      return InvalidArgument("synth renderer: views need the same number (>= 1) of poses");
+    if (view.cam_from_worlds.empty() || view.cam_from_worlds.size() != sub_exposures ||
+        sub_exposures > static_cast<size_t>(kMaxSubExposures)) {
+      return InvalidArgument("synth renderer: views need the same number (1.." +
+                             std::to_string(kMaxSubExposures) + ") of poses");
     }
   }
   if (!s.MakeCurrent()) return Internal("synth renderer: cannot make the context current");
   const int w = options_.width, h = options_.height;
   const int num_views = static_cast<int>(views.size());
-  const Matrix4f clip_from_cam = ClipFromCam(intrinsics, 0.05, 400.0);
+  const Matrix4f clip_from_cam = ClipFromCam(intrinsics, kNearM, kFarM);
 
-  // Radiance of each sub-exposure, added up.
+  // Radiance and depth at the middle sub-exposure's pose; the others come from reprojecting it.
+  const size_t middle = sub_exposures / 2;
   const bool msaa = options_.msaa_samples > 1;
-  const bool several = sub_exposures > 1;
-  const GLuint resolved_fbo = several ? s.sub_fbo : s.accumulate_fbo;
-  const GLuint draw_fbo = msaa ? s.msaa_fbo : resolved_fbo;
+  glBindFramebuffer(GL_FRAMEBUFFER, msaa ? s.msaa_fbo : s.scene_fbo);
+  glViewport(0, 0, num_views * w, h);
   glClearColor(0.0f, 0.0f, 0.0f, 0.0f);
-  if (several) {
-    glBindFramebuffer(GL_FRAMEBUFFER, s.accumulate_fbo);
-    glViewport(0, 0, num_views * w, h);
-    glClear(GL_COLOR_BUFFER_BIT);
-  }
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
   const GLuint program = s.radiance_program;
-  for (size_t e = 0; e < sub_exposures; ++e) {
-    glBindFramebuffer(GL_FRAMEBUFFER, draw_fbo);
-    glViewport(0, 0, num_views * w, h);
-    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-    glEnable(GL_DEPTH_TEST);
-    glDepthFunc(GL_LESS);
-    glUseProgram(program);
-    glActiveTexture(GL_TEXTURE1);
-    glBindTexture(GL_TEXTURE_2D, s.lightmap_texture);
-    glUniform1i(glGetUniformLocation(program, "u_texture"), 0);
-    glUniform1i(glGetUniformLocation(program, "u_lightmap"), 1);
-    glUniform2fv(glGetUniformLocation(program, "u_inverse_atlas_size"), 1, s.inverse_atlas_size.data());
-    const Eigen::Vector3f fog_color = s.lighting.fog_color.cast<float>();
-    glUniform3fv(glGetUniformLocation(program, "u_fog_color"), 1, fog_color.data());
-    glUniform1f(glGetUniformLocation(program, "u_fog_density"),
-                static_cast<float>(s.lighting.fog_density_per_m));
-    for (int v = 0; v < num_views; ++v) {
-      const std::vector<Rigid3d>& poses = views[v].cam_from_worlds;
-      const Rigid3d& cam_from_world = poses[e];
-      const Matrix4f cam_from_world_m = cam_from_world.ToMatrix4().cast<float>();
-      const Eigen::Vector3f camera_position = cam_from_world.Inverse().translation.cast<float>();
-      const Matrix4f clip_from_world = clip_from_cam * cam_from_world_m;
-      glViewport(v * w, 0, w, h);
-      glUniformMatrix4fv(glGetUniformLocation(program, "u_clip_from_world"), 1, GL_FALSE,
-                         clip_from_world.data());
-      glUniformMatrix4fv(glGetUniformLocation(program, "u_cam_from_world"), 1, GL_FALSE,
-                         cam_from_world_m.data());
-      glUniform3fv(glGetUniformLocation(program, "u_camera_position"), 1, camera_position.data());
-      glUniform1f(glGetUniformLocation(program, "u_weight"),
-                  1.0f / static_cast<float>(sub_exposures));
-      s.DrawScene(true);
-    }
-    glDisable(GL_DEPTH_TEST);
-    if (msaa) {
-      glBindFramebuffer(GL_READ_FRAMEBUFFER, s.msaa_fbo);
-      glBindFramebuffer(GL_DRAW_FRAMEBUFFER, resolved_fbo);
-      glBlitFramebuffer(0, 0, num_views * w, h, 0, 0, num_views * w, h, GL_COLOR_BUFFER_BIT,
-                        GL_NEAREST);
-    }
-    if (several) {
-      glBindFramebuffer(GL_FRAMEBUFFER, s.accumulate_fbo);
-      glViewport(0, 0, num_views * w, h);
-      glEnable(GL_BLEND);
-      glBlendFunc(GL_ONE, GL_ONE);
-      glUseProgram(s.copy_program);
-      glActiveTexture(GL_TEXTURE0);
-      glBindTexture(GL_TEXTURE_2D, s.sub_color);
-      glUniform1i(glGetUniformLocation(s.copy_program, "u_source"), 0);
-      glBindVertexArray(s.empty_vao);
-      glDrawArrays(GL_TRIANGLES, 0, 3);
-      glDisable(GL_BLEND);
-    }
+  glUseProgram(program);
+  glActiveTexture(GL_TEXTURE1);
+  glBindTexture(GL_TEXTURE_2D, s.lightmap_texture);
+  glUniform1i(glGetUniformLocation(program, "u_texture"), 0);
+  glUniform1i(glGetUniformLocation(program, "u_lightmap"), 1);
+  glUniform2fv(glGetUniformLocation(program, "u_inverse_atlas_size"), 1, s.inverse_atlas_size.data());
+  const Eigen::Vector3f fog_color = s.lighting.fog_color.cast<float>();
+  glUniform3fv(glGetUniformLocation(program, "u_fog_color"), 1, fog_color.data());
+  glUniform1f(glGetUniformLocation(program, "u_fog_density"),
+              static_cast<float>(s.lighting.fog_density_per_m));
+  for (int v = 0; v < num_views; ++v) {
+    const Rigid3d& cam_from_world = views[v].cam_from_worlds[middle];
+    const Matrix4f cam_from_world_m = cam_from_world.ToMatrix4().cast<float>();
+    const Eigen::Vector3f camera_position = cam_from_world.Inverse().translation.cast<float>();
+    const Matrix4f clip_from_world = clip_from_cam * cam_from_world_m;
+    glViewport(v * w, 0, w, h);
+    glUniformMatrix4fv(glGetUniformLocation(program, "u_clip_from_world"), 1, GL_FALSE,
+                       clip_from_world.data());
+    glUniformMatrix4fv(glGetUniformLocation(program, "u_cam_from_world"), 1, GL_FALSE,
+                       cam_from_world_m.data());
+    glUniform3fv(glGetUniformLocation(program, "u_camera_position"), 1, camera_position.data());
+    s.DrawScene(true);
+  }
+  glDisable(GL_DEPTH_TEST);
+  if (msaa) {
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, s.msaa_fbo);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, s.scene_fbo);
+    glBlitFramebuffer(0, 0, num_views * w, h, 0, 0, num_views * w, h,
+                      GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT, GL_NEAREST);
   }
 
   // The camera's response, into 8 bits.
   const bool noisy = sensor.read_noise > 0.0 || sensor.shot_noise > 0.0;
-  const GLuint p = s.sensor_programs[noisy ? 1 : 0];
+  const bool blur = sub_exposures > 1;
+  const GLuint p = s.sensor_programs[2 * blur + noisy];
   glBindFramebuffer(GL_FRAMEBUFFER, s.sensor_fbo);
   glViewport(0, 0, num_views * w, h);
   glUseProgram(p);
   glActiveTexture(GL_TEXTURE0);
-  glBindTexture(GL_TEXTURE_2D, s.accumulate_color);
+  glBindTexture(GL_TEXTURE_2D, s.scene_color);
+  glActiveTexture(GL_TEXTURE1);
+  glBindTexture(GL_TEXTURE_2D, s.scene_depth);
   const Lighting& l = s.lighting;
   const Eigen::Vector3f background =
       (l.fog_density_per_m > 0.0 ? l.fog_color : l.background).cast<float>();
   const Eigen::Vector3f white_balance = sensor.white_balance.cast<float>();
   glUniform1i(glGetUniformLocation(p, "u_radiance"), 0);
+  if (blur) {
+    // Sub-exposure k's camera from the rendered (middle) camera, per view.
+    std::vector<float> cam_from_middle(16 * kMaxSubExposures * 2, 0.0f);
+    for (int v = 0; v < num_views; ++v) {
+      const Rigid3d middle_from_world = views[v].cam_from_worlds[middle];
+      for (size_t k = 0; k < sub_exposures; ++k) {
+        const Matrix4f m =
+            (views[v].cam_from_worlds[k] * middle_from_world.Inverse()).ToMatrix4().cast<float>();
+        std::memcpy(&cam_from_middle[16 * (v * kMaxSubExposures + k)], m.data(), 16 * sizeof(float));
+      }
+    }
+    glUniformMatrix4fv(glGetUniformLocation(p, "u_cam_from_middle"), 2 * kMaxSubExposures, GL_FALSE,
+                       cam_from_middle.data());
+    glUniform1i(glGetUniformLocation(p, "u_depth"), 1);
+    glUniform1i(glGetUniformLocation(p, "u_count"), static_cast<GLint>(sub_exposures));
+    glUniform4f(glGetUniformLocation(p, "u_pinhole"), static_cast<float>(intrinsics.fx),
+                static_cast<float>(intrinsics.fy), static_cast<float>(intrinsics.cx),
+                static_cast<float>(intrinsics.cy));
+    glUniform2f(glGetUniformLocation(p, "u_near_far"), static_cast<float>(kNearM),
+                static_cast<float>(kFarM));
+    glUniform2f(glGetUniformLocation(p, "u_view_size"), static_cast<float>(w), static_cast<float>(h));
+    glUniform2f(glGetUniformLocation(p, "u_inverse_target_size"), 1.0f / (2 * w), 1.0f / h);
+  }
   glUniform3fv(glGetUniformLocation(p, "u_background"), 1, background.data());
   glUniform1f(glGetUniformLocation(p, "u_exposure"), static_cast<float>(sensor.exposure * exposure_scale));
   glUniform3fv(glGetUniformLocation(p, "u_white_balance"), 1, white_balance.data());
@@ -757,7 +761,7 @@ Status GlRenderer::RenderDepth(const Rigid3d& cam_from_world, const PinholeIntri
   if (!s.MakeCurrent()) return Internal("synth renderer: cannot make the context current");
   const int w = options_.width, h = options_.height;
   const Matrix4f cam_from_world_m = cam_from_world.ToMatrix4().cast<float>();
-  const Matrix4f clip_from_world = ClipFromCam(intrinsics, 0.05, 400.0) * cam_from_world_m;
+  const Matrix4f clip_from_world = ClipFromCam(intrinsics, kNearM, kFarM) * cam_from_world_m;
   glBindFramebuffer(GL_FRAMEBUFFER, s.depth_fbo);
   glViewport(0, 0, w, h);
   glEnable(GL_DEPTH_TEST);

@@ -8,9 +8,12 @@
 // a few hundred lines here; a compact CPU rasteriser with the same filtering would be slower.
 //
 // Colour images: every view (one, or two side by side: left and right of a stereo pair) is the
-// average of the scene radiance over the view's sub-exposure poses (motion blur, accumulated with
-// additive blending in a half-float target), then the camera's response of synth/sensor.h with
-// its noise, applied in a full-screen pass, into one 8-bit RGBA target read back once.
+// scene radiance at the view's pose, then the camera's response of synth/sensor.h with its noise,
+// applied in a full-screen pass, into one 8-bit RGBA target read back once. Motion blur: with
+// several sub-exposure poses, the radiance is rendered (with its depth) at the middle one and
+// averaged over where each pixel's surface point lies in the other sub-exposures (camera motion
+// blur by reprojection: exact for static scenes except at occlusion edges, where surfaces hidden
+// at the middle pose are missing).
 // Depth: camera z in metres from the perspective-correct interpolation of the camera-frame z into
 // a 32-bit float target (exact for planar triangles up to float rounding; 0 = nothing hit).
 // Camera frame: x right, y down, z forward; pixel (u, v) centred at integer coordinates, v down
@@ -42,8 +45,9 @@ struct GlRendererOptions {
   Status Validate() const;
 };
 
-// One view of RenderColor: its sub-exposure poses (at least one, as many in every view; their
-// radiance is averaged) and the seed of its sensor noise.
+// One view of RenderColor: its sub-exposure poses (1..kMaxSubExposures, as many in every view;
+// their radiance is averaged as above) and the seed of its sensor noise.
+constexpr int kMaxSubExposures = 8;
 struct ColorView {
   std::vector<Rigid3d> cam_from_worlds;
   std::uint64_t noise_seed = 0;

@@ -1,5 +1,5 @@
 // The renderer's colour path: sensor noise with the variance of the sensor model, motion blur
-// that averages its sub-exposures, and the checks of RenderColor's arguments.
+// that averages its sub-exposures (by reprojection), and the checks of RenderColor's arguments.
 
 #include "vloc/synth/gl_renderer.h"
 
@@ -73,7 +73,8 @@ TEST_F(GlRendererTest, MotionBlurAveragesItsSubExposures) {
   sensor.read_noise = 0.0;
   sensor.shot_noise = 0.0;
   const RgbImage one = Render({cam_from_world_}, sensor, 1);
-  // Three equal sub-exposures are the image itself, up to float rounding of the sum.
+  // Three equal sub-exposures are the image itself (the taps fall on pixel centres), up to float
+  // rounding.
   const RgbImage three = Render({cam_from_world_, cam_from_world_, cam_from_world_}, sensor, 1);
   int max_difference = 0;
   for (size_t i = 0; i < one.data.size(); ++i) {
@@ -106,6 +107,8 @@ TEST_F(GlRendererTest, RejectsBadViews) {
   const ColorView one{{cam_from_world_}, 1}, two{{cam_from_world_, cam_from_world_}, 2};
   EXPECT_FALSE(renderer_->RenderColor({one, two}, kIntrinsics, sensor, 1.0, &images).ok());
   EXPECT_FALSE(renderer_->RenderColor({one, one, one}, kIntrinsics, sensor, 1.0, &images).ok());
+  const ColorView too_many{std::vector<Rigid3d>(kMaxSubExposures + 1, cam_from_world_), 1};
+  EXPECT_FALSE(renderer_->RenderColor({too_many}, kIntrinsics, sensor, 1.0, &images).ok());
   EXPECT_FALSE(renderer_->RenderColor({one}, DefaultIntrinsics(80, 60), sensor, 1.0, &images).ok());
   ASSERT_TRUE(renderer_->RenderColor({one, one}, kIntrinsics, sensor, 1.0, &images).ok());
   ASSERT_EQ(images.size(), 2u);

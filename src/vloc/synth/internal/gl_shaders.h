@@ -27,10 +27,8 @@ void main() {
 }
 )";
 
-// Output: (weight * radiance, weight) with weight = 1 / number of sub-exposures; the
-// sub-exposures of a view are added up (each rendered on its own, then added, since additive
-// blending within one would add up occluded surfaces). Alpha is then the fraction of
-// sub-exposures that hit a surface (the rest see the background). The source
+// Output: (radiance, 1); where nothing is drawn the target keeps (0, 0, 0, 0), so alpha is
+// surface coverage (the sensor pass fills the rest with the background). The source
 // follows "#version 330 core" and "#define FOG 0|1". The light lookup is clamped to the quad's
 // texel centres, so bilinear filtering never reads a neighbouring quad's light.
 constexpr const char* kRadianceFragmentShader = R"(
@@ -44,7 +42,6 @@ uniform vec2 u_inverse_atlas_size;
 uniform vec3 u_camera_position;
 uniform vec3 u_fog_color;
 uniform float u_fog_density;
-uniform float u_weight;
 out vec4 o_color;
 void main() {
   vec3 albedo = texture(u_texture, v_uv).rgb;
@@ -54,7 +51,7 @@ void main() {
   float fog = exp(-u_fog_density * length(u_camera_position - v_world));
   radiance = mix(u_fog_color, radiance, fog);
 #endif
-  o_color = vec4(u_weight * radiance, u_weight);
+  o_color = vec4(radiance, 1.0);
 }
 )";
 
@@ -151,16 +148,12 @@ void main() {
 }
 )";
 
-// Copies a texture 1:1 (added into the accumulated radiance with additive blending).
-constexpr const char* kCopyFragmentShader = R"(#version 330 core
-uniform sampler2D u_source;
-out vec4 o_color;
-void main() { o_color = texelFetch(u_source, ivec2(gl_FragCoord.xy), 0); }
-)";
-
-// The camera's response of synth/sensor.h on the accumulated radiance (alpha = surface coverage,
-// the rest is background), with Gaussian noise from an integer hash of the pixel and the view's
-// seed (Box-Muller). The source follows "#version 330 core" and "#define NOISE 0|1".
+// The camera's response of synth/sensor.h on the rendered radiance (alpha = surface coverage, the
+// rest is background), with Gaussian noise from an integer hash of the pixel and the view's seed
+// (Box-Muller). The source follows "#version 330 core", "#define NOISE 0|1" and "#define BLUR
+// 0|1". BLUR: the pixel's surface point (from the depth; the far plane where nothing was hit) is
+// moved into each sub-exposure's camera and the radiance sampled (bilinearly) where it projects
+// there, within the pixel's view; the samples are averaged.
 constexpr const char* kSensorFragmentShader = R"(
 uniform sampler2D u_radiance;
 uniform vec3 u_background;
@@ -174,6 +167,15 @@ uniform float u_shot;
 uniform int u_view_width;
 uniform uint u_seed0;
 uniform uint u_seed1;
+#if BLUR
+uniform sampler2D u_depth;
+uniform int u_count;
+uniform mat4 u_cam_from_middle[16];  // [8 * view + sub-exposure]
+uniform vec4 u_pinhole;              // fx, fy, cx, cy
+uniform vec2 u_near_far;
+uniform vec2 u_view_size;
+uniform vec2 u_inverse_target_size;
+#endif
 out vec4 o_color;
 uint Hash(uint x) {
   x ^= x >> 16; x *= 0x7feb352du;
@@ -184,14 +186,31 @@ uint Hash(uint x) {
 float Uniform01(uint h) { return (float(h >> 8) + 0.5) * (1.0 / 16777216.0); }
 void main() {
   ivec2 p = ivec2(gl_FragCoord.xy);
+  bool right = p.x >= u_view_width;
+  uint u = uint(right ? p.x - u_view_width : p.x);
+#if BLUR
+  float d = texelFetch(u_depth, p, 0).r;
+  float near = u_near_far.x, far = u_near_far.y;
+  float z = d >= 1.0 ? far : 2.0 * far * near / ((far + near) - (2.0 * d - 1.0) * (far - near));
+  vec3 x = vec3((float(u) - u_pinhole.z) / u_pinhole.x * z, (float(p.y) - u_pinhole.w) / u_pinhole.y * z, z);
+  int first = right ? 8 : 0;
+  vec4 accumulated = vec4(0.0);
+  for (int k = 0; k < u_count; ++k) {
+    vec4 y = u_cam_from_middle[first + k] * vec4(x, 1.0);
+    vec2 q = u_pinhole.xy * y.xy / max(y.z, 1e-3) + u_pinhole.zw;
+    q = clamp(q, vec2(0.0), u_view_size - 1.0);
+    if (right) q.x += float(u_view_width);
+    accumulated += texture(u_radiance, (q + 0.5) * u_inverse_target_size);
+  }
+  accumulated /= float(u_count);
+#else
   vec4 accumulated = texelFetch(u_radiance, p, 0);
+#endif
   vec3 radiance = accumulated.rgb + (1.0 - accumulated.a) * u_background;
   vec3 y = 1.0 - exp(-u_exposure * max(radiance, vec3(0.0)));
   y = clamp(0.5 + u_contrast * (u_white_balance * y - 0.5) + u_black_level, 0.0, 1.0);
   vec3 value = 255.0 * pow(y, vec3(u_inv_gamma));
 #if NOISE
-  bool right = p.x >= u_view_width;
-  uint u = uint(right ? p.x - u_view_width : p.x);
   uint h1 = Hash(Hash(u + 65536u * uint(p.y)) ^ (right ? u_seed1 : u_seed0));
   uint h2 = Hash(h1), h3 = Hash(h2), h4 = Hash(h3);
   float r1 = sqrt(-2.0 * log(Uniform01(h1))), a1 = 6.2831853 * Uniform01(h2);
