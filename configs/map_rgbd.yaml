@@ -24,7 +24,7 @@ build:
   max_position_sigma_m: 0.1
   # fr1_rpy with refine_poses (points/kf, median |depth image - point depth| in keyframes that
   # do not observe the point, within 5 cm): 0 (off): 45.6, 2.5 cm, 69 %; 0.03: 30.6, 1.8 cm,
-  # 78 %; 0.015 (the stereo default): 19.5, 1.5 cm, 78 %. Kinect depth noise is ~1-3 %.
+  # 78 % (the default); 0.015: 19.5, 1.5 cm, 78 %. Kinect depth noise is ~1-3 %.
   max_depth_disagreement: 0.03
   max_point_distance_m: 0
   # On here: the mocap poses are ~mm, but rolling shutter and 30 Hz frames against 100 Hz poses

@@ -1,19 +1,21 @@
 # vloc map build --config configs/map_stereo.yaml: the defaults for stereo recordings (the test
-# world, EuRoC, KITTI-like) written out, except max_point_distance_m (off by default; 5 m suits
-# indoor-scale scenes like the test world). Every key is optional; a file lists only what it
+# world, EuRoC, KITTI-like) written out. Every key is optional; a file lists only what it
 # changes; flags (--keyframe-distance, --keyframe-angle, --max-keyframes, --refine-poses) override
 # it. Keys: src/vloc/mapping/map_build_config.h.
 #
 # Test world (vloc synth --preset small --sessions day, XFeat 1000, 200 kf), distance of the points
 # to the true surface, by filter setting (the trade-off; build.* keys):
 #   points/kf  RMS     median  p90     setting
-#    6.6       4.1 cm  1.5 cm  5.0 cm  before: union-find tracks, epipolar matching with depth on
-#   18.5       3.7     1.6     5.8     max_position_sigma_m 0.2, max_depth_disagreement 0.03
-#   11.2       3.0     1.5     4.8     max_position_sigma_m 0.1, max_depth_disagreement 0.03
-#    8.6       2.6     1.3     3.9     max_position_sigma_m 0.1, max_depth_disagreement 0.02
-#    6.8       2.2     1.2     3.2     the defaults (max_depth_disagreement 0.015)
-#    5.5       1.8     1.1     2.4     the defaults and max_point_distance_m 5 (this file)
-#    4.2       2.1     1.0     2.4     max_depth_disagreement 0.01
+#    6.6       4.1 cm  1.5 cm  5.0 cm  before (union-find tracks, epipolar matching with depth,
+#                                      translation-only sub-pixel alignment)
+#    6.8       2.2     1.2     3.2     + tracks best first, no epipolar, disagreement 0.015
+#    9.5       1.6     0.7     2.2     + scale-aware sub-pixel alignment
+#   with scale-aware alignment, by max_position_sigma_m / max_depth_disagreement:
+#   22.6       2.5     1.0     3.5     0.2 / 0.03
+#   15.5       2.0     0.8     2.8     0.15 / 0.02
+#   14.1       1.9     0.8     2.8     0.1 / 0.03 (the defaults)
+#   11.4       1.7     0.7     2.5     0.1 / 0.02
+#   19.9       4.3     1.1     4.7     0.1 / off
 keyframes:
   distance_m: 0.3
   angle_deg: 8
@@ -35,11 +37,11 @@ build:
   min_redundancy_with_depth: 3  # a two-view point needs two consistent depths
   max_reprojection_error_px: 2
   pixel_sigma_px: 1
-  max_position_sigma_m: 0.1     # 0.2: 2.7x the points at 3.7 cm RMS (with disagreement 0.03)
+  max_position_sigma_m: 0.1
   # Drop points whose depth in some view differs from that view's stereo depth by more than this
   # fraction: the best predictor of the test world's outliers (wrong stereo match or association).
-  max_depth_disagreement: 0.015
-  max_point_distance_m: 5       # 0: off (the default)
+  max_depth_disagreement: 0.03
+  max_point_distance_m: 0       # 0: off; else points farther from all their cameras are dropped
   # Refine the poses too, each with a Gaussian prior at its reference pose (--refine-poses).
   refine_poses: false
   pose_prior_sigma_rotation_rad: 0.002
@@ -50,4 +52,7 @@ build:
   # filters off): 18 instead of 12 thousand points, but RMS 6 m instead of 0.27 m (median 6.4 vs
   # 4.3 cm): unaligned tracks hold far more wrong observations.
   subpixel_refinement: true
+  # ... at the scale the track's depth predicts for each view (forward motion zooms the patches):
+  # test world 6.8 -> 9.5 points/kf, RMS 2.2 -> 1.6 cm, median 1.2 -> 0.7 cm.
+  subpixel_scale: true
   subpixel: {half_window: 5, search_px: 3, iterations: 10, min_score: 0.8, min_stddev: 4}

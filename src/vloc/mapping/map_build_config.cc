@@ -63,6 +63,7 @@ Status ReadSequenceMapOptions(ConfigFile& config, SequenceMapOptions* options) {
   b.Read("pose_prior_sigma_rotation_rad", &build.pose_prior_sigma_rotation_rad);
   b.Read("pose_prior_sigma_translation_m", &build.pose_prior_sigma_translation_m);
   b.Read("subpixel_refinement", &build.subpixel_refinement);
+  b.Read("subpixel_scale", &build.subpixel_scale);
   ConfigSection sp = b.Section("subpixel");
   sp.Read("half_window", &build.subpixel.half_window);
   sp.Read("search_px", &build.subpixel.search_px);

@@ -16,7 +16,7 @@
 //               virtual_baseline_m, max_depth_m, max_position_sigma_m, max_depth_disagreement,
 //               max_point_distance_m,
 //               refine_points, refine_poses, pose_prior_sigma_rotation_rad,
-//               pose_prior_sigma_translation_m, subpixel_refinement,
+//               pose_prior_sigma_translation_m, subpixel_refinement, subpixel_scale,
 //               subpixel: {half_window, search_px, iterations, min_score, min_stddev}}
 //
 // Failure: the config's one-line errors (file, line, key), unknown keys included, and the

@@ -85,13 +85,14 @@ TEST(MapBuildConfigTest, ShippedConfigsAreTheDefaults) {
     EXPECT_FLOAT_EQ(options.build.subpixel.min_score, defaults.build.subpixel.min_score) << name;
     EXPECT_EQ(options.patch_stereo.refine, defaults.patch_stereo.refine) << name;
     const bool stereo = std::string(name) == "map_stereo.yaml";
-    // Stereo states the defaults but limits the point distance (indoor scale, see the file);
-    // RGB-D refines the poses and accepts the depth sensor's larger disagreement.
+    // RGB-D matches along epipolar lines with depth too and refines the poses (see the file).
     EXPECT_EQ(options.build.epipolar_matching_with_depth, !stereo) << name;
-    EXPECT_DOUBLE_EQ(options.build.max_point_distance_m, stereo ? 5.0 : defaults.build.max_point_distance_m) << name;
-    EXPECT_DOUBLE_EQ(options.build.max_depth_disagreement, stereo ? defaults.build.max_depth_disagreement : 0.03)
-        << name;
+    EXPECT_DOUBLE_EQ(options.build.max_point_distance_m, defaults.build.max_point_distance_m) << name;
+    EXPECT_DOUBLE_EQ(options.build.max_depth_disagreement, defaults.build.max_depth_disagreement) << name;
     EXPECT_EQ(options.build.refine_poses, !stereo) << name;
+    if (stereo) {
+      EXPECT_EQ(options.build.subpixel_scale, defaults.build.subpixel_scale);
+    }
     EXPECT_DOUBLE_EQ(options.build.pose_prior_sigma_translation_m, defaults.build.pose_prior_sigma_translation_m)
         << name;
   }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <Eigen/Eigenvalues>
 #include <numeric>
+#include <optional>
 #include <sstream>
 #include <opencv2/imgproc.hpp>
 #include <unordered_map>
@@ -285,6 +286,19 @@ Result<PriorMap> BuildMap(const std::vector<Camera>& cameras,
         continue;
       }
       const Keypoint& rk = keyframes[ref.keyframe].features.keypoints[ref.keypoint];
+      // The point from the track's first depth, for the scale of each view relative to the
+      // reference (1 without a depth).
+      std::optional<Eigen::Vector3d> point_in_map;
+      if (options.subpixel_scale) {
+        for (const Observation& o : track) {
+          const double z = depth_of(o.keyframe, o.keypoint);
+          if (z <= 0) continue;
+          const Eigen::Vector2d& n = undistorted[o.keyframe].normalized[o.keypoint];
+          point_in_map = keyframes[o.keyframe].cam_from_map.Inverse() * Eigen::Vector3d(n.x() * z, n.y() * z, z);
+          break;
+        }
+      }
+      const double z_ref = point_in_map ? (keyframes[ref.keyframe].cam_from_map * *point_in_map).z() : 0.0;
       std::vector<Observation> kept;
       for (const Observation& o : track) {
         if (o.keyframe == ref.keyframe || gray[o.keyframe].empty()) {
@@ -292,8 +306,13 @@ Result<PriorMap> BuildMap(const std::vector<Camera>& cameras,
           continue;
         }
         Keypoint& k = keypoints_out[o.keyframe][o.keypoint];
+        double scale = 1.0;
+        if (z_ref > 0) {
+          const double z = (keyframes[o.keyframe].cam_from_map * *point_in_map).z();
+          if (z > 0) scale = std::clamp(z_ref / z, 0.5, 2.0);
+        }
         const SubpixelAlignment a = AlignPatch(gray[ref.keyframe], cv::Point2d(rk.x, rk.y), gray[o.keyframe],
-                                               cv::Point2d(k.x, k.y), options.subpixel);
+                                               cv::Point2d(k.x, k.y), options.subpixel, scale);
         if (!a.ok) {
           ++st.subpixel_rejected;
           continue;

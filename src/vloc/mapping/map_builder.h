@@ -98,11 +98,10 @@ struct MapBuildOptions {
   double max_position_sigma_m = 0.1;
   // Points whose refined depth in a camera differs from that camera's measured depth by more
   // than this fraction are dropped (a wrong stereo match or a wrong association); 0 keeps all.
-  double max_depth_disagreement = 0.015;
+  double max_depth_disagreement = 0.03;
   // Points farther than this from every camera that sees them are dropped; 0 keeps all. At long
-  // range a short stereo baseline and forward motion give poorly constrained depths (test world:
-  // 5 m brings the RMS to the surface from 2.3 to 1.9 cm at 80 % of the points; off by default
-  // because it is a property of the scene, not of the sensor).
+  // range a short stereo baseline and forward motion give poorly constrained depths (off by
+  // default: a property of the scene, not of the sensor; max_position_sigma_m covers most of it).
   double max_point_distance_m = 0.0;
   bool refine_points = true;
   // Refine the keyframe poses too, each with a 6-DOF Gaussian prior at its given pose (the
@@ -112,6 +111,8 @@ struct MapBuildOptions {
   double pose_prior_sigma_translation_m = 0.005;
   // Step 1b (sub-pixel alignment of track observations to a reference, needs images).
   bool subpixel_refinement = true;
+  // Align at the scale the point's depth predicts for each view (from the track's first depth).
+  bool subpixel_scale = true;
   SubpixelOptions subpixel;
   Status Validate() const;
 };

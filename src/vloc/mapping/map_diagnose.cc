@@ -346,9 +346,9 @@ int main(int argc, char** argv) {
     PrintBins(infos, "spread m", [](const PointInfo& p) { return p.spread_m; }, {0, 0.02, 0.05, 0.1, 0.3, 1, 1e10});
     // Trade-off of the post-refinement filters, applied to this map's points (build it with
     // the filters off to see the whole curve).
-    for (double max_sigma : {1e9, 0.2, 0.1}) {
-      for (double max_disagreement : {1e9, 0.03, 0.02, 0.015, 0.01, 0.007}) {
-        for (double max_distance : {1e9, 8.0, 5.0}) {
+    for (double max_sigma : {0.2, 0.15, 0.12, 0.1}) {
+      for (double max_disagreement : {1e9, 0.03, 0.02, 0.015}) {
+        for (double max_distance : {1e9}) {
           std::vector<double> kept;
           for (const PointInfo& p : infos) {
             if (p.sigma_m > max_sigma || p.depth_disagreement > max_disagreement) continue;

@@ -29,6 +29,34 @@ bool SamplePatch(const cv::Mat& image, const cv::Point2d& center, int h, std::ve
   return true;
 }
 
+// Bilinear samples at center + step * (c - h, r - h), row-major; false when any sample needs a
+// pixel outside the image. step 1 is SamplePatch.
+bool SampleScaledPatch(const cv::Mat& image, const cv::Point2d& center, int h, double step,
+                       std::vector<double>* out) {
+  if (step == 1.0) return SamplePatch(image, center, h, out);
+  const int size = 2 * h + 1;
+  const double reach = step * h;
+  if (center.x - reach < 0 || center.y - reach < 0 || center.x + reach + 1 >= image.cols ||
+      center.y + reach + 1 >= image.rows) {
+    return false;
+  }
+  out->resize(static_cast<size_t>(size) * size);
+  for (int r = 0; r < size; ++r) {
+    const double y = center.y + step * (r - h);
+    const int iy = static_cast<int>(std::floor(y));
+    const double fy = y - iy;
+    const uchar* a = image.ptr<uchar>(iy);
+    const uchar* b = image.ptr<uchar>(iy + 1);
+    for (int c = 0; c < size; ++c) {
+      const double x = center.x + step * (c - h);
+      const int ix = static_cast<int>(std::floor(x));
+      const double fx = x - ix;
+      (*out)[r * size + c] = (1 - fy) * ((1 - fx) * a[ix] + fx * a[ix + 1]) + fy * ((1 - fx) * b[ix] + fx * b[ix + 1]);
+    }
+  }
+  return true;
+}
+
 // Mean and sqrt(sum of squared deviations) of v.
 void Moments(const std::vector<double>& v, double* mean, double* norm) {
   double s = 0;
@@ -63,12 +91,14 @@ Status SubpixelOptions::Validate() const {
 
 SubpixelAlignment AlignPatch(const cv::Mat& reference, const cv::Point2d& reference_px,
                              const cv::Mat& target, const cv::Point2d& guess_px,
-                             const SubpixelOptions& options) {
+                             const SubpixelOptions& options, double scale) {
   VLOC_CHECK(reference.type() == CV_8UC1 && target.type() == CV_8UC1);
+  VLOC_CHECK(scale > 0) << "AlignPatch: scale must be > 0";
   SubpixelAlignment result;
   const int h = options.half_window, size = 2 * h + 1, n = size * size;
   std::vector<double> t;
-  if (!SamplePatch(reference, reference_px, h, &t)) return result;
+  // The reference sampled at 1 / scale: its content at the target's size.
+  if (!SampleScaledPatch(reference, reference_px, h, 1.0 / scale, &t)) return result;
   double t_mean, t_norm;
   Moments(t, &t_mean, &t_norm);
   if (t_norm / std::sqrt(static_cast<double>(n)) < options.min_stddev) return result;

@@ -37,9 +37,13 @@ struct SubpixelAlignment {
   double score = -1.0;      // final ZNCC
 };
 
-// Preconditions (VLOC_CHECK): both images CV_8UC1. Options must be valid.
+// `scale`: the target's image size of the surface relative to the reference's (e.g. depth in the
+// reference camera / depth in the target camera); the reference patch is sampled at a pitch of
+// 1 / scale so that it shows what the target's unit-pitch patch shows (forward motion of half a
+// metre at 3 m changes the scale by 17 %, which translation-only alignment does not absorb).
+// Preconditions (VLOC_CHECK): both images CV_8UC1, scale > 0. Options must be valid.
 SubpixelAlignment AlignPatch(const cv::Mat& reference, const cv::Point2d& reference_px,
                              const cv::Mat& target, const cv::Point2d& guess_px,
-                             const SubpixelOptions& options);
+                             const SubpixelOptions& options, double scale = 1.0);
 
 }  // namespace vloc

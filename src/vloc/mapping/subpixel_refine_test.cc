@@ -48,6 +48,44 @@ TEST(SubpixelRefineTest, RecoversAKnownSubPixelShift) {
   EXPECT_LT(std::sqrt(sum_sq / aligned), 0.05);
 }
 
+// A target zoomed by 25 % about a point (forward motion): given the scale, every patch aligns to
+// its true position; translation-only alignment (scale 1) aligns fewer, less precisely.
+TEST(SubpixelRefineTest, AlignsAtAGivenScale) {
+  cv::Mat reference, unused;
+  MakeShiftedPair(0, 0, &reference, &unused);
+  const double scale = 1.25;
+  const cv::Point2d center(100.3, 80.6);
+  // target(p) = reference(center + (p - center) / scale)
+  const cv::Mat zoom = (cv::Mat_<double>(2, 3) << scale, 0, center.x * (1 - scale), 0, scale, center.y * (1 - scale));
+  cv::Mat target;
+  cv::warpAffine(reference, target, zoom, reference.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
+  const SubpixelOptions options;
+  auto evaluate = [&](double given_scale, int* aligned, double* rms) {
+    *aligned = 0;
+    double sum_sq = 0;
+    for (int y = 50; y <= 110; y += 10) {
+      for (int x = 60; x <= 140; x += 10) {
+        const cv::Point2d truth = center + scale * (cv::Point2d(x, y) - center);
+        const cv::Point2d guess(std::round(truth.x), std::round(truth.y));
+        const SubpixelAlignment a = AlignPatch(reference, cv::Point2d(x, y), target, guess, options, given_scale);
+        if (!a.ok) continue;
+        ++*aligned;
+        const cv::Point2d e = a.position_px - truth;
+        sum_sq += e.dot(e);
+      }
+    }
+    *rms = *aligned ? std::sqrt(sum_sq / *aligned) : 1e9;
+  };
+  int aligned_scaled = 0, aligned_plain = 0;
+  double rms_scaled = 0, rms_plain = 0;
+  evaluate(scale, &aligned_scaled, &rms_scaled);
+  evaluate(1.0, &aligned_plain, &rms_plain);
+  EXPECT_EQ(aligned_scaled, 63);  // 9 x 7 patches
+  EXPECT_LT(rms_scaled, 0.05);
+  EXPECT_TRUE(aligned_plain < aligned_scaled || rms_plain > 2 * rms_scaled)
+      << aligned_plain << " aligned, rms " << rms_plain;
+}
+
 TEST(SubpixelRefineTest, RejectsFlatPatchesOtherContentAndTheImageBorder) {
   cv::Mat reference, target;
   MakeShiftedPair(0.5, 0.5, &reference, &target);
