@@ -2,6 +2,10 @@
 # TUM settings: 1000 features, virtual baseline 8 cm so that bf = 40 at fx = 517). Every key is
 # optional; a file lists only what it changes. Keys: src/vloc/pipeline/odometry_config.h.
 threaded: true
+# 0: tracking takes the mapper's newest snapshot and never waits. N > 0: a keyframe's mapping
+# result reaches tracking exactly N frames after it (waiting there if the mapper is late), so
+# threaded runs are reproducible and equal to --single-thread runs with the same N.
+handoff_frames: 0
 frame:
   num_features: 1000
   rgbd_virtual_baseline_m: 0.08
@@ -13,7 +17,7 @@ tracker:
   local_map_radius_px: 16
   min_inliers: 30
   min_new_points: 100
-  refinement: {num_rounds: 4, iterations_per_round: 10}
+  refinement: {num_rounds: 4, iterations_per_round: 10, function_tolerance: 1.0e-5}
 keyframes:
   max_frames: 30
   max_queue: 3

@@ -2,6 +2,10 @@
 # stereo settings; EuRoC, KITTI-like and the test world). Every key is optional; a file lists only
 # what it changes. Keys: src/vloc/pipeline/odometry_config.h.
 threaded: true
+# 0: tracking takes the mapper's newest snapshot and never waits. N > 0: a keyframe's mapping
+# result reaches tracking exactly N frames after it (waiting there if the mapper is late), so
+# threaded runs are reproducible and equal to --single-thread runs with the same N.
+handoff_frames: 0
 frame:
   num_features: 1200
   scale_factor: 1.2
@@ -13,7 +17,7 @@ tracker:
   local_map_radius_px: 4
   min_inliers: 30               # fewer after the local-map step: the frame is lost
   min_new_points: 100           # new points per keyframe: all close ones, then the nearest
-  refinement: {num_rounds: 4, iterations_per_round: 10}
+  refinement: {num_rounds: 4, iterations_per_round: 10, function_tolerance: 1.0e-5}
 keyframes:
   max_frames: 30
   max_queue: 3                  # keyframe requests are declined while this many wait

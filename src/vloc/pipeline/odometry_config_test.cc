@@ -20,6 +20,7 @@ TEST(OdometryConfigTest, ChangesOnlyTheListedKeys) {
   OdometryOptions options = OdometryOptions::ForSensor(SensorType::kStereo);
   const OdometryOptions defaults = options;
   ASSERT_TRUE(ReadText("threaded: false\n"
+                       "handoff_frames: 5\n"
                        "frame: {num_features: 800}\n"
                        "tracker:\n"
                        "  min_new_points: 250\n"
@@ -31,6 +32,7 @@ TEST(OdometryConfigTest, ChangesOnlyTheListedKeys) {
                        &options)
                   .ok());
   EXPECT_FALSE(options.threaded);
+  EXPECT_EQ(options.handoff_frames, 5);
   EXPECT_EQ(options.frame.orb.num_features, 800);
   EXPECT_EQ(options.tracker.min_new_points, 250);
   EXPECT_EQ(options.tracker.tracker.refinement.num_rounds, 3);
@@ -100,6 +102,9 @@ TEST(OdometryConfigTest, ExampleConfigsAreTheDefaults) {
     EXPECT_EQ(options.mapper.max_fixed_keyframes, defaults.mapper.max_fixed_keyframes) << file;
     EXPECT_EQ(options.mapper.bundle.inlier_iterations, defaults.mapper.bundle.inlier_iterations)
         << file;
+    EXPECT_EQ(options.handoff_frames, defaults.handoff_frames) << file;
+    EXPECT_EQ(options.tracker.tracker.refinement.function_tolerance,
+              defaults.tracker.tracker.refinement.function_tolerance) << file;
   }
 }
 
