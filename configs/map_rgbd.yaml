@@ -3,7 +3,7 @@
 # stereo observations with a virtual baseline. Looser pixel thresholds than the stereo defaults:
 # TUM's ground truth is 100 Hz motion capture, the camera has a rolling shutter and fr1 moves
 # fast, so exact poses reproject keypoints 2-3 px off (on fr1_rpy before the track building was
-# fixed: 17.6 points per keyframe with these, 6.6 with the stereo defaults; now 30.6 with these).
+# fixed: 17.6 points per keyframe with these, 6.6 with the stereo defaults; now 34.2 with these).
 # Keys: src/vloc/mapping/map_build_config.h.
 keyframes:
   distance_m: 0.3
@@ -30,12 +30,14 @@ build:
   # On here: the mocap poses are ~mm, but rolling shutter and 30 Hz frames against 100 Hz poses
   # leave 2-3 px; refined poses (priors at the reference poses) give, at no disagreement filter,
   # 45.6 instead of 40.4 points/kf with 30 instead of 23 thousand observations, and the median
-  # depth error above goes 3.05 -> 2.54 cm (5 mm / 0.1 deg priors; 10 mm / 0.3 deg: the same).
+  # depth error above goes 3.05 -> 2.54 cm (5 mm / 0.1 deg priors; 10 mm / 0.3 deg: the same);
+  # with this file as it is: 30.6 -> 34.2 points/kf, 2.17 -> 1.66 cm, within 5 cm 73 -> 79 %.
   refine_poses: true
   pose_prior_sigma_rotation_rad: 0.002
   pose_prior_sigma_translation_m: 0.005
   max_depth_m: 40
-  # Off for RGB-D: on fr1_rpy it keeps 12.4 instead of 17.6 points per keyframe, and there the
-  # 2-3 px pose error, not the keypoints' 1-2 px jitter, limits the points.
-  subpixel_refinement: false
+  # On again since the alignment is scale-aware (it was off: translation-only it kept 12.4 instead
+  # of 17.6 points/kf): fr1_rpy 30.6 -> 34.2 points/kf, median depth-image error 1.76 -> 1.66 cm.
+  subpixel_refinement: true
+  subpixel_scale: true
   subpixel: {half_window: 5, search_px: 3, iterations: 10, min_score: 0.8, min_stddev: 4}

@@ -79,8 +79,8 @@ TEST(MapBuildConfigTest, ShippedConfigsAreTheDefaults) {
     EXPECT_EQ(options.build.min_redundancy_with_depth, defaults.build.min_redundancy_with_depth) << name;
     EXPECT_DOUBLE_EQ(options.build.max_position_sigma_m, defaults.build.max_position_sigma_m) << name;
     EXPECT_DOUBLE_EQ(options.keyframe_distance_m, defaults.keyframe_distance_m) << name;
-    // RGB-D turns the refinement off (see the file), stereo states the default.
-    EXPECT_EQ(options.build.subpixel_refinement, std::string(name) == "map_stereo.yaml") << name;
+    EXPECT_EQ(options.build.subpixel_refinement, defaults.build.subpixel_refinement) << name;
+    EXPECT_EQ(options.build.subpixel_scale, defaults.build.subpixel_scale) << name;
     EXPECT_EQ(options.build.subpixel.search_px, defaults.build.subpixel.search_px) << name;
     EXPECT_FLOAT_EQ(options.build.subpixel.min_score, defaults.build.subpixel.min_score) << name;
     EXPECT_EQ(options.patch_stereo.refine, defaults.patch_stereo.refine) << name;
@@ -90,9 +90,6 @@ TEST(MapBuildConfigTest, ShippedConfigsAreTheDefaults) {
     EXPECT_DOUBLE_EQ(options.build.max_point_distance_m, defaults.build.max_point_distance_m) << name;
     EXPECT_DOUBLE_EQ(options.build.max_depth_disagreement, defaults.build.max_depth_disagreement) << name;
     EXPECT_EQ(options.build.refine_poses, !stereo) << name;
-    if (stereo) {
-      EXPECT_EQ(options.build.subpixel_scale, defaults.build.subpixel_scale);
-    }
     EXPECT_DOUBLE_EQ(options.build.pose_prior_sigma_translation_m, defaults.build.pose_prior_sigma_translation_m)
         << name;
   }
