@@ -22,8 +22,12 @@
 //      align are dropped from the track, and so are all but the reference when the reference
 //      patch has no texture (kept unrefined, such tracks made the test world's map worse: RMS
 //      6.2 instead of 4.0 cm). XFeat keypoints are whole pixels that jitter 1-2 px
-//      between views; aligned, every observation sees the reference's surface point. The map's
-//      keyframes keep the refined keypoint positions.
+//      between views; aligned, every observation sees the reference's surface point. With
+//      `subpixel_scale` the reference patch is resampled at the scale the track's first depth
+//      predicts for each view (depth in the reference / depth in the view): forward motion zooms
+//      patches by ~17 % per half metre at 3 m, and translation-only alignment then rejected or
+//      misplaced them (test world: 6.8 -> 9.5 points/kf, RMS 2.2 -> 1.6 cm). The map's keyframes
+//      keep the refined keypoint positions.
 //   2. Every track seen by >= `min_views` keyframes is triangulated (geometry/triangulation.h,
 //      linear over all views, with parallax and ray-error checks), then refined with every pose
 //      fixed (optim::SolveBundle, robust, paper eq. 4); observations with a depth enter as stereo
