@@ -58,9 +58,10 @@ Status RunSynth(const SynthArgs& args) {
   }
   options.msaa_samples = args.msaa;
   VLOC_ASSIGN_OR_RETURN(const synth::SynthStats stats, synth::RenderSynthDataset(options));
-  spdlog::info("synth: {} frames in {:.1f} s ({:.1f} frames/s rendering, {:.1f} frames/s with "
-               "writing) to {}",
-               stats.frames, stats.total_seconds, stats.frames / std::max(stats.render_seconds, 1e-9),
+  spdlog::info("synth: {} frames in {:.1f} s ({:.1f} s setup, {:.1f} frames/s rendering, {:.1f} "
+               "frames/s with writing) to {}",
+               stats.frames, stats.total_seconds, stats.setup_seconds,
+               stats.frames / std::max(stats.render_seconds, 1e-9),
                stats.frames / std::max(stats.total_seconds, 1e-9), options.out_dir);
   return Status::Ok();
 }

@@ -177,6 +177,7 @@ Result<SynthStats> RenderSynthDataset(const SynthOptions& options) {
   std::map<int, std::unique_ptr<World>> worlds;  // by variant: sessions share their world
   for (const std::string& name : options.sessions) {
     VLOC_ASSIGN_OR_RETURN(const SessionSpec spec, MakeSessionSpec(name));
+    Stopwatch setup_clock;
     std::unique_ptr<World>& cached = worlds[spec.world_variant];
     if (!cached) cached = std::make_unique<World>(World::Build({options.seed, spec.world_variant}));
     const World& world = *cached;
@@ -184,6 +185,7 @@ Result<SynthStats> RenderSynthDataset(const SynthOptions& options) {
     VLOC_ASSIGN_OR_RETURN(auto renderer,
                           SessionRenderer::Create(world, spec, k, options.baseline_m, session_seed,
                                                   1.0f, options.msaa_samples));
+    stats.setup_seconds += setup_clock.ElapsedMs() / 1000.0;
     TrajectoryOptions trajectory_options;
     trajectory_options.num_frames = options.num_frames;
     trajectory_options.fps = options.fps;

@@ -44,6 +44,8 @@ struct SynthStats {
   // Rendering and sensor model on the calling thread; PNG encoding and writing run on another
   // thread beside it (at most four frames behind).
   double render_seconds = 0.0;
+  // Building the worlds and the session renderers (textures, light baking).
+  double setup_seconds = 0.0;
   double total_seconds = 0.0;
 };
 

@@ -84,6 +84,10 @@ void BM_WriteDataset(benchmark::State& state, const char* session) {
   state.counters["cpu_ms_per_frame"] = 1e3 * (ProcessCpuSeconds() - cpu_start) / stats.frames;
   state.counters["fps_rendering"] = stats.frames / std::max(stats.render_seconds, 1e-9);
   state.counters["fps_with_writing"] = stats.frames / std::max(stats.total_seconds, 1e-9);
+  // Without the setup (world, textures, light baking), which long sessions amortise.
+  state.counters["fps_writing_after_setup"] =
+      stats.frames / std::max(stats.total_seconds - stats.setup_seconds, 1e-9);
+  state.counters["setup_s"] = stats.setup_seconds;
 }
 
 #define VLOC_STEREO(name, session, depth, msaa) \
