@@ -360,6 +360,25 @@ void LocalMapper::RunLocalBundle(KeyframeId id, const std::atomic<bool>* abort,
     kf_index[kid] = static_cast<int>(problem.keyframes.size());
     problem.keyframes.push_back({map_.keyframe(kid)->cam_from_odom, true});
   }
+  // A free keyframe that shares fewer than min_shared_points of its points with the others of
+  // the problem (tracked mostly on the last frame's depth points: a stale or lost local map) is
+  // held at its tracked pose: with a handful of links, its block of new points and pose would
+  // float against the rest (seen on the test world as 0.5-1 m jumps of single keyframes).
+  for (const KeyframeId kid : free_ids) {
+    const MapKeyframe* kf = map_.keyframe(kid);
+    int shared = 0;
+    for (const PointId pid : kf->point_ids) {
+      if (!pid.valid()) continue;
+      for (const auto& [other, kp] : map_.point(pid)->observations) {
+        if (other != kid && kf_index.count(other) > 0) {
+          ++shared;
+          break;
+        }
+      }
+      if (shared >= options_.min_shared_points) break;
+    }
+    if (shared < options_.min_shared_points) problem.keyframes[kf_index[kid]].fixed = true;
+  }
   std::vector<std::pair<PointId, KeyframeId>> observation_keys;
   bool any_fixed = false;
   for (size_t pi = 0; pi < point_ids.size(); ++pi) {

@@ -16,7 +16,8 @@
 //   5. local BA (optim/bundle_adjustment.h; paper eq. 4-5 for the points, with the window's
 //      poses): the keyframe and its covisible keyframes are free, other keyframes observing their
 //      points are fixed, and the oldest keyframe of a map is always fixed (it pins the odom
-//      frame); outlier observations are removed;
+//      frame), as is a window keyframe sharing fewer than min_shared_points of its points with
+//      the others; outlier observations are removed;
 //   6. culling of redundant keyframes among all covisible ones of the new keyframe (90 % of
 //      their close points seen by >= 3 other keyframes at the same or a finer scale), and of
 //      keyframes beyond the window size (oldest first).
@@ -49,6 +50,7 @@ struct KeyframeRequest {
 struct LocalMapperOptions {
   int min_new_points = 100;
   int covisible_keyframes = 10;   // neighbours for the association and the BA window
+  // A keyframe of the BA window sharing fewer of its points with the others stays fixed.
   int min_shared_points = 15;
   float search_radius_px = 3.0F;  // multi-view association, octave 0
   int max_descriptor_bits = 50;   // ORB-SLAM's TH_LOW for fusing
