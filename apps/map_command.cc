@@ -20,6 +20,7 @@
 
 #include "command_table.h"
 #include "extractor_by_name.h"
+#include "vloc/dataset/image_file.h"
 #include "vloc/dataset/open_sequence.h"
 #include "vloc/dataset/trajectory_io.h"
 #include "vloc/map/map_io.h"
@@ -148,8 +149,7 @@ Status RunImportColmap(const ImportFlags& flags) {
   for (const ColmapImage& image : model.images) {
     const std::string path = JoinPath(flags.images, image.name);
     if (!FileExists(path)) return NotFound("image " + path + " (named in " + flags.model + ") not found");
-    const cv::Mat pixels = cv::imread(path, cv::IMREAD_UNCHANGED);
-    if (pixels.empty()) return DataLoss(path + ": does not decode as an image");
+    VLOC_ASSIGN_OR_RETURN(const cv::Mat pixels, ReadImageFile(path, cv::IMREAD_UNCHANGED));
     const uint32_t camera_number = camera_index.at(image.camera_id);
     const Camera& camera = cameras[camera_number];
     if (pixels.cols != camera.width() || pixels.rows != camera.height()) {
