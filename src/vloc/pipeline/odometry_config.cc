@@ -41,6 +41,7 @@ Status ReadOdometryConfig(ConfigFile* config, const std::string& name, OdometryO
   tracker.Read("min_new_points", &o.min_new_points);
   tracker.Read("recover_in_local_map", &o.recover_in_local_map);
   tracker.Read("recovery_radius_factor", &o.recovery_radius_factor);
+  tracker.Read("max_extrapolated_frames", &o.max_extrapolated_frames);
   ConfigSection refinement = tracker.Section("refinement");
   refinement.Read("num_rounds", &t.refinement.num_rounds);
   refinement.Read("iterations_per_round", &t.refinement.iterations_per_round);

@@ -13,7 +13,7 @@
 //             max_descriptor_bits, local_map_ratio, min_view_cos, min_last_frame_matches,
 //             last_frame_min_candidates, min_map_inliers_alone, min_inliers, intermediate_rounds,
 //             min_depth_keypoints_for_map, min_new_points, recover_in_local_map,
-//             recovery_radius_factor,
+//             recovery_radius_factor, max_extrapolated_frames,
 //             refinement: {num_rounds, iterations_per_round, chi2_mono, chi2_stereo,
 //                          function_tolerance}
 //   keyframes: max_frames, min_frames, ref_ratio, min_tracked, close_tracked_max,

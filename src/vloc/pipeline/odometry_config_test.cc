@@ -103,6 +103,8 @@ TEST(OdometryConfigTest, ExampleConfigsAreTheDefaults) {
     EXPECT_EQ(options.mapper.bundle.inlier_iterations, defaults.mapper.bundle.inlier_iterations)
         << file;
     EXPECT_EQ(options.handoff_frames, defaults.handoff_frames) << file;
+    EXPECT_EQ(options.tracker.max_extrapolated_frames, defaults.tracker.max_extrapolated_frames)
+        << file;
     EXPECT_EQ(options.tracker.tracker.refinement.function_tolerance,
               defaults.tracker.tracker.refinement.function_tolerance) << file;
   }

@@ -26,13 +26,14 @@ struct RunResult {
 RunResult Track(const testing::SyntheticScene& scene, SensorType sensor,
           const std::vector<Rigid3d>& poses, const std::vector<size_t>& frame_indices,
           const std::vector<size_t>& black, bool recover_in_local_map = true,
-          bool run_mapper = true) {
+          bool run_mapper = true, int max_extrapolated_frames = 15) {
   FrameBuilderOptions frame_options;
   frame_options.orb.num_features = 800;
   auto builder = FrameBuilder::Create(frame_options, scene.Calibration(sensor), sensor);
   EXPECT_TRUE(builder.ok()) << builder.status().ToString();
   OdometryTrackerOptions tracker_options;
   tracker_options.recover_in_local_map = recover_in_local_map;
+  tracker_options.max_extrapolated_frames = max_extrapolated_frames;
   if (sensor == SensorType::kStereo) tracker_options.tracker.last_frame_radius_px = 7.0F;
   OdometryTracker tracker(tracker_options, builder->camera());
   std::vector<float> scales;
@@ -140,17 +141,24 @@ TEST_F(OdometryTest, StandsStillWhenTheCameraDoes) {
   EXPECT_EQ(run.keyframes, 1) << "no keyframes while nothing changes";
 }
 
-// Black frames: each is a loss (reported), poses are held, and the next frame is tracked again
-// in the same local map, so the trajectory continues without a jump.
+// Black frames: each is a loss (reported), their poses carry the last velocity on, and the next
+// frame is tracked again in the same local map, so the trajectory continues without a jump.
 TEST_F(OdometryTest, RecoversAfterBlackFrames) {
   const std::vector<Rigid3d> poses = testing::SmoothTrajectory(24);
   const RunResult run = Track(scene_, SensorType::kRgbd, poses, Range(0, poses.size()), {10, 11, 12});
   EXPECT_EQ(run.losses, 1) << "one loss for one run of black frames";
+  const Rigid3d velocity = run.outcomes[9].cam_from_odom * run.outcomes[8].cam_from_odom.Inverse();
+  Rigid3d extrapolated = run.outcomes[9].cam_from_odom;
   for (size_t k = 10; k <= 12; ++k) {
     EXPECT_EQ(run.outcomes[k].state, FrameState::kLost) << "frame " << k;
+    extrapolated = velocity * extrapolated;
     EXPECT_LT((run.outcomes[k].cam_from_odom.Inverse().translation -
-               run.outcomes[9].cam_from_odom.Inverse().translation).norm(), 1e-9)
-        << "held at the last good pose";
+               extrapolated.Inverse().translation).norm(), 1e-9)
+        << "frame " << k << ": the constant-velocity model carried on";
+    // Closer to the truth than the last good pose would be.
+    const double held = (run.outcomes[9].cam_from_odom.Inverse().translation -
+                         poses[k].translation).norm();
+    EXPECT_LT(TranslationError(run.outcomes[k], poses[k]), 0.5 * held) << "frame " << k;
   }
   EXPECT_EQ(run.outcomes[13].state, FrameState::kRecovered);
   for (size_t k = 13; k < poses.size(); ++k) {
@@ -159,7 +167,7 @@ TEST_F(OdometryTest, RecoversAfterBlackFrames) {
   }
 }
 
-// Without local-map recovery a new map starts at the last good pose: the trajectory stays
+// Without local-map recovery a new map starts at the extrapolated pose: the trajectory stays
 // continuous in odom, later motion is tracked correctly relative to it.
 TEST_F(OdometryTest, StartsNewMapAfterLossWhenRecoveryIsOff) {
   const std::vector<Rigid3d> poses = testing::SmoothTrajectory(24);
@@ -168,9 +176,10 @@ TEST_F(OdometryTest, StartsNewMapAfterLossWhenRecoveryIsOff) {
   EXPECT_EQ(run.losses, 1);
   EXPECT_EQ(run.new_maps, 2);
   EXPECT_EQ(run.outcomes[12].state, FrameState::kNewMap);
-  const Rigid3d held = run.outcomes[9].cam_from_odom;
+  const Rigid3d velocity = run.outcomes[9].cam_from_odom * run.outcomes[8].cam_from_odom.Inverse();
+  const Rigid3d extrapolated = velocity * velocity * velocity * run.outcomes[9].cam_from_odom;
   EXPECT_LT((run.outcomes[12].cam_from_odom.Inverse().translation -
-             held.Inverse().translation).norm(), 1e-9);
+             extrapolated.Inverse().translation).norm(), 1e-9);
   // Relative motion after the new map is right: compare 12 -> 23 with the truth.
   const Rigid3d est = run.outcomes[23].cam_from_odom * run.outcomes[12].cam_from_odom.Inverse();
   const Rigid3d truth = poses[23].Inverse() * poses[12];
@@ -178,6 +187,19 @@ TEST_F(OdometryTest, StartsNewMapAfterLossWhenRecoveryIsOff) {
   for (size_t k = 12; k < poses.size(); ++k) {
     EXPECT_NE(run.outcomes[k].state, FrameState::kLost) << "frame " << k;
   }
+}
+
+// With extrapolation off, lost frames hold the last good pose.
+TEST_F(OdometryTest, HoldsTheLastGoodPoseWhenExtrapolationIsOff) {
+  const std::vector<Rigid3d> poses = testing::SmoothTrajectory(16);
+  const RunResult run = Track(scene_, SensorType::kRgbd, poses, Range(0, poses.size()), {10, 11},
+                              true, true, /*max_extrapolated_frames=*/0);
+  for (size_t k = 10; k <= 11; ++k) {
+    EXPECT_EQ(run.outcomes[k].state, FrameState::kLost) << "frame " << k;
+    EXPECT_LT((run.outcomes[k].cam_from_odom.Inverse().translation -
+               run.outcomes[9].cam_from_odom.Inverse().translation).norm(), 1e-9);
+  }
+  EXPECT_EQ(run.outcomes[12].state, FrameState::kRecovered);
 }
 
 // A fast turn from the first frame on (as TUM fr1_rpy): frame 1 is 3 degrees (about 26 px) away

@@ -28,6 +28,9 @@ Status OdometryTrackerOptions::Validate() const {
   if (!(recovery_radius_factor >= 1.0F)) {
     return InvalidArgument("odometry: recovery_radius_factor must be >= 1");
   }
+  if (max_extrapolated_frames < 0) {
+    return InvalidArgument("odometry: max_extrapolated_frames must be >= 0");
+  }
   return Status::Ok();
 }
 
@@ -130,14 +133,22 @@ void OdometryTracker::MakeKeyframe(TrackingFrame* frame, bool new_map, FrameOutc
   *request = std::move(r);
 }
 
-bool OdometryTracker::StartMap(TrackingFrame* frame, FrameOutcome* outcome,
-                               std::optional<KeyframeRequest>* request) {
+Rigid3d OdometryTracker::ExtrapolatedPose() const {
+  Rigid3d cam_from_odom = last_good_cam_from_odom_;
+  if (!velocity_known_) return cam_from_odom;
+  const int steps = std::min(lost_frames_, options_.max_extrapolated_frames);
+  for (int i = 0; i < steps; ++i) cam_from_odom = velocity_ * cam_from_odom;
+  return cam_from_odom;
+}
+
+bool OdometryTracker::StartMap(const Rigid3d& cam_from_odom, TrackingFrame* frame,
+                               FrameOutcome* outcome, std::optional<KeyframeRequest>* request) {
   if (NumWithDepth(*frame) < options_.min_depth_keypoints_for_map) return false;
   ++map_epoch_;
   ++new_maps_;
   pending_ = LocalMapSnapshot();
   pending_keyframes_.clear();
-  frame->cam_from_odom = last_good_cam_from_odom_;
+  frame->cam_from_odom = cam_from_odom;
   std::fill(frame->point_ids.begin(), frame->point_ids.end(), PointId());
   frame->num_tracked = 0;
   last_points_ = tracker_.BackProjectedPoints(*frame);
@@ -173,7 +184,7 @@ FrameOutcome OdometryTracker::Track(TrackingFrame frame, const LocalMapSnapshot*
 
   bool tracked = false;
   if (!initialised_) {
-    if (!StartMap(&frame, &outcome, request)) {
+    if (!StartMap(last_good_cam_from_odom_, &frame, &outcome, request)) {
       frame.cam_from_odom = last_good_cam_from_odom_;
       outcome.state = FrameState::kNotInitialized;
     }
@@ -188,13 +199,16 @@ FrameOutcome OdometryTracker::Track(TrackingFrame frame, const LocalMapSnapshot*
       outcome.state = FrameState::kTracking;
     } else {
       lost_ = true;
+      lost_frames_ = 0;
       ++losses_;
     }
   }
   if (lost_) {
+    ++lost_frames_;
+    const Rigid3d guess = ExtrapolatedPose();
     std::vector<TrackedPoint> points;
     if (options_.recover_in_local_map && !map.empty() && frame.size() > 0) {
-      outcome.track = tracker_.TrackLocalMapOnly(&frame, last_good_cam_from_odom_, map,
+      outcome.track = tracker_.TrackLocalMapOnly(&frame, guess, map,
                                                  options_.recovery_radius_factor, &points);
     }
     if (outcome.track.success) {
@@ -204,8 +218,8 @@ FrameOutcome OdometryTracker::Track(TrackingFrame frame, const LocalMapSnapshot*
       velocity_ = Rigid3d();
       velocity_known_ = false;
       outcome.state = FrameState::kRecovered;
-    } else if (!StartMap(&frame, &outcome, request)) {
-      frame.cam_from_odom = last_good_cam_from_odom_;
+    } else if (!StartMap(guess, &frame, &outcome, request)) {
+      frame.cam_from_odom = guess;
       outcome.state = FrameState::kLost;
     }
   }

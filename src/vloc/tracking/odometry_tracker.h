@@ -7,11 +7,13 @@
 //
 // States: before the first frame with enough keypoints with depth it is not initialised; that
 // frame starts a map at the identity (odom = the first good frame's camera). A frame that cannot
-// be tracked (too few inliers, e.g. a black or blurred frame) is a loss: its pose is held at the
-// last good pose, and the loss is counted. The next frame is first matched to the current local
-// map around the last good pose with a wider radius ("recovered"); failing that, a frame with
-// enough depth starts a new local map at the last good pose ("new map"), so the trajectory stays
-// continuous in odom.
+// be tracked (too few inliers, e.g. a black or blurred frame) is a loss, and the loss is counted.
+// A lost frame's pose is the last good pose carried on by the constant-velocity model, one step
+// per frame for up to max_extrapolated_frames frames, then held (a vehicle keeps moving while its
+// camera is blinded; a camera that stopped had no velocity to carry on). The next frame is first
+// matched to the current local map around that pose with a wider radius ("recovered"); failing
+// that, a frame with enough depth starts a new local map at that pose ("new map"), so the
+// trajectory stays continuous in odom.
 //
 // The new points of a keyframe are tracked from the next frame on, before the mapper has
 // processed that keyframe (they are kept as pending points until a snapshot includes it), so
@@ -36,6 +38,9 @@ struct OdometryTrackerOptions {
   int min_new_points = 100;
   bool recover_in_local_map = true;
   float recovery_radius_factor = 3.0F;
+  // Lost frames carry the last velocity on for at most this many frames (0: hold the last good
+  // pose).
+  int max_extrapolated_frames = 15;
   Status Validate() const;
 };
 
@@ -77,8 +82,11 @@ class OdometryTracker {
   int new_maps() const { return new_maps_; }
 
  private:
-  bool StartMap(TrackingFrame* frame, FrameOutcome* outcome,
+  // Starts a local map with `frame` at `cam_from_odom`, if it has enough keypoints with depth.
+  bool StartMap(const Rigid3d& cam_from_odom, TrackingFrame* frame, FrameOutcome* outcome,
                 std::optional<KeyframeRequest>* request);
+  // The pose of the frame lost_frames_ frames after the last good one (see the header comment).
+  Rigid3d ExtrapolatedPose() const;
   void MakeKeyframe(TrackingFrame* frame, bool new_map, FrameOutcome* outcome,
                     std::optional<KeyframeRequest>* request);
   int NumWithDepth(const TrackingFrame& frame) const;
@@ -93,6 +101,7 @@ class OdometryTracker {
   FrameTracker tracker_;
   bool initialised_ = false;
   bool lost_ = false;
+  int lost_frames_ = 0;  // frames since the last good one while lost_
   std::optional<TrackingFrame> last_;
   std::vector<TrackedPoint> last_points_;
   Rigid3d last_good_cam_from_odom_;
