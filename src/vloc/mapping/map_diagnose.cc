@@ -27,6 +27,7 @@
 #include "vloc/dataset/open_sequence.h"
 #include "vloc/features/model_registry.h"
 #include "vloc/map/map_io.h"
+#include "vloc/mapping/internal/error_summary.h"
 #include "vloc/mapping/map_build_config.h"
 #include "vloc/mapping/sequence_mapper.h"
 #include "vloc/optim/reprojection_costs.h"
@@ -39,46 +40,8 @@ namespace {
 
 using vloc::synth::Triangle;
 
-double DistanceToTriangle(const Eigen::Vector3d& p, const Triangle& t) {
-  // Closest point on triangle (Ericson, Real-Time Collision Detection, 5.1.5).
-  const Eigen::Vector3d ab = t.b - t.a, ac = t.c - t.a, ap = p - t.a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return (p - t.a).norm();
-  const Eigen::Vector3d bp = p - t.b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return (p - t.b).norm();
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) return (p - (t.a + d1 / (d1 - d3) * ab)).norm();
-  const Eigen::Vector3d cp = p - t.c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return (p - t.c).norm();
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) return (p - (t.a + d2 / (d2 - d6) * ac)).norm();
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
-    return (p - (t.b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (t.c - t.b))).norm();
-  }
-  const double denom = 1.0 / (va + vb + vc);
-  return (p - (t.a + ab * (vb * denom) + ac * (vc * denom))).norm();
-}
-
-struct Summary {
-  size_t n = 0;
-  double rms = 0, median = 0, p90 = 0;
-};
-
-Summary Summarize(std::vector<double> v) {
-  Summary s;
-  s.n = v.size();
-  if (v.empty()) return s;
-  std::sort(v.begin(), v.end());
-  double sum = 0;
-  for (double e : v) sum += e * e;
-  s.rms = std::sqrt(sum / v.size());
-  s.median = v[v.size() / 2];
-  s.p90 = v[v.size() * 9 / 10];
-  return s;
-}
+using vloc::internal::ErrorSummary;
+using vloc::internal::SummarizeErrors;
 
 struct PointInfo {
   double error = 0;        // distance to the true surface
@@ -102,7 +65,7 @@ void PrintBins(const std::vector<PointInfo>& points, const char* name,
       const double a = attribute(p);
       if (a >= edges[b] && a < edges[b + 1]) errors.push_back(p.error);
     }
-    const Summary s = Summarize(errors);
+    const ErrorSummary s = SummarizeErrors(errors);
     std::printf(" [%g,%g): %zu rms %.3f med %.3f |", edges[b], edges[b + 1], s.n, s.rms, s.median);
   }
   std::printf("\n");
@@ -179,7 +142,7 @@ int main(int argc, char** argv) {
   const std::vector<Triangle> triangles = world.Triangles();
   auto surface_distance = [&](const Eigen::Vector3d& p) {
     double best = std::numeric_limits<double>::infinity();
-    for (const Triangle& t : triangles) best = std::min(best, DistanceToTriangle(p, t));
+    for (const Triangle& t : triangles) best = std::min(best, (vloc::synth::ClosestPointOnTriangle(p, t) - p).norm());
     return best;
   };
 
@@ -245,7 +208,7 @@ int main(int argc, char** argv) {
           if (relative.back() > 0.1) ++gross;
         }
       }
-      const Summary s = Summarize(relative);
+      const ErrorSummary s = SummarizeErrors(relative);
       std::printf("stereo depth: %zu of %zu keypoints (%.1f %%); relative error rms %.4f median %.4f p90 %.4f; "
                   "> 10 %%: %zu\n", with, all, 100.0 * with / std::max<size_t>(all, 1), s.rms, s.median, s.p90,
                   gross);
@@ -331,7 +294,7 @@ int main(int argc, char** argv) {
     }
     std::vector<double> errors;
     for (const PointInfo& i : infos) errors.push_back(i.error);
-    const Summary s = Summarize(errors);
+    const ErrorSummary s = SummarizeErrors(errors);
     std::printf("RESULT %s: points/kf %.1f  surface rms %.4f median %.4f p90 %.4f m  (%zu points)\n", argv[c],
                 st.points / n_kf, s.rms, s.median, s.p90, s.n);
     PrintBins(infos, "views", [](const PointInfo& p) { return p.views; }, {2, 3, 4, 6, 10, 1000});
@@ -356,7 +319,7 @@ int main(int argc, char** argv) {
             if (p.with_depth > 0 && p.redundancy < 3) continue;
             kept.push_back(p.error);
           }
-          const Summary k = Summarize(kept);
+          const ErrorSummary k = SummarizeErrors(kept);
           std::printf("CURVE sigma<=%.1f disagreement<=%.3f distance<=%.0f: %.1f points/kf rms %.4f median %.4f "
                       "p90 %.4f\n", max_sigma, std::min(max_disagreement, 9.99), std::min(max_distance, 99.0), k.n / n_kf, k.rms,
                       k.median, k.p90);

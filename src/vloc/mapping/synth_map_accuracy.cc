@@ -18,46 +18,21 @@
 #include <vector>
 
 #include "vloc/map/map_io.h"
+#include "vloc/mapping/internal/error_summary.h"
 #include "vloc/synth/session.h"
 #include "vloc/synth/synth.h"
 #include "vloc/synth/world.h"
 
 namespace {
 
-// Closest point on triangle abc to p (Ericson, Real-Time Collision Detection, 5.1.5).
-Eigen::Vector3d ClosestOnTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
-                                  const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
-  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return a;
-  const Eigen::Vector3d bp = p - b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return b;
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + d1 / (d1 - d3) * ab;
-  const Eigen::Vector3d cp = p - c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return c;
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + d2 / (d2 - d6) * ac;
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
-    return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
-  }
-  const double denom = 1.0 / (va + vb + vc);
-  return a + ab * (vb * denom) + ac * (vc * denom);
-}
-
 void Print(const std::string& label, std::vector<double> errors) {
   if (errors.empty()) {
     std::printf("%-18s no points\n", label.c_str());
     return;
   }
-  std::sort(errors.begin(), errors.end());
-  double sum = 0;
-  for (double e : errors) sum += e * e;
-  std::printf("%-18s %6zu points  rms %.4f m  median %.4f m  p90 %.4f m\n", label.c_str(), errors.size(),
-              std::sqrt(sum / errors.size()), errors[errors.size() / 2], errors[errors.size() * 9 / 10]);
+  const vloc::internal::ErrorSummary s = vloc::internal::SummarizeErrors(std::move(errors));
+  std::printf("%-18s %6zu points  rms %.4f m  median %.4f m  p90 %.4f m\n", label.c_str(), s.n,
+              s.rms, s.median, s.p90);
 }
 
 }  // namespace
@@ -82,7 +57,7 @@ int main(int argc, char** argv) {
   for (const vloc::MapPoint& p : map->points()) {
     double nearest_sq = std::numeric_limits<double>::infinity();
     for (const vloc::synth::Triangle& t : triangles) {
-      nearest_sq = std::min(nearest_sq, (ClosestOnTriangle(p.position_in_map, t.a, t.b, t.c) -
+      nearest_sq = std::min(nearest_sq, (vloc::synth::ClosestPointOnTriangle(p.position_in_map, t) -
                                          p.position_in_map).squaredNorm());
     }
     surface.push_back(std::sqrt(nearest_sq));

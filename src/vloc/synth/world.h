@@ -61,6 +61,10 @@ struct Triangle {
   int material = 0;
 };
 
+// The point of `triangle` nearest to `p` (vertex, edge or interior region; Ericson, Real-Time
+// Collision Detection, 5.1.5). For checks against the world's true geometry.
+Eigen::Vector3d ClosestPointOnTriangle(const Eigen::Vector3d& p, const Triangle& triangle);
+
 struct Lamp {
   Eigen::Vector3d position;  // world, metres
   int group = 0;             // lamps of one circuit share a group (switched together)

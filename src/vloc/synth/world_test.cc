@@ -12,5 +12,17 @@ TEST(World, RayCastHitsTheFloorExactly) {
   EXPECT_NEAR(hit->distance, 1.3 - 0.0, 0.01);
 }
 
+// Each Voronoi region of a triangle: above the interior, beside an edge, beyond a vertex.
+TEST(World, ClosestPointOnTriangleInEveryRegion) {
+  const Triangle t{{0, 0, 0}, {2, 0, 0}, {0, 2, 0}, 0};
+  EXPECT_TRUE(ClosestPointOnTriangle({0.5, 0.5, 3}, t).isApprox(Eigen::Vector3d(0.5, 0.5, 0)));
+  EXPECT_TRUE(ClosestPointOnTriangle({1, -1, 1}, t).isApprox(Eigen::Vector3d(1, 0, 0)));
+  EXPECT_TRUE(ClosestPointOnTriangle({-1, 1, 0}, t).isApprox(Eigen::Vector3d(0, 1, 0)));
+  EXPECT_TRUE(ClosestPointOnTriangle({2, 2, 0}, t).isApprox(Eigen::Vector3d(1, 1, 0)));
+  EXPECT_TRUE(ClosestPointOnTriangle({-1, -1, 0}, t).isApprox(Eigen::Vector3d(0, 0, 0)));
+  EXPECT_TRUE(ClosestPointOnTriangle({3, -0.5, 0}, t).isApprox(Eigen::Vector3d(2, 0, 0)));
+  EXPECT_TRUE(ClosestPointOnTriangle({-0.5, 3, 1}, t).isApprox(Eigen::Vector3d(0, 2, 0)));
+}
+
 }  // namespace
 }  // namespace vloc::synth
