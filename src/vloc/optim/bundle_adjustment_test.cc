@@ -35,6 +35,36 @@ double TranslationError(const Rigid3d& a, const Rigid3d& b) {
   return (a.Inverse().translation - b.Inverse().translation).norm();
 }
 
+// Which observations carry a right-image coordinate.
+enum class Stereo { kNone, kAll, kEveryOtherPoint };
+
+// Observes every point of `world` from every keyframe with `noise_px` pixel noise, in keyframe
+// then point order (the order of the random draws); with `in_image_only`, observations outside
+// the image are dropped.
+void ObserveAll(const World& world, double noise_px, Stereo stereo, bool in_image_only,
+                std::mt19937& rng, BundleProblem* problem) {
+  for (size_t kf = 0; kf < world.cam_from_odom.size(); ++kf) {
+    for (size_t i = 0; i < world.points_in_odom.size(); ++i) {
+      const bool with_right =
+          stereo == Stereo::kAll || (stereo == Stereo::kEveryOtherPoint && i % 2 == 0);
+      const Eigen::Vector3d point_in_cam = world.cam_from_odom[kf] * world.points_in_odom[i];
+      const PixelObservation o =
+          test::Observe(problem->intrinsics, point_in_cam, noise_px, with_right, rng);
+      if (in_image_only && !test::InImage(o)) continue;
+      problem->observations.push_back({static_cast<int>(kf), static_cast<int>(i), o});
+    }
+  }
+}
+
+// The largest camera-centre error of `cam_from_odom` against the world's keyframes.
+double MaxTranslationError(const std::vector<Rigid3d>& cam_from_odom, const World& world) {
+  double worst = 0.0;
+  for (size_t kf = 0; kf < world.cam_from_odom.size(); ++kf) {
+    worst = std::max(worst, TranslationError(cam_from_odom[kf], world.cam_from_odom[kf]));
+  }
+  return worst;
+}
+
 TEST(SolveBundle, RecoversFreeKeyframesAndPoints) {
   std::mt19937 rng(5);
   const World world = MakeWorld(rng, 300);
@@ -51,14 +81,7 @@ TEST(SolveBundle, RecoversFreeKeyframesAndPoints) {
   for (const Eigen::Vector3d& p : world.points_in_odom) {
     problem.points.push_back({p + Eigen::Vector3d(n(rng), n(rng), n(rng)), false});
   }
-  for (size_t kf = 0; kf < world.cam_from_odom.size(); ++kf) {
-    for (size_t i = 0; i < world.points_in_odom.size(); ++i) {
-      const Eigen::Vector3d p = world.cam_from_odom[kf] * world.points_in_odom[i];
-      const PixelObservation o = test::Observe(k, p, 0.5, /*stereo=*/i % 2 == 0, rng);
-      if (!test::InImage(o)) continue;
-      problem.observations.push_back({static_cast<int>(kf), static_cast<int>(i), o});
-    }
-  }
+  ObserveAll(world, 0.5, Stereo::kEveryOtherPoint, /*in_image_only=*/true, rng, &problem);
   // A few gross outliers that the two-pass scheme must drop.
   for (int i = 0; i < 10; ++i) {
     BundleObservation bad = problem.observations[static_cast<size_t>(i * 37)];
@@ -106,13 +129,7 @@ TEST(SolveBundle, PointBehindItsCameraAtTheStartIsAnOutlierNotAFailure) {
     problem.keyframes.push_back({world.cam_from_odom[i], i == 0});
   }
   for (const Eigen::Vector3d& p : world.points_in_odom) problem.points.push_back({p, false});
-  for (size_t kf = 0; kf < world.cam_from_odom.size(); ++kf) {
-    for (size_t i = 0; i < world.points_in_odom.size(); ++i) {
-      const PixelObservation o =
-          test::Observe(k, world.cam_from_odom[kf] * world.points_in_odom[i], 0.3, true, rng);
-      problem.observations.push_back({static_cast<int>(kf), static_cast<int>(i), o});
-    }
-  }
+  ObserveAll(world, 0.3, Stereo::kAll, /*in_image_only=*/false, rng, &problem);
   // One extra point placed behind the keyframe that observes it.
   problem.points.push_back(
       {world.cam_from_odom[2].Inverse() * Eigen::Vector3d(0.0, 0.0, -3.0), false});
@@ -140,13 +157,7 @@ TEST(SolveBundle, AbortFlagStopsEarlyWithAUsableResult) {
     problem.keyframes.push_back({start, i == 0});
   }
   for (const Eigen::Vector3d& p : world.points_in_odom) problem.points.push_back({p, false});
-  for (size_t kf = 0; kf < world.cam_from_odom.size(); ++kf) {
-    for (size_t i = 0; i < world.points_in_odom.size(); ++i) {
-      const PixelObservation o =
-          test::Observe(k, world.cam_from_odom[kf] * world.points_in_odom[i], 0.3, true, rng);
-      problem.observations.push_back({static_cast<int>(kf), static_cast<int>(i), o});
-    }
-  }
+  ObserveAll(world, 0.3, Stereo::kAll, /*in_image_only=*/false, rng, &problem);
   const BundleResult full = SolveBundle(problem);
   std::atomic<bool> abort{true};
   BundleOptions options;
@@ -176,13 +187,7 @@ TEST(SolveBundle, AllKeyframesFixedRefinesPointsOnly) {
   for (const Eigen::Vector3d& p : world.points_in_odom) {
     problem.points.push_back({p + Eigen::Vector3d(0.2, -0.1, 0.3), false});
   }
-  for (size_t kf = 0; kf < world.cam_from_odom.size(); ++kf) {
-    for (size_t i = 0; i < world.points_in_odom.size(); ++i) {
-      const PixelObservation o =
-          test::Observe(k, world.cam_from_odom[kf] * world.points_in_odom[i], 0.0, false, rng);
-      problem.observations.push_back({static_cast<int>(kf), static_cast<int>(i), o});
-    }
-  }
+  ObserveAll(world, 0.0, Stereo::kNone, /*in_image_only=*/false, rng, &problem);
   BundleOptions options;
   options.robust_iterations = 10;
   const BundleResult result = SolveBundle(problem, options);
@@ -258,48 +263,28 @@ BundleProblem GaugeFreeProblem(const World& world, std::mt19937& rng) {
     problem.keyframes.push_back({test::Perturb(pose * common, 0.01, 0.002, rng), false});
   }
   for (const Eigen::Vector3d& p : world.points_in_odom) problem.points.push_back({p, false});
-  for (size_t kf = 0; kf < world.cam_from_odom.size(); ++kf) {
-    for (size_t i = 0; i < world.points_in_odom.size(); ++i) {
-      const PixelObservation o =
-          test::Observe(k, world.cam_from_odom[kf] * world.points_in_odom[i], 0.3, i % 2 == 0, rng);
-      if (!test::InImage(o)) continue;
-      problem.observations.push_back({static_cast<int>(kf), static_cast<int>(i), o});
-    }
-  }
+  ObserveAll(world, 0.3, Stereo::kEveryOtherPoint, /*in_image_only=*/true, rng, &problem);
   return problem;
-}
-
-double MaxTranslationError(const BundleResult& result, const World& world) {
-  double worst = 0.0;
-  for (size_t kf = 0; kf < world.cam_from_odom.size(); ++kf) {
-    worst = std::max(worst, TranslationError(result.cam_from_odom[kf], world.cam_from_odom[kf]));
-  }
-  return worst;
 }
 
 TEST(SolveBundle, PosePriorsPullGaugeFreePosesBackAndWithoutThemTheyDrift) {
   std::mt19937 rng(11);
   const World world = MakeWorld(rng, 200);
   BundleProblem problem = GaugeFreeProblem(world, rng);
-  const double start_error = [&] {
-    double worst = 0.0;
-    for (size_t kf = 0; kf < world.cam_from_odom.size(); ++kf) {
-      worst = std::max(worst, TranslationError(problem.keyframes[kf].cam_from_odom, world.cam_from_odom[kf]));
-    }
-    return worst;
-  }();
-  ASSERT_GT(start_error, 0.05);
+  std::vector<Rigid3d> start;
+  for (const BundleKeyframe& keyframe : problem.keyframes) start.push_back(keyframe.cam_from_odom);
+  ASSERT_GT(MaxTranslationError(start, world), 0.05);
 
   const BundleResult free = SolveBundle(problem);
   ASSERT_TRUE(free.success);
-  EXPECT_GT(MaxTranslationError(free, world), 0.05);  // the common offset stays: nothing fixes the gauge
+  EXPECT_GT(MaxTranslationError(free.cam_from_odom, world), 0.05);  // the common offset stays: nothing fixes the gauge
 
   for (size_t kf = 0; kf < world.cam_from_odom.size(); ++kf) {
     problem.pose_priors.push_back({static_cast<int>(kf), world.cam_from_odom[kf], 0.005, 0.01});
   }
   const BundleResult with_priors = SolveBundle(problem);
   ASSERT_TRUE(with_priors.success);
-  EXPECT_LT(MaxTranslationError(with_priors, world), 0.01);
+  EXPECT_LT(MaxTranslationError(with_priors.cam_from_odom, world), 0.01);
   for (size_t kf = 0; kf < world.cam_from_odom.size(); ++kf) {
     EXPECT_LT(with_priors.cam_from_odom[kf].rotation.angularDistance(world.cam_from_odom[kf].rotation), 0.005);
   }
