@@ -239,6 +239,11 @@ TEST(OdometryOptionsTest, RejectsBadOptionsAndMono) {
   EXPECT_TRUE(options.Validate().ok());
   options.tracker.min_inliers = 1;
   EXPECT_FALSE(options.Validate().ok());
+  options = OdometryTrackerOptions();
+  options.max_extrapolated_frames = -1;
+  EXPECT_NE(options.Validate().message().find("max_extrapolated_frames must be >= 0"),
+            std::string::npos)
+      << options.Validate().ToString();
   FrameBuilderOptions frame_options;
   frame_options.min_depth_m = -1;
   EXPECT_FALSE(frame_options.Validate().ok());
