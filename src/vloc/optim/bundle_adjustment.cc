@@ -3,6 +3,7 @@
 #include <ceres/ceres.h>
 
 #include <cmath>
+#include <memory>
 
 namespace vloc::optim {
 namespace {
@@ -33,21 +34,43 @@ ceres::Solver::Summary SolvePass(const BundleProblem& input, const BundleOptions
                                  bool robust, int iterations,
                                  const std::vector<char>& observation_inliers,
                                  const std::vector<char>& map_inliers, Parameters* parameters) {
-  ceres::Problem problem;
+  // One loss per threshold, shared by the residuals and owned here.
+  std::unique_ptr<ceres::LossFunction> mono_loss;
+  std::unique_ptr<ceres::LossFunction> stereo_loss;
+  if (robust) {
+    mono_loss = std::make_unique<ceres::HuberLoss>(std::sqrt(options.chi2_mono));
+    stereo_loss = std::make_unique<ceres::HuberLoss>(std::sqrt(options.chi2_stereo));
+  }
+  auto loss_for = [&](const PixelObservation& observation) {
+    return observation.is_stereo() ? stereo_loss.get() : mono_loss.get();
+  };
+  ceres::Problem::Options problem_options;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
   const bool with_map = !input.map_observations.empty();
+  // The elimination order Ceres would find by itself (points first, then poses), given so that
+  // its preprocessor does not search for an independent set on every solve.
+  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
   for (size_t k = 0; k < input.keyframes.size(); ++k) {
     problem.AddParameterBlock(parameters->poses[k].data(), kPoseSize, new Se3LeftManifold);
-    if (input.keyframes[k].fixed) problem.SetParameterBlockConstant(parameters->poses[k].data());
+    if (input.keyframes[k].fixed) {
+      problem.SetParameterBlockConstant(parameters->poses[k].data());
+    } else {
+      ordering->AddElementToGroup(parameters->poses[k].data(), 1);
+    }
   }
   for (size_t i = 0; i < input.observations.size(); ++i) {
     if (!observation_inliers[i]) continue;
     const BundleObservation& o = input.observations[i];
-    ceres::LossFunction* loss =
-        robust ? new ceres::HuberLoss(std::sqrt(Threshold(options, o.observation))) : nullptr;
     double* point = parameters->points[static_cast<size_t>(o.point)].data();
-    problem.AddResidualBlock(ReprojectionCost::Create(input.intrinsics, o.observation), loss,
+    problem.AddResidualBlock(ReprojectionCost::Create(input.intrinsics, o.observation),
+                             loss_for(o.observation),
                              parameters->poses[static_cast<size_t>(o.keyframe)].data(), point);
-    if (input.points[static_cast<size_t>(o.point)].fixed) problem.SetParameterBlockConstant(point);
+    if (input.points[static_cast<size_t>(o.point)].fixed) {
+      problem.SetParameterBlockConstant(point);
+    } else if (!ordering->IsMember(point)) {
+      ordering->AddElementToGroup(point, 0);
+    }
   }
   for (const BundlePosePrior& prior : input.pose_priors) {
     if (input.keyframes[static_cast<size_t>(prior.keyframe)].fixed) continue;
@@ -60,13 +83,13 @@ ceres::Solver::Summary SolvePass(const BundleProblem& input, const BundleOptions
   if (with_map) {
     double* map_block = parameters->odom_from_map.data();
     problem.AddParameterBlock(map_block, kPoseSize, new Se3LeftManifold);
+    if (options.refine_odom_from_map) ordering->AddElementToGroup(map_block, 1);
     for (size_t i = 0; i < input.map_observations.size(); ++i) {
       if (!map_inliers[i]) continue;
       const MapObservation& o = input.map_observations[i];
-      ceres::LossFunction* loss =
-          robust ? new ceres::HuberLoss(std::sqrt(Threshold(options, o.observation))) : nullptr;
       problem.AddResidualBlock(
-          MapReprojectionCost::Create(input.intrinsics, o.observation, o.point_in_map), loss,
+          MapReprojectionCost::Create(input.intrinsics, o.observation, o.point_in_map),
+          loss_for(o.observation),
           parameters->poses[static_cast<size_t>(o.keyframe)].data(), map_block);
     }
     if (options.refine_odom_from_map) {
@@ -88,6 +111,9 @@ ceres::Solver::Summary SolvePass(const BundleProblem& input, const BundleOptions
   }
   solver_options.linear_solver_type = dense ? ceres::DENSE_SCHUR : ceres::SPARSE_SCHUR;
   solver_options.max_num_iterations = iterations;
+  if (ordering->NumElements() > 0 && ordering->NumGroups() == 2) {
+    solver_options.linear_solver_ordering = ordering;
+  }
   solver_options.logging_type = ceres::SILENT;
   solver_options.num_threads = options.num_threads;
   AbortCallback abort(options.abort);
