@@ -380,9 +380,25 @@ void LocalMapper::RunLocalBundle(KeyframeId id, const std::atomic<bool>* abort,
     if (shared < options_.min_shared_points) problem.keyframes[kf_index[kid]].fixed = true;
   }
   std::vector<std::pair<PointId, KeyframeId>> observation_keys;
+  // A point with one observation in the problem constrains no pose: the solve would only move it
+  // onto that observation. It stays out (a third of the points on fr1_rpy: the newest
+  // keyframes' depth points) and moves with its keyframe afterwards.
+  std::vector<std::pair<int, KeyframeId>> single;  // (point index, its keyframe)
   bool any_fixed = false;
   for (size_t pi = 0; pi < point_ids.size(); ++pi) {
     const MapPoint* p = map_.point(point_ids[pi]);
+    int in_problem = 0;
+    KeyframeId only;
+    for (const auto& [kid, kp] : p->observations) {
+      if (kf_index.count(kid) > 0) {
+        ++in_problem;
+        only = kid;
+      }
+    }
+    if (in_problem == 1) {
+      single.emplace_back(static_cast<int>(pi), only);
+      continue;
+    }
     for (const auto& [kid, kp] : p->observations) {
       auto it = kf_index.find(kid);
       if (it == kf_index.end()) continue;  // beyond max_fixed_keyframes
@@ -413,6 +429,12 @@ void LocalMapper::RunLocalBundle(KeyframeId id, const std::atomic<bool>* abort,
     }
     for (size_t pi = 0; pi < point_ids.size(); ++pi) {
       map_.mutable_point(point_ids[pi])->point_in_odom = result.points_in_odom[pi];
+    }
+    for (const auto& [pi, kid] : single) {
+      const int index = kf_index[kid];
+      if (problem.keyframes[index].fixed) continue;
+      Eigen::Vector3d& point = map_.mutable_point(point_ids[pi])->point_in_odom;
+      point = result.cam_from_odom[index].Inverse() * (problem.keyframes[index].cam_from_odom * point);
     }
     for (size_t o = 0; o < observation_keys.size(); ++o) {
       if (!result.observation_inliers[o]) {

@@ -97,6 +97,7 @@ class LocalMapper {
   MapperStats Process(KeyframeRequest request, const std::atomic<bool>* abort_bundle = nullptr);
 
   const LocalMap& map() const { return map_; }
+  const TrackingCamera& camera() const { return camera_; }
   uint64_t map_epoch() const { return map_epoch_; }
   KeyframeId newest_keyframe() const { return newest_; }
   std::shared_ptr<const LocalMapSnapshot> Snapshot() const;

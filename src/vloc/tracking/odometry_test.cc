@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -22,11 +23,16 @@ struct RunResult {
   int keyframes = 0;
 };
 
+// Called after the mapper processed keyframe `id`, which tracking had put at `tracked`.
+using AfterMapping =
+    std::function<void(KeyframeId id, const Rigid3d& tracked, const LocalMapper& mapper)>;
+
 // Frames to render: index k is the pose poses[k]; `black` frames are all zero.
 RunResult Track(const testing::SyntheticScene& scene, SensorType sensor,
           const std::vector<Rigid3d>& poses, const std::vector<size_t>& frame_indices,
           const std::vector<size_t>& black, bool recover_in_local_map = true,
-          bool run_mapper = true, int max_extrapolated_frames = 15) {
+          bool run_mapper = true, int max_extrapolated_frames = 15,
+          const AfterMapping& after_mapping = {}) {
   FrameBuilderOptions frame_options;
   frame_options.orb.num_features = 800;
   auto builder = FrameBuilder::Create(frame_options, scene.Calibration(sensor), sensor);
@@ -57,8 +63,11 @@ RunResult Track(const testing::SyntheticScene& scene, SensorType sensor,
     if (request.has_value()) {
       ++run.keyframes;
       if (!run_mapper) continue;
+      const KeyframeId id = request->id;
+      const Rigid3d tracked = request->frame.cam_from_odom;
       mapper.Process(std::move(*request));
       snapshot = mapper.Snapshot();
+      if (after_mapping) after_mapping(id, tracked, mapper);
     }
   }
   run.losses = tracker.losses();
@@ -102,6 +111,36 @@ TEST_F(OdometryTest, TracksSyntheticRgbdSequenceAccurately) {
   }
   const double ate = std::sqrt(sum_sq / poses.size());
   EXPECT_LT(ate, 0.01) << "ATE RMSE over a 0.65 m path";
+}
+
+// The local BA leaves out points seen by one keyframe of its window (they constrain no pose) and
+// moves them with that keyframe afterwards: a new keyframe's depth points that no other keyframe
+// saw stay where its depth puts them, although the BA moved the keyframe.
+TEST_F(OdometryTest, LocalBundleMovesSingleViewPointsWithTheirKeyframe) {
+  const std::vector<Rigid3d> poses = testing::SmoothTrajectory(30);
+  int checked = 0;
+  int moved_keyframes = 0;
+  const AfterMapping check = [&](KeyframeId id, const Rigid3d& tracked, const LocalMapper& mapper) {
+    const MapKeyframe* kf = mapper.map().keyframe(id);
+    ASSERT_NE(kf, nullptr);
+    if ((kf->CentreInOdom() - tracked.Inverse().translation).norm() > 1e-5) ++moved_keyframes;
+    const auto& k = mapper.camera().intrinsics;
+    for (const auto& [pid, p] : mapper.map().points()) {
+      if (p.first_keyframe != id || p.NumObservations() != 1) continue;
+      const int i = p.observations[0].second;
+      const Keypoint& key = kf->features.keypoints[i];
+      const double z = kf->depth_m[i];
+      const Eigen::Vector3d expected((key.x - k.cx) * z / k.fx, (key.y - k.cy) * z / k.fy, z);
+      EXPECT_LT((kf->cam_from_odom * p.point_in_odom - expected).norm(), 1e-6 * z)
+          << "point " << pid.value << " of keyframe " << id.value;
+      ++checked;
+    }
+  };
+  const RunResult run = Track(scene_, SensorType::kRgbd, poses, Range(0, poses.size()), {}, true,
+                              true, 15, check);
+  EXPECT_EQ(run.losses, 0);
+  EXPECT_GT(checked, 100);
+  EXPECT_GT(moved_keyframes, 0) << "no keyframe moved in the BA: the test shows nothing";
 }
 
 // A mapper that has not processed any keyframe yet (another thread, busy): the frames after a
