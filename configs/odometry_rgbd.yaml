@@ -17,6 +17,7 @@ tracker:
   local_map_radius_px: 16
   min_inliers: 30
   min_new_points: 100
+  min_map_inliers_alone: 50     # final pose from map points alone when they give this many
   max_extrapolated_frames: 15   # lost frames carry the last velocity on this long, then hold
   refinement: {num_rounds: 4, iterations_per_round: 10, function_tolerance: 1.0e-5}
 keyframes:

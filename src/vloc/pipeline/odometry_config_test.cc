@@ -105,6 +105,8 @@ TEST(OdometryConfigTest, ExampleConfigsAreTheDefaults) {
     EXPECT_EQ(options.handoff_frames, defaults.handoff_frames) << file;
     EXPECT_EQ(options.tracker.max_extrapolated_frames, defaults.tracker.max_extrapolated_frames)
         << file;
+    EXPECT_EQ(options.tracker.tracker.min_map_inliers_alone,
+              defaults.tracker.tracker.min_map_inliers_alone) << file;
     EXPECT_EQ(options.tracker.tracker.refinement.function_tolerance,
               defaults.tracker.tracker.refinement.function_tolerance) << file;
   }

@@ -32,6 +32,10 @@ OdometryOptions OdometryOptions::ForSensor(SensorType sensor) {
     options.frame.orb.num_features = 1000;
     options.tracker.tracker.last_frame_radius_px = 15.0F;
     options.tracker.tracker.local_map_radius_px = 16.0F;
+    // Kinect depth of the last frame's keypoints is the noisier source: on fr1_rpy, tracking on
+    // the map points alone from 50 inliers instead of 150 gave ATE 0.0225 instead of 0.0263 m
+    // (median of six hand-off settings).
+    options.tracker.tracker.min_map_inliers_alone = 50;
   }
   return options;
 }
