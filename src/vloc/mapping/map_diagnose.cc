@@ -18,7 +18,6 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
-#include <limits>
 #include <string>
 #include <vector>
 
@@ -28,11 +27,10 @@
 #include "vloc/features/model_registry.h"
 #include "vloc/map/map_io.h"
 #include "vloc/mapping/internal/error_summary.h"
+#include "vloc/mapping/internal/session_world.h"
 #include "vloc/mapping/map_build_config.h"
 #include "vloc/mapping/sequence_mapper.h"
 #include "vloc/optim/reprojection_costs.h"
-#include "vloc/synth/session.h"
-#include "vloc/synth/synth.h"
 #include "vloc/synth/world.h"
 #include "vloc/util/timer.h"
 
@@ -132,19 +130,14 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: %s SYNTH_DIR SESSION CONFIG... (CONFIG '-' = defaults)\n", argv[0]);
     return 2;
   }
-  const auto manifest = vloc::synth::ReadSynthManifest(argv[1]);
-  if (!manifest.ok()) return std::fprintf(stderr, "%s\n", manifest.status().ToString().c_str()), 3;
-  const auto spec = vloc::synth::MakeSessionSpec(argv[2]);
-  if (!spec.ok()) return std::fprintf(stderr, "%s\n", spec.status().ToString().c_str()), 3;
+  const auto session_world = vloc::internal::SessionWorld(argv[1], argv[2]);
+  if (!session_world.ok()) {
+    return std::fprintf(stderr, "%s\n", session_world.status().ToString().c_str()), 3;
+  }
   const auto sequence = vloc::OpenSequence(std::string(argv[1]) + "/" + argv[2]);
   if (!sequence.ok()) return std::fprintf(stderr, "%s\n", sequence.status().ToString().c_str()), 3;
-  const vloc::synth::World world = vloc::synth::World::Build({manifest->seed, spec->world_variant});
+  const vloc::synth::World& world = *session_world;
   const std::vector<Triangle> triangles = world.Triangles();
-  auto surface_distance = [&](const Eigen::Vector3d& p) {
-    double best = std::numeric_limits<double>::infinity();
-    for (const Triangle& t : triangles) best = std::min(best, (vloc::synth::ClosestPointOnTriangle(p, t) - p).norm());
-    return best;
-  };
 
   vloc::LearnedExtractorOptions extractor_options;
   extractor_options.model = vloc::LearnedModel::kXFeat;
@@ -237,7 +230,7 @@ int main(int argc, char** argv) {
     for (const vloc::MapPoint& p : map->points()) {
       PointInfo info;
       const Eigen::Vector3d& x = p.position_in_map;
-      info.error = surface_distance(x);
+      info.error = vloc::synth::DistanceToSurface(x, triangles);
       info.views = static_cast<double>(p.observations.size());
       info.distance_m = p.min_distance_m;
       std::vector<Eigen::Vector3d> directions, truths;

@@ -19,8 +19,7 @@
 
 #include "vloc/map/map_io.h"
 #include "vloc/mapping/internal/error_summary.h"
-#include "vloc/synth/session.h"
-#include "vloc/synth/synth.h"
+#include "vloc/mapping/internal/session_world.h"
 #include "vloc/synth/world.h"
 
 namespace {
@@ -42,25 +41,17 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: %s SYNTH_DIR SESSION MAP\n", argv[0]);
     return 2;
   }
-  const auto manifest = vloc::synth::ReadSynthManifest(argv[1]);
-  if (!manifest.ok()) return std::fprintf(stderr, "%s\n", manifest.status().ToString().c_str()), 3;
-  const auto spec = vloc::synth::MakeSessionSpec(argv[2]);
-  if (!spec.ok()) return std::fprintf(stderr, "%s\n", spec.status().ToString().c_str()), 3;
+  const auto world = vloc::internal::SessionWorld(argv[1], argv[2]);
+  if (!world.ok()) return std::fprintf(stderr, "%s\n", world.status().ToString().c_str()), 3;
   const auto map = vloc::LoadMap(argv[3]);
   if (!map.ok()) return std::fprintf(stderr, "%s\n", map.status().ToString().c_str()), 3;
-  const vloc::synth::World world = vloc::synth::World::Build({manifest->seed, spec->world_variant});
-  const std::vector<vloc::synth::Triangle> triangles = world.Triangles();
+  const std::vector<vloc::synth::Triangle> triangles = world->Triangles();
 
   std::vector<double> surface, ray, ray_near5;
   std::vector<std::vector<double>> ray_by_views(6);
   size_t missed = 0;
   for (const vloc::MapPoint& p : map->points()) {
-    double nearest_sq = std::numeric_limits<double>::infinity();
-    for (const vloc::synth::Triangle& t : triangles) {
-      nearest_sq = std::min(nearest_sq, (vloc::synth::ClosestPointOnTriangle(p.position_in_map, t) -
-                                         p.position_in_map).squaredNorm());
-    }
-    surface.push_back(std::sqrt(nearest_sq));
+    surface.push_back(vloc::synth::DistanceToSurface(p.position_in_map, triangles));
 
     double distance = std::numeric_limits<double>::infinity();
     Eigen::Vector3d center = Eigen::Vector3d::Zero();
@@ -71,7 +62,7 @@ int main(int argc, char** argv) {
         center = c;
       }
     }
-    const auto hit = world.RayCast(center, (p.position_in_map - center).normalized());
+    const auto hit = world->RayCast(center, (p.position_in_map - center).normalized());
     if (!hit) {
       ++missed;
       continue;

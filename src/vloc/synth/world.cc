@@ -490,6 +490,14 @@ Eigen::Vector3d ClosestPointOnTriangle(const Eigen::Vector3d& p, const Triangle&
   return a + ab * (vb * denom) + ac * (vc * denom);
 }
 
+double DistanceToSurface(const Eigen::Vector3d& p, const std::vector<Triangle>& triangles) {
+  double nearest_sq = std::numeric_limits<double>::infinity();
+  for (const Triangle& t : triangles) {
+    nearest_sq = std::min(nearest_sq, (ClosestPointOnTriangle(p, t) - p).squaredNorm());
+  }
+  return std::sqrt(nearest_sq);
+}
+
 std::optional<RayHit> World::RayCast(const Eigen::Vector3d& origin,
                                      const Eigen::Vector3d& direction, double min_distance,
                                      double max_distance) const {

@@ -64,6 +64,8 @@ struct Triangle {
 // The point of `triangle` nearest to `p` (vertex, edge or interior region; Ericson, Real-Time
 // Collision Detection, 5.1.5). For checks against the world's true geometry.
 Eigen::Vector3d ClosestPointOnTriangle(const Eigen::Vector3d& p, const Triangle& triangle);
+// Distance from `p` to the nearest of `triangles` (+inf when there are none).
+double DistanceToSurface(const Eigen::Vector3d& p, const std::vector<Triangle>& triangles);
 
 struct Lamp {
   Eigen::Vector3d position;  // world, metres

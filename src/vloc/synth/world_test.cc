@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <vector>
+
 namespace vloc::synth {
 namespace {
 
@@ -22,6 +25,15 @@ TEST(World, ClosestPointOnTriangleInEveryRegion) {
   EXPECT_TRUE(ClosestPointOnTriangle({-1, -1, 0}, t).isApprox(Eigen::Vector3d(0, 0, 0)));
   EXPECT_TRUE(ClosestPointOnTriangle({3, -0.5, 0}, t).isApprox(Eigen::Vector3d(2, 0, 0)));
   EXPECT_TRUE(ClosestPointOnTriangle({-0.5, 3, 1}, t).isApprox(Eigen::Vector3d(0, 2, 0)));
+}
+
+TEST(World, DistanceToSurfaceIsToTheNearestTriangle) {
+  const std::vector<Triangle> triangles = {{{0, 0, 0}, {2, 0, 0}, {0, 2, 0}, 0},
+                                           {{0, 0, 5}, {2, 0, 5}, {0, 2, 5}, 0}};
+  EXPECT_DOUBLE_EQ(DistanceToSurface({0.5, 0.5, 1}, triangles), 1.0);
+  EXPECT_DOUBLE_EQ(DistanceToSurface({0.5, 0.5, 4}, triangles), 1.0);
+  EXPECT_DOUBLE_EQ(DistanceToSurface({3, 0, 5}, triangles), 1.0);
+  EXPECT_TRUE(std::isinf(DistanceToSurface({0, 0, 0}, {})));
 }
 
 }  // namespace
