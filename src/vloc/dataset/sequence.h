@@ -47,6 +47,9 @@ struct SequenceCalibration {
   double baseline_m = 0.0;
   // RGB-D only: raw 16-bit depth units per metre (TUM: 5000).
   double depth_scale = 0.0;
+  // Rolling shutter of the (left / colour) camera: seconds from the exposure of the first image
+  // row to that of the last, rows top to bottom; 0 for a global shutter.
+  double rolling_shutter_readout_s = 0.0;
   // Stereo from raw images: rotation of the raw left camera into the rectified left camera
   // (point_in_cam = cam_from_raw_left * point_in_raw_left); identity when nothing is rectified.
   Rigid3d cam_from_raw_left;

@@ -26,15 +26,19 @@ struct TumCalibration {
   const char* name;
   std::array<double, 4> intrinsics;  // fx fy cx cy
   std::array<double, 5> distortion;  // OpenCV k1 k2 p1 p2 k3
+  double rolling_shutter_readout_s;
 };
 
+// The rolling-shutter readout of fr1's Kinect colour camera, 20 ms, is the value that gave the
+// least odometry ATE on fr1_rpy (readouts of 10-30 ms were tried, README "Rolling shutter"); the
+// other cameras were not measured and count as global-shutter (a config can set a readout).
 constexpr TumCalibration kFreiburg[3] = {
-    {"fr1", {517.3, 516.5, 318.6, 255.3}, {0.2624, -0.9531, -0.0054, 0.0026, 1.1633}},
-    {"fr2", {520.9, 521.0, 325.1, 249.7}, {0.2312, -0.7849, -0.0033, -0.0001, 0.9172}},
-    {"fr3", {535.4, 539.2, 320.1, 247.6}, {0.0, 0.0, 0.0, 0.0, 0.0}},
+    {"fr1", {517.3, 516.5, 318.6, 255.3}, {0.2624, -0.9531, -0.0054, 0.0026, 1.1633}, 0.020},
+    {"fr2", {520.9, 521.0, 325.1, 249.7}, {0.2312, -0.7849, -0.0033, -0.0001, 0.9172}, 0.0},
+    {"fr3", {535.4, 539.2, 320.1, 247.6}, {0.0, 0.0, 0.0, 0.0, 0.0}, 0.0},
 };
 constexpr TumCalibration kRosDefault = {
-    "ROS default", {525.0, 525.0, 319.5, 239.5}, {0.0, 0.0, 0.0, 0.0, 0.0}};
+    "ROS default", {525.0, 525.0, 319.5, 239.5}, {0.0, 0.0, 0.0, 0.0, 0.0}, 0.0};
 
 // 1, 2 or 3 from "freiburgN" or "frN" (N not followed by another digit) in the folder name; 0 if
 // none is found.
@@ -152,6 +156,7 @@ Result<Sequence> ReadTumRgbdSequence(const std::string& dir) {
   const auto& k = tum.intrinsics;
   calibration.camera = Camera::Pinhole(kTumWidth, kTumHeight, k[0], k[1], k[2], k[3]);
   calibration.depth_scale = kTumDepthScale;
+  calibration.rolling_shutter_readout_s = tum.rolling_shutter_readout_s;
   std::optional<ImageRemap> undistortion;
   if (std::any_of(tum.distortion.begin(), tum.distortion.end(), [](double d) { return d != 0; })) {
     calibration.raw_opencv_distortion.assign(tum.distortion.begin(), tum.distortion.end());

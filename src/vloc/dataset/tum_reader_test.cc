@@ -52,6 +52,7 @@ TEST(TumReader, Fr1RpyAssociationCalibrationAndDepth) {
   ASSERT_EQ(calibration.raw_opencv_distortion.size(), 5u);
   EXPECT_DOUBLE_EQ(calibration.raw_opencv_distortion[4], 1.1633);
   EXPECT_DOUBLE_EQ(calibration.depth_scale, 5000.0);
+  EXPECT_DOUBLE_EQ(calibration.rolling_shutter_readout_s, 0.020);  // fr1's Kinect, measured
 
   // Ground truth: every line of groundtruth.txt (~100 Hz); nearly every frame has a pose within
   // 20 ms (692 of 694 measured; the motion capture drops a few samples).
@@ -105,7 +106,16 @@ TEST(TumReader, Fr3FolderIsPinholeWithoutUndistortion) {
   testing::WriteTextFile(dir, "depth.txt", "1.010 depth/1.png\n");
   const Sequence sequence = ReadTumRgbdSequence(dir).value();
   EXPECT_DOUBLE_EQ(sequence.calibration().camera.fx(), 535.4);
+  EXPECT_EQ(sequence.calibration().rolling_shutter_readout_s, 0.0);  // not measured
   EXPECT_TRUE(sequence.info().warnings.empty());
+}
+
+TEST(TumReader, Fr1FolderHasTheKinectsRollingShutter) {
+  const std::string dir = testing::MakeTempDir("rgbd_dataset_freiburg1_desk");
+  testing::WriteTextFile(dir, "rgb.txt", "1.000 rgb/1.png\n");
+  testing::WriteTextFile(dir, "depth.txt", "1.010 depth/1.png\n");
+  const Sequence sequence = ReadTumRgbdSequence(dir).value();
+  EXPECT_DOUBLE_EQ(sequence.calibration().rolling_shutter_readout_s, 0.020);
 }
 
 TEST(TumReader, MalformedListLine) {

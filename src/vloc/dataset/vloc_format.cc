@@ -49,7 +49,7 @@ Result<ParsedYaml> ParseYaml(const std::string& path) {
     if (!root.IsMap()) return ParseError(path + ": expected a YAML map");
     VLOC_RETURN_IF_ERROR(CheckKeys(root,
                                    {"format", "version", "name", "sensor", "camera", "stereo",
-                                    "depth", "frames", "groundtruth"},
+                                    "depth", "rolling_shutter", "frames", "groundtruth"},
                                    path));
     if (!root["format"] || root["format"].as<std::string>() != "vloc-sequence") {
       return InvalidArgument(path + ": 'format' must be vloc-sequence");
@@ -86,6 +86,12 @@ Result<ParsedYaml> ParseYaml(const std::string& path) {
     if (const YAML::Node depth = root["depth"]) {
       VLOC_RETURN_IF_ERROR(CheckKeys(depth, {"scale"}, path + ": depth"));
       if (depth["scale"]) header.depth_scale = depth["scale"].as<double>();
+    }
+    if (const YAML::Node shutter = root["rolling_shutter"]) {
+      VLOC_RETURN_IF_ERROR(CheckKeys(shutter, {"readout_s"}, path + ": rolling_shutter"));
+      if (shutter["readout_s"]) {
+        header.rolling_shutter_readout_s = shutter["readout_s"].as<double>();
+      }
     }
     parsed.frames = root["frames"].as<std::string>();
     if (root["groundtruth"]) parsed.groundtruth = root["groundtruth"].as<std::string>();
@@ -162,6 +168,9 @@ Status VlocSequenceHeader::Validate() const {
   if (sensor == SensorType::kRgbd && !(depth_scale > 0.0 && std::isfinite(depth_scale))) {
     return InvalidArgument("depth: scale must be > 0");
   }
+  if (!(rolling_shutter_readout_s >= 0.0 && rolling_shutter_readout_s < 1.0)) {
+    return InvalidArgument("rolling_shutter: readout_s must be in [0, 1) seconds");
+  }
   return Status::Ok();
 }
 
@@ -192,6 +201,7 @@ Result<Sequence> ReadVlocSequence(const std::string& dir) {
     calibration.baseline_m = header.baseline_m;
   }
   if (header.sensor == SensorType::kRgbd) calibration.depth_scale = header.depth_scale;
+  calibration.rolling_shutter_readout_s = header.rolling_shutter_readout_s;
   return Sequence::Create(std::move(info), std::move(calibration), std::move(frames),
                           std::move(reference));
 }
@@ -311,6 +321,10 @@ Status VlocSequenceWriter::Finish() {
   if (header_.sensor == SensorType::kRgbd) {
     yaml += "depth: {scale: " + Format("%.17g", header_.depth_scale) + "}\n";
   }
+  if (header_.rolling_shutter_readout_s > 0.0) {
+    yaml += "rolling_shutter: {readout_s: " + Format("%.17g", header_.rolling_shutter_readout_s) +
+            "}\n";
+  }
   yaml += std::string("frames: ") + kFramesName + "\n";
   if (!reference_poses_.empty()) yaml += std::string("groundtruth: ") + kGroundTruthName + "\n";
   VLOC_RETURN_IF_ERROR(WriteFileAtomically(JoinPath(dir_, kYamlName), yaml));
@@ -325,6 +339,7 @@ Status ConvertToVlocSequence(const Sequence& sequence, const std::string& dir) {
   header.camera = sequence.calibration().camera;
   header.baseline_m = sequence.calibration().baseline_m;
   header.depth_scale = sequence.calibration().depth_scale;
+  header.rolling_shutter_readout_s = sequence.calibration().rolling_shutter_readout_s;
   VLOC_ASSIGN_OR_RETURN(VlocSequenceWriter writer, VlocSequenceWriter::Create(dir, header));
   for (size_t i = 0; i < sequence.size(); ++i) {
     VLOC_ASSIGN_OR_RETURN(const Frame frame, sequence.LoadFrame(i));

@@ -15,6 +15,7 @@
 //   camera: {model: pinhole, width: 640, height: 480, params: [fx, fy, cx, cy]}
 //   stereo: {baseline_m: 0.12}     # stereo only (rectified: right = left moved +baseline in x)
 //   depth: {scale: 1000.0}         # rgbd only; 0 = no depth
+//   rolling_shutter: {readout_s: 0.02}  # optional: first to last row, top down; absent = global
 //   frames: frames.txt
 //   groundtruth: groundtruth.txt   # optional
 // Any camera model of camera.h may be used (model names of CameraModelName). Unknown keys, a
@@ -35,6 +36,7 @@ struct VlocSequenceHeader {
   Camera camera;             // camera of the left images (and the right ones for stereo)
   double baseline_m = 0.0;   // stereo only, > 0
   double depth_scale = 0.0;  // rgbd only, raw units per metre, > 0 (e.g. 1000 or 5000)
+  double rolling_shutter_readout_s = 0.0;  // optional, >= 0 (SequenceCalibration)
   Status Validate() const;
 };
 

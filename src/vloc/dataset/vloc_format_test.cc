@@ -91,6 +91,27 @@ TEST(VlocFormat, RgbdDepthRoundTripInMetres) {
   EXPECT_FLOAT_EQ(frame->depth.at<float>(10, 10), 3.5f);
 }
 
+TEST(VlocFormat, RollingShutterReadoutRoundTrip) {
+  const std::string dir = testing::MakeTempDir("vloc_rolling");
+  VlocSequenceHeader header = Header(SensorType::kMono);
+  header.rolling_shutter_readout_s = 0.02;
+  auto writer = VlocSequenceWriter::Create(dir, header);
+  ASSERT_TRUE(writer.ok()) << writer.status().ToString();
+  Frame frame;
+  frame.timestamp_s = 1.0;
+  frame.left = RandomGray(1);
+  ASSERT_TRUE(writer->AddFrame(frame).ok());
+  ASSERT_TRUE(writer->Finish().ok());
+  const Sequence sequence = OpenSequence(dir).value();
+  EXPECT_DOUBLE_EQ(sequence.calibration().rolling_shutter_readout_s, 0.02);
+  // Conversion keeps it; a global-shutter sequence has none.
+  const std::string copy = testing::MakeTempDir("vloc_rolling_copy");
+  ASSERT_TRUE(ConvertToVlocSequence(sequence, copy).ok());
+  EXPECT_DOUBLE_EQ(OpenSequence(copy).value().calibration().rolling_shutter_readout_s, 0.02);
+  const std::string global = WriteSequence("vloc_global", SensorType::kMono, 1);
+  EXPECT_EQ(OpenSequence(global).value().calibration().rolling_shutter_readout_s, 0.0);
+}
+
 TEST(VlocFormat, MonoAndConvertRoundTrip) {
   const std::string dir = WriteSequence("vloc_mono", SensorType::kMono, 4);
   const Sequence sequence = OpenSequence(dir).value();
@@ -203,6 +224,14 @@ TEST(VlocFormatBadInput, UnknownKeyAndWrongVersion) {
       dir, "sequence.yaml",
       "format: vloc-sequence\nversion: 2\nsensor: mono\n" + camera + "frames: frames.txt\n");
   ExpectOneLineNaming(ReadVlocSequence(dir).status(), "sequence.yaml", "version");
+  testing::WriteTextFile(dir, "sequence.yaml",
+                         "format: vloc-sequence\nversion: 1\nsensor: mono\n" + camera +
+                             "rolling_shutter: {readout_s: -0.01}\nframes: frames.txt\n");
+  ExpectOneLineNaming(ReadVlocSequence(dir).status(), "sequence.yaml", "readout_s");
+  testing::WriteTextFile(dir, "sequence.yaml",
+                         "format: vloc-sequence\nversion: 1\nsensor: mono\n" + camera +
+                             "rolling_shutter: {readout: 0.01}\nframes: frames.txt\n");
+  ExpectOneLineNaming(ReadVlocSequence(dir).status(), "sequence.yaml", "unknown key 'readout'");
   testing::WriteTextFile(dir, "sequence.yaml", "format: [unclosed\n");
   EXPECT_EQ(ReadVlocSequence(dir).status().code(), StatusCode::kParseError);
 }
