@@ -1,6 +1,7 @@
 #include "vloc/optim/pose_refinement.h"
 
 #include <ceres/ceres.h>
+#include <ceres/normal_prior.h>
 
 #include <cmath>
 #include <memory>
@@ -78,12 +79,77 @@ class FixedPointCost final : public ceres::SizedCostFunction<kResiduals, kPoseSi
   Eigen::Vector3d point_in_world_;
 };
 
+// FixedPointCost for a rolling-shutter camera turning at the angular velocity of a second
+// parameter block w: the row was exposed `row_time_s` after the pose's time, when the point in
+// the camera was p = Exp(w tau) * p_c ~ p_c + tau * (w x p_c) (tau * |w| is a few milliradians).
+template <int kResiduals>
+class RollingShutterPointCost final : public ceres::SizedCostFunction<kResiduals, kPoseSize, 3> {
+ public:
+  RollingShutterPointCost(const PinholeIntrinsics& intrinsics, const PixelObservation& observation,
+                          const Eigen::Vector3d& point_in_world, double row_time_s)
+      : intrinsics_(intrinsics), observation_(observation), point_in_world_(point_in_world),
+        tau_(row_time_s) {}
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const double* x = parameters[0];
+    const Eigen::Map<const Eigen::Quaterniond> rotation(x);
+    const Eigen::Map<const Eigen::Vector3d> translation(x + 4);
+    const Eigen::Map<const Eigen::Vector3d> w(parameters[1]);
+    const Eigen::Vector3d pc = rotation * point_in_world_ + translation;
+    const Eigen::Vector3d p = pc + tau_ * w.cross(pc);
+    if (!(p.z() > 1e-9)) return false;
+    const PinholeIntrinsics& k = intrinsics_;
+    const double s = 1.0 / observation_.sigma_px;
+    const double inv_z = 1.0 / p.z();
+    const double u = k.fx * p.x() * inv_z + k.cx;
+    residuals[0] = s * (u - observation_.pixel.x());
+    residuals[1] = s * (k.fy * p.y() * inv_z + k.cy - observation_.pixel.y());
+    if (kResiduals == 3) {
+      residuals[kResiduals - 1] = s * (u - k.fx * k.baseline_m * inv_z - observation_.right_u);
+    }
+    if (jacobians == nullptr) return true;
+    Eigen::Matrix<double, kResiduals, 3> d_point;
+    d_point.setZero();
+    const double inv_z2 = inv_z * inv_z;
+    d_point(0, 0) = s * k.fx * inv_z;
+    d_point(0, 2) = -s * k.fx * p.x() * inv_z2;
+    d_point(1, 1) = s * k.fy * inv_z;
+    d_point(1, 2) = -s * k.fy * p.y() * inv_z2;
+    if (kResiduals == 3) {
+      d_point(kResiduals - 1, 0) = s * k.fx * inv_z;
+      d_point(kResiduals - 1, 2) = s * k.fx * (k.baseline_m - p.x()) * inv_z2;
+    }
+    if (jacobians[0] != nullptr) {
+      // dp/dp_c = I + tau [w]x; dp_c/d delta = [I, -[p_c]x] (left perturbation).
+      const Eigen::Matrix<double, kResiduals, 3> d_pc =
+          d_point * (Eigen::Matrix3d::Identity() + tau_ * Skew(w));
+      Eigen::Map<Eigen::Matrix<double, kResiduals, kPoseSize, Eigen::RowMajor>> j(jacobians[0]);
+      j.template leftCols<3>() = d_pc;
+      j.template middleCols<3>(3) = -d_pc * Skew(pc);
+      j.col(6).setZero();
+    }
+    if (jacobians[1] != nullptr) {
+      Eigen::Map<Eigen::Matrix<double, kResiduals, 3, Eigen::RowMajor>> j(jacobians[1]);
+      j = -tau_ * d_point * Skew(pc);
+    }
+    return true;
+  }
+
+ private:
+  PinholeIntrinsics intrinsics_;
+  PixelObservation observation_;
+  Eigen::Vector3d point_in_world_;
+  double tau_;
+};
+
 }  // namespace
 
 PoseRefinementResult RefinePose(const PinholeIntrinsics& intrinsics,
                                 const std::vector<PoseCorrespondence>& correspondences,
                                 const Rigid3d& initial_cam_from_world,
-                                const PoseRefinementOptions& options) {
+                                const PoseRefinementOptions& options,
+                                const AngularVelocityPrior* angular_velocity) {
   VLOC_CHECK(options.Validate().ok()) << options.Validate().ToString();
   PoseRefinementResult result;
   result.cam_from_world = initial_cam_from_world;
@@ -109,7 +175,15 @@ PoseRefinementResult RefinePose(const PinholeIntrinsics& intrinsics,
   std::vector<std::unique_ptr<ceres::CostFunction>> costs(n);
   for (size_t i = 0; i < n; ++i) {
     const PoseCorrespondence& c = correspondences[i];
-    if (c.observation.is_stereo()) {
+    if (angular_velocity != nullptr) {
+      if (c.observation.is_stereo()) {
+        costs[i] = std::make_unique<RollingShutterPointCost<3>>(intrinsics, c.observation,
+                                                                c.point_in_world, c.row_time_s);
+      } else {
+        costs[i] = std::make_unique<RollingShutterPointCost<2>>(intrinsics, c.observation,
+                                                                c.point_in_world, c.row_time_s);
+      }
+    } else if (c.observation.is_stereo()) {
       costs[i] = std::make_unique<FixedPointCost<3>>(intrinsics, c.observation, c.point_in_world);
     } else {
       costs[i] = std::make_unique<FixedPointCost<2>>(intrinsics, c.observation, c.point_in_world);
@@ -129,6 +203,23 @@ PoseRefinementResult RefinePose(const PinholeIntrinsics& intrinsics,
   PoseBlock pose = ToPoseBlock(initial_cam_from_world);
   problem.AddParameterBlock(pose.data(), kPoseSize, &manifold);
   std::vector<ceres::ResidualBlockId> blocks(n, nullptr);
+  // Rolling shutter: the angular velocity is a second block, held near its prior.
+  Eigen::Vector3d w = angular_velocity != nullptr ? angular_velocity->mean : Eigen::Vector3d::Zero();
+  std::unique_ptr<ceres::CostFunction> w_prior_cost;
+  std::vector<double*> blocks_of_point = {pose.data()};
+  if (angular_velocity != nullptr) {
+    problem.AddParameterBlock(w.data(), 3);
+    const ceres::Matrix sqrt_information =
+        Eigen::Matrix3d::Identity() / angular_velocity->sigma;
+    w_prior_cost = std::make_unique<ceres::NormalPrior>(sqrt_information, angular_velocity->mean);
+    problem.AddResidualBlock(w_prior_cost.get(), nullptr, w.data());
+    blocks_of_point.push_back(w.data());
+  }
+  // The point in the camera when its row was exposed.
+  auto point_in_cam = [&](const Rigid3d& cam_from_world, const PoseCorrespondence& c) {
+    const Eigen::Vector3d pc = cam_from_world * c.point_in_world;
+    return angular_velocity != nullptr ? Eigen::Vector3d(pc + c.row_time_s * w.cross(pc)) : pc;
+  };
 
   ceres::Solver::Options solver_options;
   // 6 unknowns: the normal equations are tiny (measured faster than DENSE_QR here).
@@ -157,7 +248,7 @@ PoseRefinementResult RefinePose(const PinholeIntrinsics& intrinsics,
       if (result.inliers[i] && blocks[i] == nullptr) {
         ceres::LossFunction* loss =
             correspondences[i].observation.is_stereo() ? &loss_stereo : &loss_mono;
-        blocks[i] = problem.AddResidualBlock(costs[i].get(), loss, pose.data());
+        blocks[i] = problem.AddResidualBlock(costs[i].get(), loss, blocks_of_point);
       } else if (!result.inliers[i] && blocks[i] != nullptr) {
         problem.RemoveResidualBlock(blocks[i]);
         blocks[i] = nullptr;
@@ -171,7 +262,7 @@ PoseRefinementResult RefinePose(const PinholeIntrinsics& intrinsics,
     const Rigid3d cam_from_world = FromPoseBlock(pose.data());
     for (size_t i = 0; i < n; ++i) {
       const PoseCorrespondence& c = correspondences[i];
-      const double chi2 = ChiSquare(intrinsics, c.observation, cam_from_world * c.point_in_world);
+      const double chi2 = ChiSquare(intrinsics, c.observation, point_in_cam(cam_from_world, c));
       result.inliers[i] = chi2 <= threshold(c.observation) ? 1 : 0;
     }
   }
@@ -182,10 +273,11 @@ PoseRefinementResult RefinePose(const PinholeIntrinsics& intrinsics,
     if (!result.inliers[i]) continue;
     ++result.num_inliers;
     const PoseCorrespondence& c = correspondences[i];
-    sum_squares += ChiSquare(intrinsics, c.observation, result.cam_from_world * c.point_in_world);
+    sum_squares += ChiSquare(intrinsics, c.observation, point_in_cam(result.cam_from_world, c));
     num_residuals += c.observation.residual_size();
   }
   if (num_residuals > 0) result.inlier_rms_px = std::sqrt(sum_squares / num_residuals);
+  result.angular_velocity = w;
   result.success = result.num_inliers >= options.min_inliers;
   return result;
 }

@@ -32,6 +32,16 @@ struct PoseRefinementOptions {
 struct PoseCorrespondence {
   Eigen::Vector3d point_in_world = Eigen::Vector3d::Zero();
   PixelObservation observation;
+  // Rolling shutter: when the observation's image row was exposed, seconds after the pose's time.
+  double row_time_s = 0.0;
+};
+
+// Rolling shutter: the camera's angular velocity w (rad/s, camera frame: cam(t + dt) =
+// Exp(w dt) * cam(t)) becomes a parameter of the refinement, held near `mean` with `sigma`;
+// correspondence i is then the point as the camera saw it row_time_s after the pose's time.
+struct AngularVelocityPrior {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  double sigma = 0.5;  // rad/s
 };
 
 struct PoseRefinementResult {
@@ -40,6 +50,7 @@ struct PoseRefinementResult {
   std::vector<char> inliers;  // one flag per correspondence
   int num_inliers = 0;
   double inlier_rms_px = 0.0;  // RMS of the inliers' whitened residual coordinates
+  Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();  // with an AngularVelocityPrior
 };
 
 // `initial_cam_from_world` must be near the answer (a motion model or the last pose); points behind
@@ -47,6 +58,7 @@ struct PoseRefinementResult {
 PoseRefinementResult RefinePose(const PinholeIntrinsics& intrinsics,
                                 const std::vector<PoseCorrespondence>& correspondences,
                                 const Rigid3d& initial_cam_from_world,
-                                const PoseRefinementOptions& options = {});
+                                const PoseRefinementOptions& options = {},
+                                const AngularVelocityPrior* angular_velocity = nullptr);
 
 }  // namespace vloc::optim

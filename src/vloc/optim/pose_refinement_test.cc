@@ -129,5 +129,71 @@ TEST(PoseRefinement, EarlyStopsAgreeWithFullConvergence) {
   }
 }
 
+// A rolling-shutter camera turning at 1.5 rad/s about y (and a little about x and z), rows read
+// top to bottom in 20 ms: each point is seen by the camera of its own row's time.
+struct RollingShutterScene {
+  Rigid3d cam_from_world;
+  Eigen::Vector3d angular_velocity;
+  std::vector<PoseCorrespondence> correspondences;
+};
+
+RollingShutterScene MakeRollingShutterScene(int seed, bool stereo) {
+  constexpr double kReadoutS = 0.020;
+  constexpr double kHeight = 480;
+  std::mt19937 rng(static_cast<unsigned>(seed));
+  RollingShutterScene scene;
+  scene.cam_from_world = test::Perturb(Rigid3d::Identity(), 0.5, 0.1, rng);
+  scene.angular_velocity = Eigen::Vector3d(0.3, 1.5, -0.2);
+  const PinholeIntrinsics k = test::TestIntrinsics();
+  const Rigid3d world_from_cam = scene.cam_from_world.Inverse();
+  for (const Eigen::Vector3d& pc : test::PointsInFront(300, rng)) {
+    // The row and the camera of its time depend on each other: a few fixed-point steps.
+    double tau = 0.0;
+    Eigen::Vector3d seen = pc;
+    for (int step = 0; step < 5; ++step) {
+      seen = ExpSO3(tau * scene.angular_velocity) * pc;
+      tau = k.fy * seen.y() / seen.z() * kReadoutS / kHeight;  // (v - cy) * readout / height
+    }
+    PoseCorrespondence c;
+    c.point_in_world = world_from_cam * pc;
+    c.observation = test::Observe(k, seen, 0.5, stereo, rng);
+    if (!test::InImage(c.observation)) continue;
+    c.row_time_s = (c.observation.pixel.y() - k.cy) * kReadoutS / kHeight;
+    scene.correspondences.push_back(c);
+  }
+  return scene;
+}
+
+TEST(PoseRefinement, RollingShutterRecoversPoseAndAngularVelocity) {
+  for (const bool stereo : {false, true}) {
+    for (int seed = 0; seed < 5; ++seed) {
+      const RollingShutterScene scene = MakeRollingShutterScene(seed, stereo);
+      std::mt19937 rng(static_cast<unsigned>(50 + seed));
+      const Rigid3d initial = test::Perturb(scene.cam_from_world, 0.05, 0.03, rng);
+      // The prior is 0.3 rad/s off the truth and loose: the image has to tell the rate.
+      AngularVelocityPrior prior;
+      prior.mean = scene.angular_velocity + Eigen::Vector3d(0.3, -0.3, 0.2);
+      prior.sigma = 2.0;
+      const PoseRefinementResult rolling = RefinePose(
+          test::TestIntrinsics(), scene.correspondences, initial, PoseRefinementOptions(), &prior);
+      const PoseRefinementResult global =
+          RefinePose(test::TestIntrinsics(), scene.correspondences, initial);
+      ASSERT_TRUE(rolling.success && global.success);
+      const Rigid3d error = rolling.cam_from_world * scene.cam_from_world.Inverse();
+      const Rigid3d global_error = global.cam_from_world * scene.cam_from_world.Inverse();
+      const std::string where = "stereo " + std::to_string(stereo) + " seed " + std::to_string(seed);
+      EXPECT_LT(error.translation.norm(), 0.01) << where;
+      EXPECT_LT(error.RotationAngle(), 0.05 * M_PI / 180) << where;
+      EXPECT_LT((rolling.angular_velocity - scene.angular_velocity).norm(), 0.1) << where;
+      EXPECT_EQ(rolling.num_inliers, static_cast<int>(scene.correspondences.size())) << where;
+      // The global-shutter model cannot explain the rows' different times.
+      EXPECT_GT(global.inlier_rms_px, 1.5 * rolling.inlier_rms_px) << where;
+      EXPECT_GT(global_error.translation.norm() + 10 * global_error.RotationAngle(),
+                3 * (error.translation.norm() + 10 * error.RotationAngle())) << where;
+      EXPECT_EQ(global.angular_velocity, Eigen::Vector3d::Zero()) << where;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace vloc::optim
