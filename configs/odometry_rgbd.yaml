@@ -12,12 +12,16 @@ frame:
   close_depth_baselines: 40
   min_depth_m: 0.1
   max_depth_m: 10.0
+  # < 0: the sequence's rolling-shutter readout (TUM fr1 Kinect: 20 ms; others 0 = global
+  # shutter). Keypoints are moved to the principal-point row's time with the tracked rotation.
+  rolling_shutter_readout_ms: -1
 tracker:
   last_frame_radius_px: 15
   local_map_radius_px: 16
   min_inliers: 30
   min_new_points: 100
   min_map_inliers_alone: 50     # final pose from map points alone when they give this many
+  angular_velocity_sigma_rad_s: 0.2  # rolling shutter: the rate estimate's prior around the prediction
   max_extrapolated_frames: 15   # lost frames carry the last velocity on this long, then hold
   refinement: {num_rounds: 4, iterations_per_round: 10, function_tolerance: 1.0e-5}
 keyframes:

@@ -12,6 +12,7 @@ frame:
   num_levels: 8
   close_depth_baselines: 40     # "close" points: depth <= 40 baselines
   parallel_stereo_extraction: true  # the right image's ORB on a second thread
+  rolling_shutter_readout_ms: -1    # < 0: the sequence's (EuRoC, the test world: global shutter)
 tracker:
   last_frame_radius_px: 7       # octave-0 search radius around the constant-velocity prediction
   local_map_radius_px: 4

@@ -23,6 +23,7 @@ class KeypointGrid {
              std::vector<int>* out) const;
 
   size_t size() const { return xs_.size(); }
+  float cell_size_px() const { return cell_size_; }  // as used (grown for large extents)
 
  private:
   float min_x_ = 0.0F;

@@ -19,6 +19,7 @@ Status ReadOdometryConfig(ConfigFile* config, const std::string& name, OdometryO
   frame.Read("close_depth_baselines", &f.close_depth_baselines);
   frame.Read("min_depth_m", &f.min_depth_m);
   frame.Read("max_depth_m", &f.max_depth_m);
+  frame.Read("rolling_shutter_readout_ms", &f.rolling_shutter_readout_ms);
   frame.Read("stereo_max_hamming_bits", &f.stereo.max_hamming_bits);
   frame.Read("parallel_stereo_extraction", &f.parallel_stereo_extraction);
 
@@ -37,6 +38,7 @@ Status ReadOdometryConfig(ConfigFile* config, const std::string& name, OdometryO
   tracker.Read("min_map_inliers_alone", &t.min_map_inliers_alone);
   tracker.Read("min_inliers", &t.min_inliers);
   tracker.Read("intermediate_rounds", &t.intermediate_rounds);
+  tracker.Read("angular_velocity_sigma_rad_s", &t.angular_velocity_sigma_rad_s);
   tracker.Read("min_depth_keypoints_for_map", &o.min_depth_keypoints_for_map);
   tracker.Read("min_new_points", &o.min_new_points);
   tracker.Read("recover_in_local_map", &o.recover_in_local_map);

@@ -109,6 +109,10 @@ TEST(OdometryConfigTest, ExampleConfigsAreTheDefaults) {
               defaults.tracker.tracker.min_map_inliers_alone) << file;
     EXPECT_EQ(options.tracker.tracker.refinement.function_tolerance,
               defaults.tracker.tracker.refinement.function_tolerance) << file;
+    EXPECT_EQ(options.frame.rolling_shutter_readout_ms, defaults.frame.rolling_shutter_readout_ms)
+        << file;
+    EXPECT_EQ(options.tracker.tracker.angular_velocity_sigma_rad_s,
+              defaults.tracker.tracker.angular_velocity_sigma_rad_s) << file;
   }
 }
 

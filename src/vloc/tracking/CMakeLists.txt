@@ -18,5 +18,6 @@ if(VLOC_BUILD_TESTS)
 endif()
 
 vloc_add_test(NAME vloc_tracking_test
-  SOURCES stereo_matcher_test.cc local_map_test.cc keyframe_decision_test.cc odometry_test.cc
+  SOURCES stereo_matcher_test.cc tracking_frame_test.cc local_map_test.cc keyframe_decision_test.cc
+          odometry_test.cc
   DEPS vloc::tracking vloc::tracking_testing vloc::testing opencv_imgproc)

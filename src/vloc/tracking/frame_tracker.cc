@@ -230,18 +230,29 @@ optim::PoseRefinementResult FrameTracker::Optimise(const TrackingFrame& frame,
                                                    const Matches& matches, const Rigid3d& initial,
                                                    double* elapsed_ms, bool intermediate) const {
   Stopwatch watch;
+  // Rolling shutter: each keypoint where it was detected, at its row's time.
+  const bool rolling = !frame.detected_pixels.empty();
   std::vector<optim::PoseCorrespondence> correspondences(matches.keypoint.size());
   for (size_t k = 0; k < matches.keypoint.size(); ++k) {
+    const int kp = matches.keypoint[k];
     correspondences[k].point_in_world = matches.point_in_odom[k];
-    correspondences[k].observation = frame.Observation(matches.keypoint[k]);
+    if (rolling) {
+      correspondences[k].observation = frame.DetectedObservation(kp);
+      correspondences[k].row_time_s = RowTime(camera_, frame.detected_pixels[kp].y);
+    } else {
+      correspondences[k].observation = frame.Observation(kp);
+    }
   }
+  optim::AngularVelocityPrior angular_velocity{frame.angular_velocity,
+                                               options_.angular_velocity_sigma_rad_s};
   optim::PoseRefinementResult result;
   if (static_cast<int>(correspondences.size()) >= options_.min_inliers) {
     optim::PoseRefinementOptions refinement = options_.refinement;
     if (intermediate) {
       refinement.num_rounds = std::min(refinement.num_rounds, options_.intermediate_rounds);
     }
-    result = optim::RefinePose(camera_.intrinsics, correspondences, initial, refinement);
+    result = optim::RefinePose(camera_.intrinsics, correspondences, initial, refinement,
+                               rolling ? &angular_velocity : nullptr);
   }
   *elapsed_ms += watch.ElapsedMs();
   return result;
@@ -254,6 +265,7 @@ void FrameTracker::Finish(const optim::PoseRefinementResult& result, const Match
   frame->num_tracked = 0;
   if (!result.success) return;
   frame->cam_from_odom = result.cam_from_world;
+  if (!frame->detected_pixels.empty()) frame->angular_velocity = result.angular_velocity;
   for (size_t k = 0; k < matches.keypoint.size(); ++k) {
     if (!result.inliers[k]) continue;
     const int kp = matches.keypoint[k];

@@ -50,6 +50,11 @@ struct FrameTrackerOptions {
   // Outlier-rejection rounds of the last-frame pose, which only guides the local-map search (the
   // final pose gets refinement.num_rounds).
   int intermediate_rounds = 4;
+  // Rolling shutter (a camera with a readout): the pose optimisations also estimate the angular
+  // velocity from the detected keypoint positions, held near frame.angular_velocity (the
+  // constant-velocity prediction) with this standard deviation. On fr1_rpy 0.1-0.2 gave the
+  // least ATE; 0.5-2 let the estimate follow the keypoint noise, 0.05 ties it to the prediction.
+  double angular_velocity_sigma_rad_s = 0.2;
   Status Validate() const;
 };
 

@@ -23,6 +23,8 @@ struct RunResult {
   int keyframes = 0;
 };
 
+constexpr double kFrameTimeS = 0.1;
+
 // Called after the mapper processed keyframe `id`, which tracking had put at `tracked`.
 using AfterMapping =
     std::function<void(KeyframeId id, const Rigid3d& tracked, const LocalMapper& mapper)>;
@@ -32,9 +34,10 @@ RunResult Track(const testing::SyntheticScene& scene, SensorType sensor,
           const std::vector<Rigid3d>& poses, const std::vector<size_t>& frame_indices,
           const std::vector<size_t>& black, bool recover_in_local_map = true,
           bool run_mapper = true, int max_extrapolated_frames = 15,
-          const AfterMapping& after_mapping = {}) {
+          const AfterMapping& after_mapping = {}, double readout_ms = -1.0) {
   FrameBuilderOptions frame_options;
   frame_options.orb.num_features = 800;
+  frame_options.rolling_shutter_readout_ms = readout_ms;
   auto builder = FrameBuilder::Create(frame_options, scene.Calibration(sensor), sensor);
   EXPECT_TRUE(builder.ok()) << builder.status().ToString();
   OdometryTrackerOptions tracker_options;
@@ -50,7 +53,13 @@ RunResult Track(const testing::SyntheticScene& scene, SensorType sensor,
   std::shared_ptr<const LocalMapSnapshot> snapshot;
   RunResult run;
   for (const size_t k : frame_indices) {
-    Frame frame = scene.MakeFrame(k, 0.1 * static_cast<double>(k), poses[k], sensor);
+    // The camera's rate towards the next pose (what a rolling shutter sees within a frame).
+    Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();
+    if (k + 1 < poses.size()) {
+      angular_velocity = LogSO3((poses[k + 1].Inverse() * poses[k]).rotation) / kFrameTimeS;
+    }
+    Frame frame = scene.MakeFrame(k, kFrameTimeS * static_cast<double>(k), poses[k], sensor,
+                                  angular_velocity);
     if (std::find(black.begin(), black.end(), k) != black.end()) {
       frame.left.setTo(0);
       if (!frame.right.empty()) frame.right.setTo(0);
@@ -111,6 +120,47 @@ TEST_F(OdometryTest, TracksSyntheticRgbdSequenceAccurately) {
   }
   const double ate = std::sqrt(sum_sq / poses.size());
   EXPECT_LT(ate, 0.01) << "ATE RMSE over a 0.65 m path";
+}
+
+// A rolling-shutter camera turning at 0.2 rad/s, rows read in 100 ms (at the test's 10 Hz; like
+// 0.6 rad/s and a 33 ms readout at 30 Hz): up to 5 px between the image's top and bottom. With
+// the readout known, tracking places the keypoints at the principal row's time and estimates
+// the rate with the pose; without it the poses take the distortion (measured: ATE 0.005 against
+// 0.09 m, worst rotation 0.2 against 2.2 degrees).
+TEST(OdometryRollingShutterTest, CompensationKeepsTheTurningCameraAccurate) {
+  testing::SyntheticCamera camera;
+  camera.rolling_shutter_readout_s = 0.1;
+  const testing::SyntheticScene scene(camera);
+  // The camera stands still for 4 frames (the first map sees an undistorted image), then turns.
+  std::vector<Rigid3d> poses(4, Rigid3d::Identity());
+  for (const Rigid3d& pose : testing::SmoothTrajectory(24, 0.01, 0.02)) poses.push_back(pose);
+  auto ate = [&](const RunResult& run) {
+    double sum_sq = 0;
+    for (size_t k = 0; k < poses.size(); ++k) {
+      const double e = TranslationError(run.outcomes[k], poses[k]);
+      sum_sq += e * e;
+    }
+    return std::sqrt(sum_sq / poses.size());
+  };
+  auto max_rotation_error = [&](const RunResult& run) {
+    double worst = 0;
+    for (size_t k = 0; k < poses.size(); ++k) {
+      worst = std::max(worst, RotationErrorDeg(run.outcomes[k], poses[k]));
+    }
+    return worst;
+  };
+  const RunResult compensated =
+      Track(scene, SensorType::kRgbd, poses, Range(0, poses.size()), {});
+  const RunResult ignored = Track(scene, SensorType::kRgbd, poses, Range(0, poses.size()), {},
+                                  true, true, 15, {}, /*readout_ms=*/0.0);
+  ASSERT_EQ(compensated.outcomes.size(), poses.size());
+  ASSERT_EQ(ignored.outcomes.size(), poses.size());
+  EXPECT_EQ(compensated.losses, 0);
+  EXPECT_LT(ate(compensated), 0.01) << "ATE RMSE over a 0.26 m path";
+  EXPECT_LT(max_rotation_error(compensated), 0.5);
+  // The distortion is real: ignoring it costs more than three times the error.
+  EXPECT_GT(ate(ignored), 3 * ate(compensated));
+  EXPECT_GT(max_rotation_error(ignored), 2 * max_rotation_error(compensated));
 }
 
 // The local BA leaves out points seen by one keyframe of its window (they constrain no pose) and

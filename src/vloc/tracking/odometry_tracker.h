@@ -106,6 +106,7 @@ class OdometryTracker {
   std::vector<TrackedPoint> last_points_;
   Rigid3d last_good_cam_from_odom_;
   Rigid3d velocity_;  // cam_k_from_cam_{k-1}
+  double velocity_dt_s_ = 0.0;  // t_k - t_{k-1} of velocity_
   bool velocity_known_ = false;  // false right after a new map or a recovery
   uint64_t map_epoch_ = 0;
   int64_t next_keyframe_id_ = 0;

@@ -46,12 +46,17 @@ SyntheticScene::SyntheticScene(const SyntheticCamera& camera, unsigned seed) : c
                      MakeTexture(size, rng)});
 }
 
-void SyntheticScene::Render(const Rigid3d& world_from_cam, cv::Mat* gray, cv::Mat* depth) const {
+void SyntheticScene::Render(const Rigid3d& world_from_cam, cv::Mat* gray, cv::Mat* depth,
+                            const Eigen::Vector3d& angular_velocity) const {
   gray->create(camera_.height, camera_.width, CV_8UC1);
   depth->create(camera_.height, camera_.width, CV_32FC1);
-  const Eigen::Matrix3d rotation = world_from_cam.rotation.toRotationMatrix();
   const Eigen::Vector3d centre = world_from_cam.translation;
   for (int v = 0; v < camera_.height; ++v) {
+    // cam(t + tau) = Exp(w tau) * cam(t): world_from_cam(t + tau) = world_from_cam * Exp(-w tau)
+    // (a rotation about the centre).
+    const double tau = (v - camera_.cy) * camera_.rolling_shutter_readout_s / camera_.height;
+    const Eigen::Matrix3d rotation =
+        (world_from_cam.rotation * ExpSO3(-tau * angular_velocity)).toRotationMatrix();
     uchar* grow = gray->ptr<uchar>(v);
     float* drow = depth->ptr<float>(v);
     for (int u = 0; u < camera_.width; ++u) {
@@ -99,18 +104,18 @@ void SyntheticScene::Render(const Rigid3d& world_from_cam, cv::Mat* gray, cv::Ma
 }
 
 Frame SyntheticScene::MakeFrame(size_t index, double timestamp_s, const Rigid3d& world_from_cam,
-                                SensorType sensor) const {
+                                SensorType sensor, const Eigen::Vector3d& angular_velocity) const {
   Frame frame;
   frame.index = index;
   frame.timestamp_s = timestamp_s;
   cv::Mat depth;
-  Render(world_from_cam, &frame.left, &depth);
+  Render(world_from_cam, &frame.left, &depth, angular_velocity);
   if (sensor == SensorType::kStereo) {
     const Rigid3d world_from_right =
         world_from_cam * Rigid3d(Eigen::Quaterniond::Identity(),
                                  Eigen::Vector3d(camera_.baseline_m, 0, 0));
     cv::Mat right_depth;
-    Render(world_from_right, &frame.right, &right_depth);
+    Render(world_from_right, &frame.right, &right_depth, angular_velocity);
   } else {
     frame.depth = depth;
   }
@@ -127,6 +132,7 @@ SequenceCalibration SyntheticScene::Calibration(SensorType sensor) const {
   } else {
     calibration.depth_scale = 5000.0;
   }
+  calibration.rolling_shutter_readout_s = camera_.rolling_shutter_readout_s;
   return calibration;
 }
 

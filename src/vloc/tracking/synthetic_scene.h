@@ -23,18 +23,24 @@ struct SyntheticCamera {
   int height = 480;
   double fx = 500, fy = 500, cx = 319.5, cy = 239.5;
   double baseline_m = 0.1;  // stereo
+  // > 0: a rolling shutter, rows top to bottom; the pose of a frame is that of row cy.
+  double rolling_shutter_readout_s = 0.0;
 };
 
 class SyntheticScene {
  public:
   explicit SyntheticScene(const SyntheticCamera& camera, unsigned seed = 7);
 
-  // Gray image and depth (metres, 0 where no plane is hit) seen from world_from_cam.
-  void Render(const Rigid3d& world_from_cam, cv::Mat* gray, cv::Mat* depth) const;
+  // Gray image and depth (metres, 0 where no plane is hit) seen from world_from_cam. With a
+  // rolling shutter each row is seen by the camera turned on at `angular_velocity` (rad/s, camera
+  // frame) for that row's time; the depth image is read with the same rows.
+  void Render(const Rigid3d& world_from_cam, cv::Mat* gray, cv::Mat* depth,
+              const Eigen::Vector3d& angular_velocity = Eigen::Vector3d::Zero()) const;
 
   // A frame of the given sensor (kStereo or kRgbd).
   Frame MakeFrame(size_t index, double timestamp_s, const Rigid3d& world_from_cam,
-                  SensorType sensor) const;
+                  SensorType sensor,
+                  const Eigen::Vector3d& angular_velocity = Eigen::Vector3d::Zero()) const;
 
   SequenceCalibration Calibration(SensorType sensor) const;
   const SyntheticCamera& camera() const { return camera_; }

@@ -20,6 +20,15 @@ optim::PixelObservation TrackingFrame::Observation(size_t i) const {
   return observation;
 }
 
+optim::PixelObservation TrackingFrame::DetectedObservation(size_t i) const {
+  optim::PixelObservation observation = Observation(i);
+  const cv::Point2f& detected = detected_pixels[i];
+  // The disparity u - u_right stays that of the depth.
+  if (observation.is_stereo()) observation.right_u += detected.x - observation.pixel.x();
+  observation.pixel = Eigen::Vector2d(detected.x, detected.y);
+  return observation;
+}
+
 Eigen::Vector3d TrackingFrame::PointInCam(size_t i,
                                           const optim::PinholeIntrinsics& intrinsics) const {
   const Keypoint& kp = features.keypoints[i];
@@ -39,6 +48,9 @@ Status FrameBuilderOptions::Validate() const {
     return InvalidArgument("frame: need 0 < min_depth_m < max_depth_m");
   }
   if (!(grid_cell_px > 0.0F)) return InvalidArgument("frame: grid_cell_px must be > 0");
+  if (!(rolling_shutter_readout_ms < 1000.0)) {
+    return InvalidArgument("frame: rolling_shutter_readout_ms must be < 1000 (< 0: calibration)");
+  }
   return Status::Ok();
 }
 
@@ -79,6 +91,9 @@ Result<FrameBuilder> FrameBuilder::Create(const FrameBuilderOptions& options,
     camera.intrinsics.baseline_m = options.rgbd_virtual_baseline_m;
   }
   camera.close_depth_m = options.close_depth_baselines * camera.intrinsics.baseline_m;
+  camera.rolling_shutter_readout_s = options.rolling_shutter_readout_ms >= 0.0
+                                         ? options.rolling_shutter_readout_ms / 1000.0
+                                         : calibration.rolling_shutter_readout_s;
   VLOC_ASSIGN_OR_RETURN(OrbExtractor left, OrbExtractor::Create(options.orb));
   OrbExtractorOptions right_options = options.orb;
   if (options.right_num_features > 0) right_options.num_features = options.right_num_features;
@@ -170,6 +185,41 @@ Result<TrackingFrame> FrameBuilder::Build(const Frame& frame, FrameTimings* timi
   }
   if (timings != nullptr) *timings = local_timings;
   return out;
+}
+
+double RowTime(const TrackingCamera& camera, double y) {
+  return (y - camera.intrinsics.cy) * camera.rolling_shutter_readout_s / camera.height;
+}
+
+void CompensateRollingShutter(const TrackingCamera& camera,
+                              const Eigen::Vector3d& angular_velocity, TrackingFrame* frame) {
+  if (!(camera.rolling_shutter_readout_s > 0.0) || frame->size() == 0) return;
+  const optim::PinholeIntrinsics& k = camera.intrinsics;
+  const double bf = k.fx * k.baseline_m;
+  frame->angular_velocity = angular_velocity;
+  if (frame->detected_pixels.size() != frame->size()) {
+    frame->detected_pixels.resize(frame->size());
+    for (size_t i = 0; i < frame->size(); ++i) {
+      frame->detected_pixels[i] = {frame->features.keypoints[i].x, frame->features.keypoints[i].y};
+    }
+  }
+  for (size_t i = 0; i < frame->size(); ++i) {
+    Keypoint& kp = frame->features.keypoints[i];
+    const cv::Point2f& detected = frame->detected_pixels[i];
+    const double tau = RowTime(camera, detected.y);
+    // The ray seen at time t + tau, in the camera at t.
+    const Eigen::Vector3d ray =
+        ExpSO3(-tau * angular_velocity) *
+        Eigen::Vector3d((detected.x - k.cx) / k.fx, (detected.y - k.cy) / k.fy, 1.0);
+    if (!(ray.z() > 1e-6)) continue;
+    kp.x = static_cast<float>(k.fx * ray.x() / ray.z() + k.cx);
+    kp.y = static_cast<float>(k.fy * ray.y() / ray.z() + k.cy);
+    if (frame->has_depth(i)) frame->right_u[i] = static_cast<float>(kp.x - bf / frame->depth_m[i]);
+  }
+  if (frame->grid != nullptr) {
+    frame->grid = std::make_shared<const KeypointGrid>(frame->features.keypoints,
+                                                       frame->grid->cell_size_px());
+  }
 }
 
 }  // namespace vloc::tracking

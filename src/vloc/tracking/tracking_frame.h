@@ -34,6 +34,9 @@ struct TrackingCamera {
   SensorType sensor = SensorType::kRgbd;
   // Keypoints nearer than this (ORB-SLAM: 40 baselines) have a reliable depth ("close").
   double close_depth_m = 3.2;
+  // Rolling shutter: seconds from the first image row to the last (0: global shutter). A frame's
+  // pose is that of the row through the principal point.
+  double rolling_shutter_readout_s = 0.0;
 };
 
 struct TrackingFrame {
@@ -49,14 +52,34 @@ struct TrackingFrame {
   Rigid3d cam_from_odom;
   std::vector<PointId> point_ids;  // per keypoint: the local map point matched to it, or invalid
   int num_tracked = 0;             // inlier associations after the last pose optimisation
+  // Rolling shutter: the keypoint positions as detected, kept once CompensateRollingShutter has
+  // moved the keypoints, and the angular velocity (rad/s, camera frame) they were moved with:
+  // the prediction before tracking, the estimate after.
+  std::vector<cv::Point2f> detected_pixels;
+  Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();
 
   size_t size() const { return features.size(); }
   bool has_depth(size_t i) const { return depth_m[i] > 0.0F; }
   // Observation of keypoint i: stereo when it has a depth.
   optim::PixelObservation Observation(size_t i) const;
+  // The same at the detected position (precondition: detected_pixels filled).
+  optim::PixelObservation DetectedObservation(size_t i) const;
   // Back-projection of keypoint i with its depth, in the camera frame (precondition: has_depth).
   Eigen::Vector3d PointInCam(size_t i, const optim::PinholeIntrinsics& intrinsics) const;
 };
+
+// Rolling-shutter compensation for a rotating camera (rotation only: a hand-held or vehicle camera
+// turns far more within a readout than it moves). Row v is exposed tau = (v - cy) / height *
+// readout after the principal-point row; with the camera turning at `angular_velocity` (rad/s,
+// in the camera frame: cam(t + tau) = Exp(angular_velocity * tau) * cam(t)), each keypoint is
+// moved to where the frame's pose at the principal-point row would have seen it, its right
+// coordinate follows (depth kept) and the grid is rebuilt. It always starts from the detected
+// positions, so it may be called again with a better angular velocity. No-op for a global
+// shutter.
+void CompensateRollingShutter(const TrackingCamera& camera,
+                              const Eigen::Vector3d& angular_velocity, TrackingFrame* frame);
+// Seconds after the principal-point row at which image row y was exposed.
+double RowTime(const TrackingCamera& camera, double y);
 
 struct FrameTimings {
   double extraction_ms = 0.0;
@@ -71,6 +94,9 @@ struct FrameBuilderOptions {
   double close_depth_baselines = 40.0;    // close_depth_m = this * baseline
   double min_depth_m = 0.1;               // RGB-D depths outside [min, max] are ignored
   double max_depth_m = 10.0;
+  // Rolling-shutter readout of the colour / left camera in milliseconds; < 0: the sequence
+  // calibration's (TUM fr1: 20 ms, others 0).
+  double rolling_shutter_readout_ms = -1.0;
   float grid_cell_px = 16.0F;
   bool parallel_stereo_extraction = true;  // right image's ORB on a second thread
   Status Validate() const;
