@@ -230,8 +230,10 @@ optim::PoseRefinementResult FrameTracker::Optimise(const TrackingFrame& frame,
                                                    const Matches& matches, const Rigid3d& initial,
                                                    double* elapsed_ms, bool intermediate) const {
   Stopwatch watch;
-  // Rolling shutter: each keypoint where it was detected, at its row's time.
-  const bool rolling = !frame.detected_pixels.empty();
+  // Rolling shutter: each keypoint where it was detected, at its row's time, and the rotation
+  // rate estimated with the pose. An intermediate pose (it only guides the local-map search)
+  // takes the keypoints as placed with the predicted rate, which costs a third less.
+  const bool rolling = !frame.detected_pixels.empty() && !intermediate;
   std::vector<optim::PoseCorrespondence> correspondences(matches.keypoint.size());
   for (size_t k = 0; k < matches.keypoint.size(); ++k) {
     const int kp = matches.keypoint[k];
