@@ -25,6 +25,46 @@ Status PoseRefinementOptions::Validate() const {
 
 namespace {
 
+// Whitened reprojection residual (u, v[, u_right]) of point p in the camera and its Jacobian with
+// respect to p; false when p is not in front of the camera.
+template <int kResiduals>
+bool ProjectPoint(const PinholeIntrinsics& k, const PixelObservation& observation,
+                  const Eigen::Vector3d& p, double* residuals,
+                  Eigen::Matrix<double, kResiduals, 3>* d_point) {
+  if (!(p.z() > 1e-9)) return false;
+  const double s = 1.0 / observation.sigma_px;
+  const double inv_z = 1.0 / p.z();
+  const double u = k.fx * p.x() * inv_z + k.cx;
+  residuals[0] = s * (u - observation.pixel.x());
+  residuals[1] = s * (k.fy * p.y() * inv_z + k.cy - observation.pixel.y());
+  if (kResiduals == 3) {
+    residuals[kResiduals - 1] = s * (u - k.fx * k.baseline_m * inv_z - observation.right_u);
+  }
+  if (d_point == nullptr) return true;
+  d_point->setZero();
+  const double inv_z2 = inv_z * inv_z;
+  (*d_point)(0, 0) = s * k.fx * inv_z;
+  (*d_point)(0, 2) = -s * k.fx * p.x() * inv_z2;
+  (*d_point)(1, 1) = s * k.fy * inv_z;
+  (*d_point)(1, 2) = -s * k.fy * p.y() * inv_z2;
+  if (kResiduals == 3) {
+    (*d_point)(kResiduals - 1, 0) = s * k.fx * inv_z;
+    (*d_point)(kResiduals - 1, 2) = s * k.fx * (k.baseline_m - p.x()) * inv_z2;
+  }
+  return true;
+}
+
+// d residual / d delta of the pose block (pose_parameters.h) from d residual / d p_c, for
+// p_c = pose * point: d p_c / d delta = [I, -[p_c]x] (left perturbation); column 7 is zero.
+template <int kResiduals>
+void WritePoseJacobian(const Eigen::Matrix<double, kResiduals, 3>& d_pc,
+                       const Eigen::Vector3d& pc, double* jacobian) {
+  Eigen::Map<Eigen::Matrix<double, kResiduals, kPoseSize, Eigen::RowMajor>> j(jacobian);
+  j.template leftCols<3>() = d_pc;
+  j.template middleCols<3>(3) = -d_pc * Skew(pc);
+  j.col(6).setZero();
+}
+
 // Reprojection of a fixed point under the pose block (paper eq. 1-2), with the number of
 // residuals (2 mono, 3 stereo) fixed at compile time. Same residual and Jacobian as
 // PoseReprojectionCost, without its heap allocation per correspondence: the costs of one
@@ -42,34 +82,13 @@ class FixedPointCost final : public ceres::SizedCostFunction<kResiduals, kPoseSi
     const Eigen::Map<const Eigen::Quaterniond> rotation(x);
     const Eigen::Map<const Eigen::Vector3d> translation(x + 4);
     const Eigen::Vector3d p = rotation * point_in_world_ + translation;
-    if (!(p.z() > 1e-9)) return false;
-    const PinholeIntrinsics& k = intrinsics_;
-    const double w = 1.0 / observation_.sigma_px;
-    const double inv_z = 1.0 / p.z();
-    const double u = k.fx * p.x() * inv_z + k.cx;
-    residuals[0] = w * (u - observation_.pixel.x());
-    residuals[1] = w * (k.fy * p.y() * inv_z + k.cy - observation_.pixel.y());
-    if (kResiduals == 3) {
-      residuals[kResiduals - 1] = w * (u - k.fx * k.baseline_m * inv_z - observation_.right_u);
-    }
-    if (jacobians == nullptr || jacobians[0] == nullptr) return true;
-    // d residual / d point_in_cam (rows u, v[, u_right]) times d point_in_cam / d delta =
-    // [I, -skew(p)] for the left perturbation (pose_parameters.h); column 7 is zero.
+    const bool jacobian = jacobians != nullptr && jacobians[0] != nullptr;
     Eigen::Matrix<double, kResiduals, 3> d_point;
-    d_point.setZero();
-    const double inv_z2 = inv_z * inv_z;
-    d_point(0, 0) = w * k.fx * inv_z;
-    d_point(0, 2) = -w * k.fx * p.x() * inv_z2;
-    d_point(1, 1) = w * k.fy * inv_z;
-    d_point(1, 2) = -w * k.fy * p.y() * inv_z2;
-    if (kResiduals == 3) {
-      d_point(kResiduals - 1, 0) = w * k.fx * inv_z;
-      d_point(kResiduals - 1, 2) = w * k.fx * (k.baseline_m - p.x()) * inv_z2;
+    if (!ProjectPoint<kResiduals>(intrinsics_, observation_, p, residuals,
+                                  jacobian ? &d_point : nullptr)) {
+      return false;
     }
-    Eigen::Map<Eigen::Matrix<double, kResiduals, kPoseSize, Eigen::RowMajor>> j(jacobians[0]);
-    j.template leftCols<3>() = d_point;
-    j.template middleCols<3>(3) = -d_point * Skew(p);
-    j.col(6).setZero();
+    if (jacobian) WritePoseJacobian<kResiduals>(d_point, p, jacobians[0]);
     return true;
   }
 
@@ -98,38 +117,19 @@ class RollingShutterPointCost final : public ceres::SizedCostFunction<kResiduals
     const Eigen::Map<const Eigen::Vector3d> w(parameters[1]);
     const Eigen::Vector3d pc = rotation * point_in_world_ + translation;
     const Eigen::Vector3d p = pc + tau_ * w.cross(pc);
-    if (!(p.z() > 1e-9)) return false;
-    const PinholeIntrinsics& k = intrinsics_;
-    const double s = 1.0 / observation_.sigma_px;
-    const double inv_z = 1.0 / p.z();
-    const double u = k.fx * p.x() * inv_z + k.cx;
-    residuals[0] = s * (u - observation_.pixel.x());
-    residuals[1] = s * (k.fy * p.y() * inv_z + k.cy - observation_.pixel.y());
-    if (kResiduals == 3) {
-      residuals[kResiduals - 1] = s * (u - k.fx * k.baseline_m * inv_z - observation_.right_u);
+    Eigen::Matrix<double, kResiduals, 3> d_point;
+    if (!ProjectPoint<kResiduals>(intrinsics_, observation_, p, residuals,
+                                  jacobians != nullptr ? &d_point : nullptr)) {
+      return false;
     }
     if (jacobians == nullptr) return true;
-    Eigen::Matrix<double, kResiduals, 3> d_point;
-    d_point.setZero();
-    const double inv_z2 = inv_z * inv_z;
-    d_point(0, 0) = s * k.fx * inv_z;
-    d_point(0, 2) = -s * k.fx * p.x() * inv_z2;
-    d_point(1, 1) = s * k.fy * inv_z;
-    d_point(1, 2) = -s * k.fy * p.y() * inv_z2;
-    if (kResiduals == 3) {
-      d_point(kResiduals - 1, 0) = s * k.fx * inv_z;
-      d_point(kResiduals - 1, 2) = s * k.fx * (k.baseline_m - p.x()) * inv_z2;
-    }
     if (jacobians[0] != nullptr) {
-      // dp/dp_c = I + tau [w]x; dp_c/d delta = [I, -[p_c]x] (left perturbation).
-      const Eigen::Matrix<double, kResiduals, 3> d_pc =
-          d_point * (Eigen::Matrix3d::Identity() + tau_ * Skew(w));
-      Eigen::Map<Eigen::Matrix<double, kResiduals, kPoseSize, Eigen::RowMajor>> j(jacobians[0]);
-      j.template leftCols<3>() = d_pc;
-      j.template middleCols<3>(3) = -d_pc * Skew(pc);
-      j.col(6).setZero();
+      // d p / d p_c = I + tau [w]x.
+      WritePoseJacobian<kResiduals>(d_point * (Eigen::Matrix3d::Identity() + tau_ * Skew(w)), pc,
+                                    jacobians[0]);
     }
     if (jacobians[1] != nullptr) {
+      // d p / d w = -tau [p_c]x.
       Eigen::Map<Eigen::Matrix<double, kResiduals, 3, Eigen::RowMajor>> j(jacobians[1]);
       j = -tau_ * d_point * Skew(pc);
     }
