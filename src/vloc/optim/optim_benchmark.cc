@@ -1,5 +1,6 @@
-// Benchmarks of the per-frame pose refinement (the tracker runs it twice a frame) and of a
-// local bundle adjustment window.
+// Benchmarks of the per-frame pose refinement (the tracker runs it twice a frame; with a rolling
+// shutter the final solve also estimates the angular velocity) and of a local bundle adjustment
+// window.
 
 #include <benchmark/benchmark.h>
 
@@ -10,10 +11,13 @@
 namespace vloc::optim {
 namespace {
 
+// Args: correspondences; 1 for the rolling-shutter model (angular velocity estimated too, rows
+// read in 20 ms), 0 for a global shutter.
 void BM_RefinePose(benchmark::State& state) {
   std::mt19937 rng(1);
   const PinholeIntrinsics k = test::TestIntrinsics();
   const Rigid3d cam_from_world = test::Perturb(Rigid3d::Identity(), 0.5, 0.1, rng);
+  const bool rolling = state.range(1) != 0;
   std::vector<PoseCorrespondence> correspondences;
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   for (const Eigen::Vector3d& point_in_cam :
@@ -22,14 +26,22 @@ void BM_RefinePose(benchmark::State& state) {
     c.point_in_world = cam_from_world.Inverse() * point_in_cam;
     c.observation = test::Observe(k, point_in_cam, 1.0, /*stereo=*/true, rng);
     if (unit(rng) < 0.2) c.observation.pixel += Eigen::Vector2d(30, -20);
+    if (rolling) c.row_time_s = (c.observation.pixel.y() - k.cy) * 0.020 / 480.0;
     correspondences.push_back(c);
   }
   const Rigid3d initial = test::Perturb(cam_from_world, 0.05, 0.02, rng);
+  const AngularVelocityPrior prior{Eigen::Vector3d(0.1, -0.2, 0.05), 0.2};
   for (auto _ : state) {
-    benchmark::DoNotOptimize(RefinePose(k, correspondences, initial));
+    benchmark::DoNotOptimize(RefinePose(k, correspondences, initial, PoseRefinementOptions(),
+                                        rolling ? &prior : nullptr));
   }
 }
-BENCHMARK(BM_RefinePose)->Arg(150)->Arg(400)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RefinePose)
+    ->Args({150, 0})
+    ->Args({150, 1})
+    ->Args({400, 0})
+    ->Args({400, 1})
+    ->Unit(benchmark::kMillisecond);
 
 // A local window as the odometry's mapper builds it: 10 free and 10 fixed keyframes 0.2 m apart,
 // 2000 points each seen by 4 keyframes, stereo observations with 10 % outliers.
