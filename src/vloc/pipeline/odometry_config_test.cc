@@ -4,6 +4,7 @@
 
 #include <cstdlib>
 #include <string>
+#include <utility>
 
 #include "vloc/testing/test_data.h"
 
@@ -70,6 +71,20 @@ TEST(OdometryConfigTest, UnknownKeyBadValueAndRangeAreOneLineErrors) {
   EXPECT_EQ(range.code(), StatusCode::kInvalidArgument);
   EXPECT_NE(range.message().find("odom.yaml"), std::string::npos) << range.message();
   EXPECT_EQ(range.message().find('\n'), std::string::npos);
+
+  // The rolling-shutter keys: a readout of a second or more, a prior of zero width.
+  const std::pair<const char*, const char*> rolling[] = {
+      {"frame: {rolling_shutter_readout_ms: 1500}\n", "rolling_shutter_readout_ms"},
+      {"tracker: {angular_velocity_sigma_rad_s: 0}\n", "angular_velocity_sigma_rad_s"}};
+  for (const auto& [text, key] : rolling) {
+    options = OdometryOptions::ForSensor(SensorType::kRgbd);
+    const Status status = ReadText(text, &options);
+    ASSERT_FALSE(status.ok()) << text;
+    EXPECT_EQ(status.code(), StatusCode::kInvalidArgument) << text;
+    EXPECT_NE(status.message().find("odom.yaml"), std::string::npos) << status.message();
+    EXPECT_NE(status.message().find(key), std::string::npos) << status.message();
+    EXPECT_EQ(status.message().find('\n'), std::string::npos);
+  }
 }
 
 TEST(OdometryConfigTest, MissingFileIsAnError) {

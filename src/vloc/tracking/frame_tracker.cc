@@ -23,6 +23,9 @@ Status FrameTrackerOptions::Validate() const {
                            "last_frame_min_candidates >= 0");
   }
   if (intermediate_rounds < 1) return InvalidArgument("tracker: intermediate_rounds must be >= 1");
+  if (!(angular_velocity_sigma_rad_s > 0.0) || !std::isfinite(angular_velocity_sigma_rad_s)) {
+    return InvalidArgument("tracker: angular_velocity_sigma_rad_s must be > 0");
+  }
   if (scale_levels < 1 || !(scale_factor >= 1.0F)) {
     return InvalidArgument("tracker: need scale_levels >= 1 and scale_factor >= 1");
   }
