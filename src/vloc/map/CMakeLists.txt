@@ -2,13 +2,13 @@
 find_package(ZLIB REQUIRED)
 
 vloc_add_library(map
-  SOURCES prior_map.cc map_io.cc map_index.cc synthetic_map.cc
+  SOURCES global_descriptor.cc prior_map.cc map_io.cc map_index.cc synthetic_map.cc
   PUBLIC_DEPS vloc::features vloc::camera vloc::geometry vloc::util opencv_core Eigen3::Eigen
   PRIVATE_DEPS ZLIB::ZLIB)
 
 vloc_add_test(NAME vloc_map_test
-  SOURCES map_io_test.cc map_index_test.cc
-  DEPS vloc::map vloc::testing)
+  SOURCES global_descriptor_test.cc map_io_test.cc map_index_test.cc
+  DEPS vloc::map vloc::testing ZLIB::ZLIB)
 
 vloc_add_benchmark(NAME vloc_map_benchmark
   SOURCES map_benchmark.cc

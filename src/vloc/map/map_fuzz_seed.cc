@@ -1,5 +1,5 @@
 // vloc_map_fuzz_seed OUT_DIR: writes small valid maps (float16 and float32 descriptors, learned
-// and binary features) into OUT_DIR as the seed corpus of vloc_map_io_fuzzer, so that the fuzzer
+// and binary features, with and without a VLAD global descriptor model) into OUT_DIR as the seed corpus of vloc_map_io_fuzzer, so that the fuzzer
 // starts from files that pass the header and section checks and reaches the section parsers.
 
 #include <cstdio>
@@ -16,13 +16,15 @@ int main(int argc, char** argv) {
   }
   const std::string dir = argv[1];
   int written = 0;
-  for (int variant = 0; variant < 4; ++variant) {
+  for (int variant = 0; variant < 6; ++variant) {
     vloc::SyntheticMapOptions options;
     options.num_keyframes = 2 + variant;
     options.points_per_keyframe = 3 + variant;
     options.keypoints_per_keyframe = 8;
     options.descriptor_dim = variant < 2 ? 8 : 16;
     options.global_descriptor_dim = 4;
+    // Variants 4 and 5 carry the global descriptor model section (GDSC, format 1.1).
+    if (variant >= 4) options.global_descriptor_clusters = 3;
     options.seed = static_cast<unsigned>(variant + 1);
     vloc::MapWriteOptions write;
     write.float16_descriptors = variant % 2 == 0;

@@ -4,6 +4,8 @@
 
 #include <array>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include "vloc/map/internal/byte_io.h"
 #include "vloc/util/file.h"
@@ -31,6 +33,9 @@ constexpr uint32_t kKeyframes = Tag("KFRM");
 constexpr uint32_t kPoints = Tag("PNTS");
 constexpr uint32_t kObservations = Tag("OBSV");
 constexpr uint32_t kDescriptors = Tag("DESC");
+constexpr uint32_t kGlobalModel = Tag("GDSC");
+constexpr uint8_t kGlobalModelLayout = 1;
+constexpr size_t kGlobalModelHeaderBytes = 1 + 1 + 4 + 4 + 4;
 
 enum class Storage : uint8_t { kFloat32 = 0, kFloat16 = 1, kBytes = 2 };
 
@@ -129,10 +134,32 @@ std::string DescriptorSection(const PriorMap& map, Storage storage) {
                      stored.total() * stored.elemSize());
 }
 
+void PutHalves(ByteWriter& w, const float* values, Eigen::Index count) {
+  for (Eigen::Index i = 0; i < count; ++i) w.Put(ToHalf(values[i]));
+}
+
+std::string GlobalModelSection(const GlobalDescriptorModel& model) {
+  ByteWriter w;
+  w.Put(kGlobalModelLayout);
+  w.Put(static_cast<uint8_t>(model.descriptor_type == DescriptorType::kFloat ? 0 : 1));
+  w.Put(static_cast<uint32_t>(model.clusters()));
+  w.Put(static_cast<uint32_t>(model.input_dim()));
+  w.Put(static_cast<uint32_t>(model.has_pca() ? model.pca_projection.rows() : 0));
+  PutHalves(w, model.centroids.data(), model.centroids.size());
+  if (model.has_pca()) {
+    PutHalves(w, model.pca_mean.data(), model.pca_mean.size());
+    PutHalves(w, model.pca_projection.data(), model.pca_projection.size());
+    for (Eigen::Index i = 0; i < model.pca_whitening.size(); ++i) w.Put(model.pca_whitening[i]);
+  }
+  return w.bytes();
+}
+
 // ---- reading ----
 
 struct Sections {
   std::string meta, keyframes, points, observations, descriptors;
+  std::string global_model;  // optional (format 1.1)
+  bool has_global_model = false;
 };
 
 Status Corrupt(const std::string& name, const std::string& what) {
@@ -162,10 +189,13 @@ Result<Sections> SplitSections(const std::string& bytes, const std::string& name
     return Corrupt(name, "header checksum");
   }
   Sections sections;
-  std::array<std::string*, 5> targets = {&sections.meta, &sections.keyframes, &sections.points,
-                                         &sections.observations, &sections.descriptors};
-  const std::array<uint32_t, 5> tags = {kMeta, kKeyframes, kPoints, kObservations, kDescriptors};
-  std::array<bool, 5> seen{};
+  // The first five are required; the global descriptor model is optional.
+  std::array<std::string*, 6> targets = {&sections.meta,         &sections.keyframes,
+                                         &sections.points,       &sections.observations,
+                                         &sections.descriptors,  &sections.global_model};
+  const std::array<uint32_t, 6> tags = {kMeta,         kKeyframes,   kPoints,
+                                        kObservations, kDescriptors, kGlobalModel};
+  std::array<bool, 6> seen{};
   for (uint32_t s = 0; s < count; ++s) {
     uint32_t tag = 0;
     uint64_t size = 0;
@@ -183,9 +213,10 @@ Result<Sections> SplitSections(const std::string& bytes, const std::string& name
     }
   }
   if (!r.at_end()) return Corrupt(name, "trailing bytes after the last section");
-  for (bool s : seen) {
-    if (!s) return Corrupt(name, "missing section");
+  for (size_t t = 0; t + 1 < seen.size(); ++t) {
+    if (!seen[t]) return Corrupt(name, "missing section");
   }
+  sections.has_global_model = seen.back();
   return sections;
 }
 
@@ -292,6 +323,53 @@ Status ReadKeyframes(const std::string& bytes, const std::string& name, uint32_t
   return Status::Ok();
 }
 
+Status ReadGlobalModel(const std::string& bytes, const std::string& name,
+                       GlobalDescriptorModel* model) {
+  ByteReader r(bytes.data(), bytes.size());
+  uint8_t layout = 0;
+  uint8_t type = 0;
+  uint32_t clusters = 0;
+  uint32_t input_dim = 0;
+  uint32_t pca_dims = 0;
+  if (!r.Get(&layout) || !r.Get(&type) || !r.Get(&clusters) || !r.Get(&input_dim) ||
+      !r.Get(&pca_dims)) {
+    return Corrupt(name, "global descriptor model header");
+  }
+  if (layout != kGlobalModelLayout || type > 1 || clusters == 0 || clusters > 4096 ||
+      input_dim == 0 || input_dim > 32768 || pca_dims > 4096 ||
+      static_cast<uint64_t>(clusters) * input_dim > (uint64_t{1} << 22)) {
+    return Corrupt(name, "global descriptor model shape");
+  }
+  const uint64_t vlad_dim = static_cast<uint64_t>(clusters) * input_dim;
+  uint64_t expected = kGlobalModelHeaderBytes + 2 * vlad_dim;
+  if (pca_dims > 0) expected += 2 * vlad_dim + 2 * vlad_dim * pca_dims + 4 * uint64_t{pca_dims};
+  if (bytes.size() != expected) return Corrupt(name, "global descriptor model size");
+  const auto get_halves = [&r](float* values, Eigen::Index count) {
+    for (Eigen::Index i = 0; i < count; ++i) {
+      uint16_t bits = 0;
+      (void)r.Get(&bits);
+      values[i] = FromHalf(bits);
+    }
+  };
+  model->descriptor_type = type == 0 ? DescriptorType::kFloat : DescriptorType::kBinary;
+  model->centroids.resize(clusters, input_dim);
+  get_halves(model->centroids.data(), model->centroids.size());
+  if (pca_dims > 0) {
+    const auto n = static_cast<Eigen::Index>(vlad_dim);
+    model->pca_mean.resize(n);
+    get_halves(model->pca_mean.data(), n);
+    model->pca_projection.resize(pca_dims, n);
+    get_halves(model->pca_projection.data(), model->pca_projection.size());
+    model->pca_whitening.resize(pca_dims);
+    for (Eigen::Index i = 0; i < model->pca_whitening.size(); ++i) {
+      (void)r.Get(&model->pca_whitening[i]);
+    }
+  }
+  const Status valid = model->Validate();
+  if (!valid.ok()) return Corrupt(name, valid.message());
+  return Status::Ok();
+}
+
 Status ReadPoints(const Sections& sections, const std::string& name, const Counts& counts,
                   PriorMap* map) {
   const MapMetadata& meta = map->metadata();
@@ -358,13 +436,16 @@ std::string SerializeMap(const PriorMap& map, const MapWriteOptions& options) {
       map.metadata().descriptor_type == DescriptorType::kBinary
           ? Storage::kBytes
           : (options.float16_descriptors ? Storage::kFloat16 : Storage::kFloat32);
-  const std::array<std::pair<uint32_t, std::string>, 5> sections = {{
+  std::vector<std::pair<uint32_t, std::string>> sections = {
       {kMeta, MetaSection(map, storage)},
       {kKeyframes, KeyframeSection(map)},
       {kPoints, PointSection(map)},
       {kObservations, ObservationSection(map)},
       {kDescriptors, DescriptorSection(map, storage)},
-  }};
+  };
+  if (!map.global_descriptor_model().empty()) {
+    sections.emplace_back(kGlobalModel, GlobalModelSection(map.global_descriptor_model()));
+  }
   ByteWriter w;
   w.PutBytes(kMagic, sizeof(kMagic));
   w.Put(kMapFormatMajor);
@@ -394,6 +475,11 @@ Result<PriorMap> DeserializeMap(const std::string& bytes, const std::string& nam
   }
   VLOC_RETURN_IF_ERROR(ReadKeyframes(sections.keyframes, name, counts.keyframes, &map));
   VLOC_RETURN_IF_ERROR(ReadPoints(sections, name, counts, &map));
+  if (sections.has_global_model) {
+    GlobalDescriptorModel model;
+    VLOC_RETURN_IF_ERROR(ReadGlobalModel(sections.global_model, name, &model));
+    map.SetGlobalDescriptorModel(std::move(model));
+  }
   const Status linked = map.LinkObservations();
   if (!linked.ok()) return Corrupt(name, linked.message());
   const Status valid = map.Validate();

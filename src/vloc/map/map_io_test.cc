@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <zlib.h>
+
+#include <cstring>
 #include <random>
 
 #include "vloc/map/synthetic_map.h"
@@ -85,7 +88,9 @@ TEST(MapIo, RejectsOtherMajorVersion) {
   const auto loaded = DeserializeMap(bytes, "future.vmap");
   ASSERT_FALSE(loaded.ok());
   EXPECT_EQ(loaded.status().code(), StatusCode::kDataLoss);
-  EXPECT_NE(loaded.status().message().find("version 2.0 is not supported"), std::string::npos)
+  EXPECT_NE(loaded.status().message().find("version 2." + std::to_string(kMapFormatMinor) +
+                                            " is not supported"),
+            std::string::npos)
       << loaded.status().message();
 }
 
@@ -148,6 +153,121 @@ TEST(MapIo, CorruptPayloadsPastTheChecksumsAreHandled) {
     EXPECT_EQ(loaded.status().message().find('\n'), std::string::npos);
   }
   EXPECT_GT(rejected, 100);  // the parsers themselves catch broken counts, ids and sizes
+}
+
+// Offset of a section's payload in a serialised map (0 when absent), its size, and the offset of
+// its CRC.
+struct SectionSpan {
+  size_t payload = 0, size = 0, crc = 0;
+};
+SectionSpan FindSection(const std::string& bytes, const char (&tag)[5]) {
+  size_t at = 20;  // magic, versions, count, header CRC
+  while (at + 16 <= bytes.size()) {
+    uint64_t size = 0;
+    std::memcpy(&size, bytes.data() + at + 4, 8);
+    if (std::memcmp(bytes.data() + at, tag, 4) == 0) return {at + 16, size, at + 12};
+    at += 16 + size;
+  }
+  return {};
+}
+uint32_t Crc(const char* data, size_t size) {
+  return static_cast<uint32_t>(crc32(0L, reinterpret_cast<const Bytef*>(data), static_cast<uInt>(size)));
+}
+void FixCrc(std::string* bytes, const SectionSpan& span) {
+  const uint32_t crc = Crc(bytes->data() + span.payload, span.size);
+  std::memcpy(&(*bytes)[span.crc], &crc, 4);
+}
+
+PriorMap MapWithModel() {
+  SyntheticMapOptions options;
+  options.num_keyframes = 10;
+  options.descriptor_dim = 16;
+  options.global_descriptor_dim = 6;
+  options.global_descriptor_clusters = 4;
+  return MakeSyntheticMap(options);
+}
+
+TEST(MapIo, RoundTripOfTheGlobalDescriptorModel) {
+  const PriorMap map = MapWithModel();
+  const GlobalDescriptorModel& model = map.global_descriptor_model();
+  ASSERT_FALSE(model.empty());
+  ASSERT_EQ(model.output_dim(), 6);
+  const std::string bytes = SerializeMap(map);
+  EXPECT_NE(FindSection(bytes, "GDSC").payload, 0u);
+  const auto loaded = DeserializeMap(bytes, "model.vmap");
+  ASSERT_TRUE(loaded.ok()) << loaded.status().ToString();
+  ExpectSameMap(map, *loaded, 1e-3);
+  const GlobalDescriptorModel& back = loaded->global_descriptor_model();
+  ASSERT_EQ(back.clusters(), model.clusters());
+  ASSERT_EQ(back.input_dim(), model.input_dim());
+  ASSERT_EQ(back.output_dim(), model.output_dim());
+  EXPECT_LT((back.centroids - model.centroids).cwiseAbs().maxCoeff(), 1e-3F);
+  EXPECT_LT((back.pca_projection - model.pca_projection).cwiseAbs().maxCoeff(), 1e-3F);
+  EXPECT_EQ(back.pca_whitening, model.pca_whitening);
+  // A query described with the loaded model lands where it did with the original (float16).
+  cv::Mat rows(30, 16, CV_32F);
+  cv::randn(rows, 0, 1);
+  const std::vector<float> a = ComputeGlobalDescriptor(model, rows, DescriptorType::kFloat);
+  const std::vector<float> b = ComputeGlobalDescriptor(back, rows, DescriptorType::kFloat);
+  ASSERT_EQ(a.size(), b.size());
+  double dot = 0;
+  for (size_t i = 0; i < a.size(); ++i) dot += static_cast<double>(a[i]) * b[i];
+  EXPECT_GT(dot, 0.999);
+  // A map without a model writes no such section and loads with an empty model.
+  const std::string plain = SerializeMap(MakeSyntheticMap({}));
+  EXPECT_EQ(FindSection(plain, "GDSC").payload, 0u);
+  const auto plain_loaded = DeserializeMap(plain);
+  ASSERT_TRUE(plain_loaded.ok());
+  EXPECT_TRUE(plain_loaded->global_descriptor_model().empty());
+}
+
+TEST(MapIo, AVersionOneZeroFileLoadsWithTheMeanDescriptor) {
+  std::string bytes = SerializeMap(MakeSyntheticMap({}));
+  const uint16_t minor = 0;
+  std::memcpy(&bytes[10], &minor, 2);
+  const uint32_t header_crc = Crc(bytes.data(), 16);
+  std::memcpy(&bytes[16], &header_crc, 4);
+  const auto loaded = DeserializeMap(bytes, "old.vmap");
+  ASSERT_TRUE(loaded.ok()) << loaded.status().ToString();
+  EXPECT_TRUE(loaded->global_descriptor_model().empty());
+  EXPECT_EQ(loaded->keyframes()[0].global_descriptor.size(), 32u);
+}
+
+TEST(MapIo, CorruptGlobalDescriptorModelIsOneDataLossLine) {
+  const std::string bytes = SerializeMap(MapWithModel());
+  const SectionSpan span = FindSection(bytes, "GDSC");
+  ASSERT_NE(span.payload, 0u);
+  const auto expect_rejected = [](const std::string& corrupt, const std::string& what) {
+    const auto loaded = DeserializeMap(corrupt, "bad_model.vmap");
+    ASSERT_FALSE(loaded.ok()) << what;
+    EXPECT_EQ(loaded.status().code(), StatusCode::kDataLoss);
+    EXPECT_EQ(loaded.status().message().rfind("bad_model.vmap: ", 0), 0u) << loaded.status().message();
+    EXPECT_NE(loaded.status().message().find(what), std::string::npos) << loaded.status().message();
+    EXPECT_EQ(loaded.status().message().find('\n'), std::string::npos);
+  };
+  std::string flipped = bytes;
+  flipped[span.payload + 20] ^= 0x10;
+  expect_rejected(flipped, "checksum");
+  // Consistent checksums, broken contents.
+  std::string clusters = bytes;
+  const uint32_t huge = 100000;
+  std::memcpy(&clusters[span.payload + 2], &huge, 4);
+  FixCrc(&clusters, span);
+  expect_rejected(clusters, "global descriptor model shape");
+  std::string width = bytes;  // another input width: the sizes no longer add up
+  const uint32_t other_width = 8;
+  std::memcpy(&width[span.payload + 6], &other_width, 4);
+  FixCrc(&width, span);
+  expect_rejected(width, "global descriptor model size");
+  std::string layout = bytes;
+  layout[span.payload] = 9;
+  FixCrc(&layout, span);
+  expect_rejected(layout, "global descriptor model shape");
+  std::string whitening = bytes;  // the last float32: a whitening scale of NaN
+  const float nan = std::nanf("");
+  std::memcpy(&whitening[span.payload + span.size - 4], &nan, 4);
+  FixCrc(&whitening, span);
+  expect_rejected(whitening, "non-finite");
 }
 
 TEST(MapIo, RefusesToSaveAnInvalidMap) {

@@ -79,6 +79,10 @@ Status PriorMap::LinkObservations() {
   return Status::Ok();
 }
 
+void PriorMap::SetGlobalDescriptorModel(GlobalDescriptorModel model) {
+  global_descriptor_model_ = std::move(model);
+}
+
 const MapKeyframe* PriorMap::FindKeyframe(MapKeyframeId id) const {
   const auto it = keyframe_index_.find(id);
   return it == keyframe_index_.end() ? nullptr : &keyframes_[it->second];
@@ -107,7 +111,23 @@ Status PriorMap::Validate() const {
   if (descriptors_.rows != static_cast<int>(points_.size())) {
     return DataLoss("descriptor rows do not match the point count");
   }
+  const GlobalDescriptorModel& model = global_descriptor_model_;
+  if (const Status valid = model.Validate(); !valid.ok()) return DataLoss(valid.message());
+  if (!model.empty()) {
+    const int input_dim = metadata_.descriptor_type == DescriptorType::kFloat
+                              ? metadata_.descriptor_dim
+                              : 8 * metadata_.descriptor_dim;
+    if (model.descriptor_type != metadata_.descriptor_type || model.input_dim() != input_dim) {
+      return DataLoss("global descriptor model does not fit the map's descriptor type and width");
+    }
+  }
   for (const MapKeyframe& keyframe : keyframes_) {
+    if (!model.empty() && !keyframe.global_descriptor.empty() &&
+        static_cast<int>(keyframe.global_descriptor.size()) != model.output_dim()) {
+      return DataLoss("keyframe " + std::to_string(keyframe.id.value) + " has a global descriptor of " +
+                      std::to_string(keyframe.global_descriptor.size()) + " values, the model gives " +
+                      std::to_string(model.output_dim()));
+    }
     if (keyframe.camera >= metadata_.cameras.size()) {
       return DataLoss("keyframe " + std::to_string(keyframe.id.value) + " names camera " +
                       std::to_string(keyframe.camera) + " of " +

@@ -17,6 +17,7 @@
 #include "vloc/camera/camera.h"
 #include "vloc/features/types.h"
 #include "vloc/geometry/rigid3d.h"
+#include "vloc/map/global_descriptor.h"
 #include "vloc/map/ids.h"
 #include "vloc/util/status.h"
 
@@ -43,7 +44,9 @@ struct MapKeyframe {
   Rigid3d cam_from_map;
   std::vector<Keypoint> keypoints;
   std::vector<MapPointId> point_ids;     // per keypoint; invalid where no point was made
-  std::vector<float> global_descriptor;  // L2-normalised, for retrieval; may be empty
+  // L2-normalised, for retrieval; may be empty. Computed with the map's global descriptor model
+  // (global_descriptor.h), so a query computed with the same model compares with it.
+  std::vector<float> global_descriptor;
 
   Eigen::Vector3d center_in_map() const { return cam_from_map.Inverse().translation; }
 };
@@ -92,8 +95,15 @@ class PriorMap {
 
   size_t num_observations() const;
 
+  // The model the keyframes' global descriptors were computed with, and with which a query's
+  // must be computed (ComputeGlobalDescriptor). Empty (the mean descriptor) unless set.
+  const GlobalDescriptorModel& global_descriptor_model() const { return global_descriptor_model_; }
+  void SetGlobalDescriptorModel(GlobalDescriptorModel model);
+
   // Every reference resolves: observations name existing keyframes and keypoints, camera indices
-  // exist, positions are finite, descriptors match the metadata. The first problem found.
+  // exist, positions are finite, descriptors match the metadata, the global descriptor model is
+  // of the map's descriptor type and width and every keyframe's global descriptor is of its
+  // length (or empty). The first problem found.
   Status Validate() const;
 
  private:
@@ -101,6 +111,7 @@ class PriorMap {
   std::vector<MapKeyframe> keyframes_;
   std::vector<MapPoint> points_;
   cv::Mat descriptors_;
+  GlobalDescriptorModel global_descriptor_model_;
   std::unordered_map<MapKeyframeId, size_t> keyframe_index_;
   std::unordered_map<MapPointId, size_t> point_index_;
 };

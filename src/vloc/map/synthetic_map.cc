@@ -96,6 +96,28 @@ PriorMap MakeSyntheticMap(const SyntheticMapOptions& options) {
       descriptors.push_back(descriptor);
     }
   }
+  if (options.global_descriptor_clusters > 0) {
+    std::mt19937 local_rng(options.seed + 1);  // apart, so that the rest of the map stays the same
+    std::vector<cv::Mat> local(keyframes.size());
+    for (cv::Mat& rows : local) {
+      rows.create(std::max(1, options.keypoints_per_keyframe), options.descriptor_dim, CV_32F);
+      for (int r = 0; r < rows.rows; ++r) {
+        for (int d = 0; d < rows.cols; ++d) rows.at<float>(r, d) = normal(local_rng);
+        rows.row(r) /= cv::norm(rows.row(r));
+      }
+    }
+    GlobalDescriptorOptions global;
+    global.clusters = options.global_descriptor_clusters;
+    global.output_dims = options.global_descriptor_dim;
+    Result<GlobalDescriptorModel> model =
+        TrainGlobalDescriptorModel(local, DescriptorType::kFloat, global);
+    VLOC_CHECK(model.ok()) << model.status().ToString();
+    for (size_t k = 0; k < keyframes.size(); ++k) {
+      keyframes[k].global_descriptor =
+          ComputeGlobalDescriptor(*model, local[k], DescriptorType::kFloat);
+    }
+    map.SetGlobalDescriptorModel(std::move(*model));
+  }
   for (MapKeyframe& keyframe : keyframes) VLOC_CHECK(map.AddKeyframe(std::move(keyframe)).ok());
   for (size_t i = 0; i < points.size(); ++i) {
     VLOC_CHECK(map.AddPoint(points[i], descriptors[i]).ok());

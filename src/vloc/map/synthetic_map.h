@@ -15,6 +15,10 @@ struct SyntheticMapOptions {
   int descriptor_dim = 64;
   int keypoints_per_keyframe = 200;
   int global_descriptor_dim = 32;
+  // > 0: the map carries a VLAD global descriptor model of this many clusters (PCA to
+  // global_descriptor_dim, at most keyframes - 1), trained on random local descriptors of every
+  // keyframe, and the keyframes' global descriptors come from it.
+  int global_descriptor_clusters = 0;
   unsigned seed = 1;
 };
 

@@ -1,7 +1,7 @@
 # Map building: keyframes, depth, association, triangulation and refinement into a PriorMap;
 # COLMAP sparse-model reading for import.
 vloc_add_library(mapping
-  SOURCES colmap_model.cc global_descriptor.cc keyframe_depth.cc map_build_config.cc map_builder.cc
+  SOURCES colmap_model.cc keyframe_depth.cc map_build_config.cc map_builder.cc
           patch_stereo.cc sequence_mapper.cc subpixel_refine.cc
   PUBLIC_DEPS vloc::map vloc::dataset vloc::features vloc::camera vloc::geometry vloc::util opencv_core Eigen3::Eigen
   PRIVATE_DEPS vloc::matching vloc::optim opencv_imgproc)

@@ -71,7 +71,29 @@ Status ReadSequenceMapOptions(ConfigFile& config, SequenceMapOptions* options) {
   sp.Read("min_score", &build.subpixel.min_score);
   sp.Read("min_stddev", &build.subpixel.min_stddev);
 
+  GlobalDescriptorOptions& global = build.global_descriptor;
+  ConfigSection g = b.Section("global_descriptor");
+  std::string global_method = GlobalDescriptorMethodName(global.method);
+  if (g.Read("method", &global_method)) {
+    if (global_method == "vlad") {
+      global.method = GlobalDescriptorMethod::kVlad;
+    } else if (global_method == "mean") {
+      global.method = GlobalDescriptorMethod::kMean;
+    } else {
+      return InvalidArgument("map build config: global_descriptor.method must be vlad or mean, not '" +
+                             global_method + "'");
+    }
+  }
+  g.Read("clusters", &global.clusters);
+  g.Read("output_dims", &global.output_dims);
+  g.Read("whitening_shrinkage", &global.whitening_shrinkage);
+  g.Read("kmeans_iterations", &global.kmeans_iterations);
+  g.Read("max_training_descriptors", &global.max_training_descriptors);
+  int global_seed = static_cast<int>(global.seed);
+  if (g.Read("seed", &global_seed)) global.seed = static_cast<unsigned>(global_seed);
+
   VLOC_RETURN_IF_ERROR(config.Finish());
+  VLOC_RETURN_IF_ERROR(global.Validate().WithContext("map build config"));
   return options->Validate();
 }
 

@@ -10,8 +10,8 @@
 #include <unordered_map>
 
 #include "vloc/geometry/triangulation.h"
+#include "vloc/map/global_descriptor.h"
 #include "vloc/mapping/internal/track_sets.h"
-#include "vloc/mapping/global_descriptor.h"
 #include "vloc/matching/descriptor_matcher.h"
 #include "vloc/matching/keypoint_grid.h"
 #include "vloc/matching/projection_matcher.h"
@@ -429,9 +429,19 @@ Result<PriorMap> BuildMap(const std::vector<Camera>& cameras,
                 << ",\"min_views\":" << options.min_views
                 << ",\"max_reprojection_error_px\":" << options.max_reprojection_error_px
                 << ",\"refine_poses\":" << (options.refine_poses ? "true" : "false")
-                << ",\"global_descriptor\":\"l2_normalised_mean\"}";
+                << ",\"global_descriptor\":{\"method\":\""
+                << GlobalDescriptorMethodName(options.global_descriptor.method)
+                << "\",\"clusters\":" << options.global_descriptor.clusters
+                << ",\"output_dims\":" << options.global_descriptor.output_dims << "}}";
   metadata.build_options = build_options.str();
   PriorMap map(metadata);
+  {  // The global descriptor's vocabulary and PCA, trained on all keyframes' descriptors.
+    std::vector<cv::Mat> keyframe_descriptors;
+    for (const MappingKeyframe& kf : keyframes) keyframe_descriptors.push_back(kf.features.descriptors);
+    VLOC_ASSIGN_OR_RETURN(GlobalDescriptorModel model,
+                          TrainGlobalDescriptorModel(keyframe_descriptors, type, options.global_descriptor));
+    map.SetGlobalDescriptorModel(std::move(model));
+  }
   for (size_t i = 0; i < keyframes.size(); ++i) {
     MapKeyframe kf;
     kf.id = MapKeyframeId(static_cast<uint32_t>(i));
@@ -440,7 +450,8 @@ Result<PriorMap> BuildMap(const std::vector<Camera>& cameras,
     kf.camera = keyframes[i].camera;
     kf.cam_from_map = cam_from_map[i];
     kf.keypoints = std::move(keypoints_out[i]);
-    kf.global_descriptor = ComputeGlobalDescriptor(keyframes[i].features.descriptors, type);
+    kf.global_descriptor =
+        ComputeGlobalDescriptor(map.global_descriptor_model(), keyframes[i].features.descriptors, type);
     VLOC_RETURN_IF_ERROR(map.AddKeyframe(std::move(kf)));
   }
   std::vector<Eigen::Vector3d> centers;

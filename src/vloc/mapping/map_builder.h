@@ -42,7 +42,7 @@
 //      `max_point_distance_m` or too little parallax (monocular points) are dropped.
 //   4. Per point: the medoid descriptor of its observations, the unit mean direction from the
 //      point to its cameras with the largest angle to it, the camera distance range. Per
-//      keyframe: a global descriptor (global_descriptor.h).
+//      keyframe: a global descriptor (vloc/map/global_descriptor.h).
 //
 // Frames: keyframe poses are cam_from_map (the map frame is the frame of the given poses).
 // Keypoints are pixels of their keyframe's camera (any model: they are undistorted to its pinhole
@@ -54,6 +54,7 @@
 #include "vloc/camera/camera.h"
 #include "vloc/features/types.h"
 #include "vloc/geometry/rigid3d.h"
+#include "vloc/map/global_descriptor.h"
 #include "vloc/map/prior_map.h"
 #include "vloc/mapping/subpixel_refine.h"
 #include "vloc/util/status.h"
@@ -118,6 +119,8 @@ struct MapBuildOptions {
   // Align at the scale the point's depth predicts for each view (from the track's first depth).
   bool subpixel_scale = true;
   SubpixelOptions subpixel;
+  // Each keyframe's descriptor for retrieval, with a vocabulary trained on the map's keyframes.
+  GlobalDescriptorOptions global_descriptor;
   Status Validate() const;
 };
 

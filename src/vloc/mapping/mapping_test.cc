@@ -11,7 +11,7 @@
 #include "vloc/map/map_index.h"
 #include "vloc/map/map_io.h"
 #include "vloc/mapping/colmap_model.h"
-#include "vloc/mapping/global_descriptor.h"
+#include "vloc/map/global_descriptor.h"
 #include "vloc/mapping/internal/track_sets.h"
 #include "vloc/mapping/keyframe_depth.h"
 #include "vloc/mapping/map_builder.h"
@@ -193,9 +193,10 @@ TEST(BuildMapTest, DepthPointsAreAccurate) {
     EXPECT_NEAR(p.mean_viewing_direction.norm(), 1.0F, 1e-4F);
     EXPECT_LE(p.min_distance_m, p.max_distance_m);
   }
-  // Every keyframe gets a unit global descriptor.
+  // Every keyframe gets a unit global descriptor from the map's model (VLAD, PCA to keyframes - 1).
+  ASSERT_FALSE(map->global_descriptor_model().empty());
   for (const MapKeyframe& kf : map->keyframes()) {
-    ASSERT_EQ(kf.global_descriptor.size(), 32u);
+    ASSERT_EQ(kf.global_descriptor.size(), 7u);
     double n = 0;
     for (float v : kf.global_descriptor) n += v * v;
     EXPECT_NEAR(n, 1.0, 1e-4);
@@ -364,19 +365,6 @@ TEST(StereoDepthTest, RowConstrainedMatching) {
   const std::vector<float> sampled = DepthFromImage(depth_image, {{3.4F, 4.6F}, {20, 2}});
   EXPECT_EQ(sampled[0], 2.5F);
   EXPECT_EQ(sampled[1], 0.0F);
-}
-
-TEST(GlobalDescriptorTest, MeanOfFloatAndBinaryRows) {
-  cv::Mat rows = (cv::Mat_<float>(2, 2) << 1, 0, 0, 1);
-  const std::vector<float> g = ComputeGlobalDescriptor(rows, DescriptorType::kFloat);
-  ASSERT_EQ(g.size(), 2u);
-  EXPECT_NEAR(g[0], std::sqrt(0.5F), 1e-6F);
-  cv::Mat bits = (cv::Mat_<uchar>(1, 1) << 0x01);
-  const std::vector<float> b = ComputeGlobalDescriptor(bits, DescriptorType::kBinary);
-  ASSERT_EQ(b.size(), 8u);
-  EXPECT_GT(b[0], 0.0F);
-  EXPECT_LT(b[1], 0.0F);
-  EXPECT_TRUE(ComputeGlobalDescriptor(cv::Mat(), DescriptorType::kFloat).empty());
 }
 
 // A two-image model by hand; the binary files written with the layout COLMAP documents.
