@@ -1,0 +1,405 @@
+#include "vloc/localization/image_localizer.h"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+
+#include "vloc/matching/descriptor_matcher.h"
+#include "vloc/matching/keypoint_grid.h"
+#include "vloc/matching/projection_matcher.h"
+#include "vloc/util/check.h"
+#include "vloc/util/timer.h"
+
+namespace vloc {
+
+Status ImageLocalizationOptions::Validate() const {
+  VLOC_RETURN_IF_ERROR(visibility.Validate());
+  VLOC_RETURN_IF_ERROR(refinement.Validate());
+  VLOC_RETURN_IF_ERROR(ransac.Validate());
+  if (!(ratio > 0 && ratio <= 1)) return InvalidArgument("ratio must be in (0, 1]");
+  if (!(global_ratio > 0 && global_ratio <= 1)) return InvalidArgument("global_ratio must be in (0, 1]");
+  if (!(max_float_distance > 0) || !(max_binary_distance > 0)) {
+    return InvalidArgument("max_float_distance and max_binary_distance must be > 0");
+  }
+  if (!(prediction_radius_px > 0) || !(refine_radius_px > 0)) {
+    return InvalidArgument("prediction_radius_px and refine_radius_px must be > 0");
+  }
+  if (max_refinement_rounds < 1) return InvalidArgument("max_refinement_rounds must be >= 1");
+  if (retrieval_k < 1) return InvalidArgument("retrieval_k must be >= 1");
+  if (!(agreement_translation_m > 0) || !(agreement_rotation_deg > 0)) {
+    return InvalidArgument("agreement_translation_m and agreement_rotation_deg must be > 0");
+  }
+  if (min_inliers < 4) return InvalidArgument("min_inliers must be >= 4");
+  if (!(uniqueness_ratio >= 1)) return InvalidArgument("uniqueness_ratio must be >= 1");
+  if (!(pixel_sigma_px > 0)) return InvalidArgument("pixel_sigma_px must be > 0");
+  return Status::Ok();
+}
+
+bool PosesAgree(const Rigid3d& a_cam_from_map, const Rigid3d& b_cam_from_map, double translation_m,
+                double rotation_deg) {
+  const Rigid3d a_from_b = a_cam_from_map * b_cam_from_map.Inverse();
+  const double center_distance =
+      (a_cam_from_map.Inverse().translation - b_cam_from_map.Inverse().translation).norm();
+  return center_distance <= translation_m && a_from_b.RotationAngle() * 180.0 / M_PI <= rotation_deg;
+}
+
+// The query prepared once: keypoints indexed for radius search and undistorted to the camera's
+// pinhole part for the pose solves.
+struct ImageLocalizer::Query {
+  const Camera* camera = nullptr;
+  const FeatureSet* features = nullptr;
+  KeypointGrid grid;
+  optim::PinholeIntrinsics intrinsics;
+  std::vector<Eigen::Vector2d> pinhole_pixels;  // per keypoint; NaN where it does not unproject
+};
+
+ImageLocalizer::ImageLocalizer(const PriorMap& map, const MapIndex& index,
+                               ImageLocalizationOptions options)
+    : map_(map), index_(index), options_(std::move(options)) {
+  VLOC_CHECK(options_.Validate().ok()) << options_.Validate().ToString();
+}
+
+Status ImageLocalizer::CheckInput(const Camera& camera, const FeatureSet& features) const {
+  VLOC_RETURN_IF_ERROR(camera.Validate());
+  const MapMetadata& meta = map_.metadata();
+  if (features.descriptor_type != meta.descriptor_type ||
+      features.descriptors.cols != meta.descriptor_dim ||
+      static_cast<size_t>(features.descriptors.rows) != features.keypoints.size()) {
+    return InvalidArgument("the image's " + features.model + " features (" +
+                           std::to_string(features.descriptors.cols) +
+                           "-wide descriptors) do not match the map's " + meta.feature_model + " (" +
+                           std::to_string(meta.descriptor_dim) + ")");
+  }
+  return Status::Ok();
+}
+
+ImageLocalizer::Query ImageLocalizer::PrepareQuery(const Camera& camera,
+                                                   const FeatureSet& features) const {
+  Query query{&camera, &features, KeypointGrid(features.keypoints, 16.0F), {}, {}};
+  query.intrinsics = {camera.fx(), camera.fy(), camera.cx(), camera.cy(), 0.0};
+  query.pinhole_pixels.reserve(features.keypoints.size());
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (const Keypoint& k : features.keypoints) {
+    const Eigen::Vector3d ray = camera.Unproject(Eigen::Vector2d(k.x, k.y));
+    if (!(ray.z() > 1e-6) || !ray.allFinite()) {
+      query.pinhole_pixels.emplace_back(nan, nan);
+      continue;
+    }
+    query.pinhole_pixels.emplace_back(camera.fx() * ray.x() / ray.z() + camera.cx(),
+                                      camera.fy() * ray.y() / ray.z() + camera.cy());
+  }
+  return query;
+}
+
+std::vector<MapAssociation> ImageLocalizer::MatchVisible(const Query& query,
+                                                         const Rigid3d& cam_from_map,
+                                                         double radius_px) const {
+  const std::vector<int> visible =
+      index_.PointsVisibleFrom(cam_from_map, *query.camera, options_.visibility);
+  std::vector<int> projected;
+  std::vector<ProjectedPoint> predictions;
+  projected.reserve(visible.size());
+  predictions.reserve(visible.size());
+  for (int index : visible) {
+    Eigen::Vector2d pixel;
+    const Eigen::Vector3d in_cam = cam_from_map * map_.points()[static_cast<size_t>(index)].position_in_map;
+    if (query.camera->Project(in_cam, &pixel) != ProjectionStatus::kSuccessful) continue;
+    projected.push_back(index);
+    predictions.push_back({static_cast<float>(pixel.x()), static_cast<float>(pixel.y()), -1});
+  }
+  std::vector<MapAssociation> associations;
+  if (projected.empty() || query.features->empty()) return associations;
+  cv::Mat descriptors(static_cast<int>(projected.size()), map_.descriptors().cols,
+                      map_.descriptors().type());
+  for (size_t i = 0; i < projected.size(); ++i) {
+    map_.descriptors().row(projected[i]).copyTo(descriptors.row(static_cast<int>(i)));
+  }
+  ProjectionMatchOptions match_options;
+  match_options.radius_px = static_cast<float>(radius_px);
+  match_options.scale_factor = 1.0F;
+  match_options.ratio = options_.ratio;
+  match_options.max_distance = map_.metadata().descriptor_type == DescriptorType::kFloat
+                                   ? options_.max_float_distance
+                                   : options_.max_binary_distance;
+  const Result<std::vector<Match>> matches =
+      MatchByProjection(descriptors, predictions, *query.features, query.grid, match_options);
+  VLOC_CHECK(matches.ok()) << matches.status().ToString();
+  associations.reserve(matches->size());
+  for (const Match& m : *matches) {
+    if (!query.pinhole_pixels[static_cast<size_t>(m.train)].allFinite()) continue;
+    associations.push_back({m.train, projected[static_cast<size_t>(m.query)]});
+  }
+  return associations;
+}
+
+std::optional<std::pair<Rigid3d, std::vector<MapAssociation>>> ImageLocalizer::SolvePnp(
+    const Query& query, const std::vector<MapAssociation>& candidates) const {
+  std::vector<Eigen::Vector3d> points;
+  std::vector<Eigen::Vector2d> pixels;
+  points.reserve(candidates.size());
+  pixels.reserve(candidates.size());
+  for (const MapAssociation& a : candidates) {
+    points.push_back(map_.points()[static_cast<size_t>(a.point_index)].position_in_map);
+    pixels.push_back(query.pinhole_pixels[static_cast<size_t>(a.keypoint)]);
+  }
+  const std::optional<PnpRansacResult> pnp =
+      EstimatePoseRansac(points, pixels, query.intrinsics, options_.ransac);
+  if (!pnp) return std::nullopt;
+  std::vector<MapAssociation> inliers;
+  inliers.reserve(pnp->inliers.size());
+  for (int i : pnp->inliers) inliers.push_back(candidates[static_cast<size_t>(i)]);
+  return std::make_pair(pnp->cam_from_world, std::move(inliers));
+}
+
+namespace {
+
+// Information of the pose from its inliers: sum of J^T J of the whitened pinhole projections,
+// with d point_in_cam / d [rho; phi] = [I, -[p]x] for the left perturbation.
+Eigen::Matrix<double, 6, 6> PoseInformation(const optim::PinholeIntrinsics& k,
+                                            const std::vector<Eigen::Vector3d>& points_in_cam,
+                                            double sigma_px) {
+  Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Zero();
+  for (const Eigen::Vector3d& p : points_in_cam) {
+    if (p.z() <= 0) continue;
+    const double iz = 1.0 / p.z();
+    Eigen::Matrix<double, 2, 3> d_pixel_d_point;
+    d_pixel_d_point << k.fx * iz, 0, -k.fx * p.x() * iz * iz, 0, k.fy * iz, -k.fy * p.y() * iz * iz;
+    Eigen::Matrix<double, 3, 6> d_point_d_delta;
+    d_point_d_delta.leftCols<3>().setIdentity();
+    d_point_d_delta.rightCols<3>() << 0, p.z(), -p.y(), -p.z(), 0, p.x(), p.y(), -p.x(), 0;
+    const Eigen::Matrix<double, 2, 6> j = d_pixel_d_point * d_point_d_delta / sigma_px;
+    information += j.transpose() * j;
+  }
+  return information;
+}
+
+}  // namespace
+
+void ImageLocalizer::Refine(const Query& query, Rigid3d cam_from_map,
+                            std::vector<MapAssociation> associations,
+                            ImageLocalizationResult* result) const {
+  Stopwatch clock;
+  int best = -1;
+  {
+    // The seed's matches, plus those found by projection from the starting pose.
+    Stopwatch matching;
+    std::vector<char> taken(query.features->size(), 0);
+    for (const MapAssociation& a : associations) taken[static_cast<size_t>(a.keypoint)] = 1;
+    for (const MapAssociation& a : MatchVisible(query, cam_from_map, options_.refine_radius_px)) {
+      if (!taken[static_cast<size_t>(a.keypoint)]) associations.push_back(a);
+    }
+    result->timings.matching_ms += matching.ElapsedMs();
+  }
+  for (int round = 0; round < options_.max_refinement_rounds; ++round) {
+    std::vector<optim::PoseCorrespondence> correspondences;
+    correspondences.reserve(associations.size());
+    for (const MapAssociation& a : associations) {
+      optim::PoseCorrespondence c;
+      c.point_in_world = map_.points()[static_cast<size_t>(a.point_index)].position_in_map;
+      c.observation.pixel = query.pinhole_pixels[static_cast<size_t>(a.keypoint)];
+      c.observation.sigma_px = options_.pixel_sigma_px;
+      correspondences.push_back(c);
+    }
+    const optim::PoseRefinementResult refined =
+        optim::RefinePose(query.intrinsics, correspondences, cam_from_map, options_.refinement);
+    if (!refined.success || refined.num_inliers <= best) break;
+    best = refined.num_inliers;
+    cam_from_map = refined.cam_from_world;
+    result->cam_from_map = cam_from_map;
+    result->inliers.clear();
+    for (size_t i = 0; i < associations.size(); ++i) {
+      if (refined.inliers[i]) result->inliers.push_back(associations[i]);
+    }
+    result->num_inliers = refined.num_inliers;
+    result->refinement_rounds = round + 1;
+    if (round + 1 == options_.max_refinement_rounds) break;
+    Stopwatch matching;
+    associations = MatchVisible(query, cam_from_map, options_.refine_radius_px);
+    result->timings.matching_ms += matching.ElapsedMs();
+  }
+  result->timings.refinement_ms += clock.ElapsedMs();
+  if (result->num_inliers < options_.min_inliers) {
+    result->localized = false;
+    result->reason = "refinement kept " + std::to_string(std::max(result->num_inliers, 0)) +
+                     " inliers, fewer than " + std::to_string(options_.min_inliers);
+    return;
+  }
+  std::vector<Eigen::Vector3d> in_cam;
+  in_cam.reserve(result->inliers.size());
+  for (const MapAssociation& a : result->inliers) {
+    in_cam.push_back(result->cam_from_map * map_.points()[static_cast<size_t>(a.point_index)].position_in_map);
+  }
+  const Eigen::Matrix<double, 6, 6> information =
+      PoseInformation(query.intrinsics, in_cam, options_.pixel_sigma_px);
+  const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(information);
+  result->covariance = ldlt.solve(Eigen::Matrix<double, 6, 6>::Identity());
+  result->localized = true;
+  result->reason.clear();
+}
+
+ImageLocalizationResult ImageLocalizer::LocalizeWithPrediction(
+    const Camera& camera, const FeatureSet& features, const Rigid3d& predicted_cam_from_map) const {
+  Stopwatch total;
+  ImageLocalizationResult result;
+  result.cam_from_map = predicted_cam_from_map;
+  const Query query = PrepareQuery(camera, features);
+  Stopwatch matching;
+  std::vector<MapAssociation> candidates =
+      MatchVisible(query, predicted_cam_from_map, options_.prediction_radius_px);
+  result.timings.matching_ms = matching.ElapsedMs();
+  Rigid3d start = predicted_cam_from_map;
+  if (options_.ransac_on_prediction) {
+    Stopwatch pnp_clock;
+    auto pnp = SolvePnp(query, candidates);
+    result.timings.pnp_ms = pnp_clock.ElapsedMs();
+    result.hypotheses = 1;
+    if (!pnp) {
+      result.reason = "PnP found no pose among " + std::to_string(candidates.size()) +
+                      " matches to the points visible from the prediction";
+      result.timings.total_ms = total.ElapsedMs();
+      return result;
+    }
+    start = pnp->first;
+    candidates = std::move(pnp->second);
+  }
+  Refine(query, start, std::move(candidates), &result);
+  result.timings.total_ms = total.ElapsedMs();
+  return result;
+}
+
+ImageLocalizationResult ImageLocalizer::LocalizeGlobal(
+    const Camera& camera, const FeatureSet& features,
+    const std::vector<float>& global_descriptor) const {
+  Stopwatch total;
+  ImageLocalizationResult result;
+  Stopwatch retrieval;
+  const std::vector<RetrievedKeyframe> retrieved =
+      index_.Retrieve(global_descriptor, options_.retrieval_k);
+  result.timings.retrieval_ms = retrieval.ElapsedMs();
+  if (retrieved.empty()) {
+    result.reason = "retrieval found no map keyframe (no global descriptors, or of another length)";
+    result.timings.total_ms = total.ElapsedMs();
+    return result;
+  }
+  const Query query = PrepareQuery(camera, features);
+
+  // 2. One PnP hypothesis per retrieved keyframe.
+  std::vector<Hypothesis> hypotheses;
+  for (size_t rank = 0; rank < retrieved.size(); ++rank) {
+    std::optional<Hypothesis> hypothesis = HypothesisFromKeyframe(query, retrieved[rank].id, &result.timings);
+    ++result.hypotheses;
+    if (!hypothesis) continue;
+    hypothesis->rank = static_cast<int>(rank);
+    hypotheses.push_back(std::move(*hypothesis));
+  }
+  // 3. Places: hypotheses grouped by pose (greedily, around the one with most inliers).
+  std::vector<Place> places = GroupHypotheses(hypotheses);
+  const auto confirmed = std::find_if(places.begin(), places.end(),
+                                      [](const Place& p) { return p.members.size() >= 2; });
+  if (confirmed == places.end()) {
+    result.reason = hypotheses.empty()
+                        ? "no PnP hypothesis among the " + std::to_string(retrieved.size()) +
+                              " retrieved keyframes"
+                        : "no two of the " + std::to_string(hypotheses.size()) +
+                              " PnP hypotheses agree (best: " +
+                              std::to_string(places.front().best().inliers.size()) +
+                              " inliers at rank " + std::to_string(places.front().best().rank) + ")";
+    result.timings.total_ms = total.ElapsedMs();
+    return result;
+  }
+  // 4. The confirmed place is refined; so is the strongest other place, and the image is refused
+  // when the two explain it about equally well (a repetitive scene).
+  const Hypothesis& chosen = confirmed->best();
+  result.retrieval_rank = chosen.rank;
+  result.confirming_rank = confirmed->members[1]->rank;
+  result.cam_from_map = chosen.cam_from_map;
+  Refine(query, chosen.cam_from_map, chosen.inliers, &result);
+  const auto rival = std::find_if(places.begin(), places.end(),
+                                  [&](const Place& p) { return &p != &*confirmed; });
+  if (result.localized && rival != places.end()) {
+    ImageLocalizationResult other;
+    Refine(query, rival->best().cam_from_map, rival->best().inliers, &other);
+    result.timings.refinement_ms += other.timings.refinement_ms;
+    result.timings.matching_ms += other.timings.matching_ms;
+    if (other.num_inliers > 0 && result.num_inliers < options_.uniqueness_ratio * other.num_inliers) {
+      result.localized = false;
+      result.reason = "two places explain the image: " + std::to_string(result.num_inliers) +
+                      " inliers at rank " + std::to_string(chosen.rank) + " against " +
+                      std::to_string(other.num_inliers) + " at rank " +
+                      std::to_string(rival->best().rank);
+    }
+  }
+  result.timings.total_ms = total.ElapsedMs();
+  return result;
+}
+
+std::optional<ImageLocalizer::Hypothesis> ImageLocalizer::HypothesisFromKeyframe(
+    const Query& query, MapKeyframeId keyframe, LocalizationTimings* timings) const {
+  Stopwatch matching;
+  std::vector<MapKeyframeId> place = {keyframe};
+  for (const auto& [id, shared] : index_.CovisibleKeyframes(keyframe, options_.covisible_per_retrieved)) {
+    place.push_back(id);
+  }
+  std::vector<int> points;
+  for (MapKeyframeId id : place) {
+    for (MapPointId point : map_.FindKeyframe(id)->point_ids) {
+      if (point.valid()) points.push_back(map_.PointIndex(point));
+    }
+  }
+  std::sort(points.begin(), points.end());
+  points.erase(std::unique(points.begin(), points.end()), points.end());
+  if (points.size() < 4) return std::nullopt;
+  cv::Mat train(static_cast<int>(points.size()), map_.descriptors().cols, map_.descriptors().type());
+  for (size_t i = 0; i < points.size(); ++i) {
+    map_.descriptors().row(points[i]).copyTo(train.row(static_cast<int>(i)));
+  }
+  DescriptorMatchOptions match_options;
+  match_options.ratio = options_.global_ratio;
+  match_options.mutual = true;
+  match_options.max_distance = map_.metadata().descriptor_type == DescriptorType::kFloat
+                                   ? options_.max_float_distance
+                                   : options_.max_binary_distance;
+  const Result<std::vector<Match>> matches = MatchDescriptors(
+      query.features->descriptors, train, map_.metadata().descriptor_type, match_options);
+  VLOC_CHECK(matches.ok()) << matches.status().ToString();
+  std::vector<MapAssociation> candidates;
+  for (const Match& m : *matches) {
+    if (!query.pinhole_pixels[static_cast<size_t>(m.query)].allFinite()) continue;
+    candidates.push_back({m.query, points[static_cast<size_t>(m.train)]});
+  }
+  timings->matching_ms += matching.ElapsedMs();
+  Stopwatch pnp_clock;
+  auto pnp = SolvePnp(query, candidates);
+  timings->pnp_ms += pnp_clock.ElapsedMs();
+  if (!pnp) return std::nullopt;
+  return Hypothesis{pnp->first, std::move(pnp->second), -1};
+}
+
+std::vector<ImageLocalizer::Place> ImageLocalizer::GroupHypotheses(
+    const std::vector<Hypothesis>& hypotheses) const {
+  std::vector<const Hypothesis*> order;
+  for (const Hypothesis& h : hypotheses) order.push_back(&h);
+  std::stable_sort(order.begin(), order.end(), [](const Hypothesis* a, const Hypothesis* b) {
+    return a->inliers.size() > b->inliers.size();
+  });
+  std::vector<Place> places;
+  for (const Hypothesis* h : order) {
+    auto place = std::find_if(places.begin(), places.end(), [&](const Place& p) {
+      return PosesAgree(p.best().cam_from_map, h->cam_from_map, options_.agreement_translation_m,
+                        options_.agreement_rotation_deg);
+    });
+    if (place == places.end()) {
+      places.push_back({{h}, 0});
+      place = places.end() - 1;
+    } else {
+      place->members.push_back(h);
+    }
+    place->total_inliers += h->inliers.size();
+  }
+  std::stable_sort(places.begin(), places.end(), [](const Place& a, const Place& b) {
+    return a.total_inliers > b.total_inliers;
+  });
+  return places;
+}
+
+}  // namespace vloc

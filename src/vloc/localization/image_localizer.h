@@ -1,0 +1,163 @@
+#pragma once
+
+// Localization of one image (or keyframe) in the prior map (paper Sec. III-C; DESIGN.md,
+// "Aligner" and "Global localization"). Two entry points over the same steps:
+//
+// With a pose prediction (the localizer's case, LocalizeWithPrediction):
+//   1. the map points visible from the predicted pose (MapIndex::PointsVisibleFrom: nearby
+//      keyframes and their covisible ones, viewing-angle and distance filters) are projected and
+//      matched by descriptor within `prediction_radius_px`, a radius that covers the prediction's
+//      uncertainty;
+//   2. those candidates give a pose by PnP with RANSAC (OpenCV's USAC, MAGSAC++ scoring), unless
+//      the prediction is trusted (`ransac_on_prediction` off);
+//   3. refinement rounds: the pose is optimised against its inliers (optim::RefinePose, robust,
+//      the same pose-only solve as tracking), the visible points are projected again from it and
+//      matched within `refine_radius_px`, until the inlier set stops growing
+//      (`max_refinement_rounds`).
+// Without a prediction (cold start, after loss; LocalizeGlobal):
+//   1. the top `retrieval_k` map keyframes by global descriptor (MapIndex::Retrieve with the
+//      map's own vocabulary, map/global_descriptor.h);
+//   2. for each in rank order, the query's descriptors are matched (mutual nearest neighbour and
+//      ratio) to the points of that keyframe and its `covisible_per_retrieved` covisible ones,
+//      and PnP with RANSAC gives a hypothesis;
+//   3. a hypothesis is confirmed when another retrieved keyframe's hypothesis agrees with it
+//      (`agreement_*`): two places of the map independently put the camera at one pose. Wrong
+//      places in a repetitive scene rarely agree, right ones nearly always do;
+//   4. the confirmed hypothesis goes through the refinement rounds above, and is accepted with
+//      at least `min_inliers` inliers.
+// Anything else is "not localized" with the reason, never a guessed pose.
+//
+// Frames: cam_from_map maps map points into the query camera. Keypoints are pixels of `camera`
+// (any model): map points are projected through the camera model for matching, and the pose is
+// solved on keypoints undistorted to the camera's pinhole part. Deterministic for fixed inputs
+// (RANSAC is seeded). Not thread-safe per instance; the map and index are only read.
+
+#include <Eigen/Core>
+#include <optional>
+#include <utility>
+#include <string>
+#include <vector>
+
+#include "vloc/camera/camera.h"
+#include "vloc/features/types.h"
+#include "vloc/geometry/rigid3d.h"
+#include "vloc/localization/pnp_ransac.h"
+#include "vloc/map/map_index.h"
+#include "vloc/map/prior_map.h"
+#include "vloc/optim/pose_refinement.h"
+#include "vloc/util/status.h"
+
+namespace vloc {
+
+struct ImageLocalizationOptions {
+  VisibilityOptions visibility;
+  // Matching by projection: descriptor ratio test among the candidates, largest L2 (learned,
+  // L2-normalised descriptors) or Hamming (ORB) distance.
+  float ratio = 0.9F;
+  float max_float_distance = 1.1F;
+  float max_binary_distance = 80.0F;
+  double prediction_radius_px = 80.0;  // first matching, around the predicted projections
+  bool ransac_on_prediction = true;    // PnP on the first matches (prediction 1 m / 5 deg off)
+  double refine_radius_px = 8.0;       // matching again from a refined pose
+  int max_refinement_rounds = 4;
+  optim::PoseRefinementOptions refinement;
+  PnpRansacOptions ransac;
+  // Global localization.
+  size_t retrieval_k = 10;
+  size_t covisible_per_retrieved = 2;
+  float global_ratio = 0.9F;
+  double agreement_translation_m = 1.0;
+  double agreement_rotation_deg = 10.0;
+  int min_inliers = 30;  // after refinement, to accept a pose
+  // Global: the confirmed place's refined inliers must exceed this many times those of the best
+  // other place, else the image is ambiguous (a repetitive scene) and refused.
+  double uniqueness_ratio = 1.5;
+  double pixel_sigma_px = 1.0;
+  Status Validate() const;
+};
+
+// One query keypoint associated with one map point (an inlier of the final pose).
+struct MapAssociation {
+  int keypoint = -1;     // index into the query's keypoints
+  int point_index = -1;  // index into map.points()
+};
+
+struct LocalizationTimings {
+  double retrieval_ms = 0.0;
+  double matching_ms = 0.0;
+  double pnp_ms = 0.0;
+  double refinement_ms = 0.0;
+  double total_ms = 0.0;
+};
+
+struct ImageLocalizationResult {
+  bool localized = false;
+  std::string reason;  // why not, when not localized
+  Rigid3d cam_from_map;
+  int num_inliers = 0;
+  std::vector<MapAssociation> inliers;
+  // Covariance of the pose under pixel_sigma_px, in the tangent of a left perturbation
+  // cam_from_map <- Exp(delta) * cam_from_map, delta = [rho (translation); phi (rotation)].
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
+  int retrieval_rank = -1;        // global: rank (0-based) of the retrieved keyframe used
+  int confirming_rank = -1;       // global: rank of the keyframe whose hypothesis agreed
+  int hypotheses = 0;             // global: PnP hypotheses tried
+  int refinement_rounds = 0;
+  LocalizationTimings timings;
+};
+
+class ImageLocalizer {
+ public:
+  // `map` and `index` (built on that map) must outlive the localizer.
+  ImageLocalizer(const PriorMap& map, const MapIndex& index, ImageLocalizationOptions options);
+
+  // Checks the options, the camera and the features against the map (descriptor type and
+  // width). InvalidArgument naming the problem.
+  Status CheckInput(const Camera& camera, const FeatureSet& features) const;
+
+  ImageLocalizationResult LocalizeWithPrediction(const Camera& camera, const FeatureSet& features,
+                                                 const Rigid3d& predicted_cam_from_map) const;
+
+  // `global_descriptor`: the query's, computed with the map's model (ComputeGlobalDescriptor).
+  ImageLocalizationResult LocalizeGlobal(const Camera& camera, const FeatureSet& features,
+                                         const std::vector<float>& global_descriptor) const;
+
+  const ImageLocalizationOptions& options() const { return options_; }
+
+ private:
+  struct Query;
+  struct Hypothesis {
+    Rigid3d cam_from_map;
+    std::vector<MapAssociation> inliers;
+    int rank = -1;  // of the retrieved keyframe it came from
+  };
+  // Hypotheses that agree in pose; members[0] has the most inliers.
+  struct Place {
+    std::vector<const Hypothesis*> members;
+    size_t total_inliers = 0;
+    const Hypothesis& best() const { return *members.front(); }
+  };
+  // Matches the query to the points of `keyframe` and its covisible keyframes, then PnP.
+  std::optional<Hypothesis> HypothesisFromKeyframe(const Query& query, MapKeyframeId keyframe,
+                                                   LocalizationTimings* timings) const;
+  // Places, most total inliers first.
+  std::vector<Place> GroupHypotheses(const std::vector<Hypothesis>& hypotheses) const;
+  Query PrepareQuery(const Camera& camera, const FeatureSet& features) const;
+  // PnP with RANSAC on candidate associations: the pose and the inlier associations.
+  std::optional<std::pair<Rigid3d, std::vector<MapAssociation>>> SolvePnp(
+      const Query& query, const std::vector<MapAssociation>& candidates) const;
+  std::vector<MapAssociation> MatchVisible(const Query& query, const Rigid3d& cam_from_map,
+                                           double radius_px) const;
+  void Refine(const Query& query, Rigid3d cam_from_map, std::vector<MapAssociation> seed,
+              ImageLocalizationResult* result) const;
+
+  const PriorMap& map_;
+  const MapIndex& index_;
+  ImageLocalizationOptions options_;
+};
+
+// Whether two poses agree within a translation (camera centres) and rotation bound.
+bool PosesAgree(const Rigid3d& a_cam_from_map, const Rigid3d& b_cam_from_map, double translation_m,
+                double rotation_deg);
+
+}  // namespace vloc
