@@ -7,6 +7,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <unistd.h>
+
 namespace vloc {
 
 Result<std::string> ReadFile(const std::string& path) {
@@ -109,6 +111,19 @@ Status WriteFileAtomically(const std::string& path, const std::string& contents)
 bool FileExists(const std::string& path) {
   std::error_code error;
   return std::filesystem::is_regular_file(path, error);
+}
+
+Status CheckWritable(const std::string& path) {
+  if (IsDirectory(path)) return InvalidArgument(path + ": is a folder, expected a file to write");
+  std::filesystem::path folder = std::filesystem::path(path).parent_path();
+  if (folder.empty()) folder = ".";
+  if (!IsDirectory(folder.string())) {
+    return InvalidArgument(path + ": cannot be written, folder " + folder.string() + " does not exist");
+  }
+  if (access(folder.c_str(), W_OK) != 0) {
+    return InvalidArgument(path + ": cannot be written, folder " + folder.string() + " is not writable");
+  }
+  return Status::Ok();
 }
 
 bool IsDirectory(const std::string& path) {

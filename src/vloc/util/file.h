@@ -34,6 +34,10 @@ bool ParseInt64(const std::string& field, long long* value);
 // never leaves a half-written file.
 Status WriteFileAtomically(const std::string& path, const std::string& contents);
 
+// Whether `path` can be written, checked before long work starts: its folder exists and is
+// writable, and the path is not a folder. InvalidArgument naming the path and the problem.
+Status CheckWritable(const std::string& path);
+
 bool FileExists(const std::string& path);
 bool IsDirectory(const std::string& path);
 // `relative` joined to `dir` unless it is absolute.
