@@ -4,9 +4,11 @@
 //       Prints the format, sensor, frame count, duration, frame rate, image size, camera,
 //       baseline or depth scale and the ground-truth pose count. Nothing is decoded except the
 //       first frame when --check-frame is given.
-//   vloc dataset convert --sequence DIR --out DIR2 [--format ...]
+//   vloc dataset convert --sequence DIR --out DIR2 [--format ...] [--first-frame N] [--end-frame N]
+//                        [--degrade night|GAMMA,GAIN,NOISE,BLUR] [--seed S]
 //       Writes the sequence in vloc's own format (images as LoadFrame returns them: rectified
-//       stereo, undistorted RGB-D) with its reference poses as groundtruth.txt.
+//       stereo, undistorted RGB-D) with its reference poses as groundtruth.txt; optionally only
+//       frames [first, end) and with the images darkened and degraded (dataset/image_degradation.h).
 //
 // JSON written by --json:
 //   { "name": s, "directory": s, "format": "euroc" | ..., "sensor": "stereo" | "rgbd" | "mono",
@@ -20,6 +22,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -41,7 +44,33 @@ struct DatasetFlags {
   std::string json_path;
   std::string out_dir;
   bool check_frame = false;
+  // convert
+  size_t first_frame = 0;
+  size_t end_frame = static_cast<size_t>(-1);
+  std::string degrade;  // "night" or "GAMMA,GAIN,NOISE,BLUR"
+  uint64_t seed = 1;
 };
+
+// --degrade as DegradationOptions: "night" or four numbers.
+Result<DegradationOptions> ParseDegradation(const std::string& text, uint64_t seed) {
+  DegradationOptions options = NightDegradation();
+  if (text != "night") {
+    const std::vector<std::string> fields = SplitFields(text, ",");
+    double v[4];
+    if (fields.size() != 4 || !ParseDouble(fields[0], &v[0]) || !ParseDouble(fields[1], &v[1]) ||
+        !ParseDouble(fields[2], &v[2]) || !ParseDouble(fields[3], &v[3])) {
+      return InvalidArgument("--degrade: expected night or GAMMA,GAIN,NOISE,BLUR, got " + text);
+    }
+    options.gamma = v[0];
+    options.gain = v[1];
+    options.noise_sigma = v[2];
+    options.blur_sigma_px = v[3];
+  }
+  options.seed = seed;
+  Status status = options.Validate();
+  if (!status.ok()) return InvalidArgument("--degrade " + text + ": " + status.message());
+  return options;
+}
 
 Result<Sequence> Open(const DatasetFlags& flags) {
   VLOC_ASSIGN_OR_RETURN(const SequenceFormat format, ParseSequenceFormatName(flags.format));
@@ -130,11 +159,19 @@ Status RunInfo(const DatasetFlags& flags) {
 Status RunConvert(const DatasetFlags& flags) {
   VLOC_ASSIGN_OR_RETURN(const Sequence sequence, Open(flags));
   for (const std::string& warning : sequence.info().warnings) spdlog::warn("{}", warning);
-  spdlog::info("writing {} frames of {} to {}", sequence.size(), sequence.info().name,
-               flags.out_dir);
-  VLOC_RETURN_IF_ERROR(ConvertToVlocSequence(sequence, flags.out_dir));
-  std::printf("wrote %zu frames and %zu reference poses to %s\n", sequence.size(),
-              sequence.reference_poses().size(), flags.out_dir.c_str());
+  ConvertOptions options;
+  options.first_frame = flags.first_frame;
+  options.end_frame = flags.end_frame;
+  if (!flags.degrade.empty()) {
+    VLOC_ASSIGN_OR_RETURN(options.degradation, ParseDegradation(flags.degrade, flags.seed));
+  }
+  const size_t count = std::min(flags.end_frame, sequence.size()) -
+                       std::min(flags.first_frame, std::min(flags.end_frame, sequence.size()));
+  spdlog::info("writing {} frames of {} to {}", count, sequence.info().name, flags.out_dir);
+  VLOC_RETURN_IF_ERROR(ConvertToVlocSequence(sequence, flags.out_dir, options));
+  std::printf("wrote %zu frames%s and %zu reference poses to %s\n", count,
+              options.degradation ? " (degraded)" : "", sequence.reference_poses().size(),
+              flags.out_dir.c_str());
   return Status::Ok();
 }
 
@@ -163,6 +200,12 @@ void RegisterDatasetCommands(CLI::App& root, CommandTable& table) {
                                 [convert_flags]() { return RunConvert(*convert_flags); });
   AddSequenceOptions(convert, *convert_flags);
   convert->add_option("--out", convert_flags->out_dir, "Output folder")->required();
+  convert->add_option("--first-frame", convert_flags->first_frame, "First frame written (0-based)");
+  convert->add_option("--end-frame", convert_flags->end_frame, "Frames before this one are written");
+  convert->add_option("--degrade", convert_flags->degrade,
+                      "Darken and degrade the images: night (gamma 2.2, gain 0.35, noise 4, blur "
+                      "1.2 px) or GAMMA,GAIN,NOISE,BLUR");
+  convert->add_option("--seed", convert_flags->seed, "Seed of --degrade's noise")->capture_default_str();
 }
 
 }  // namespace vloc::apps

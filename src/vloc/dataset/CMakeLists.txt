@@ -14,6 +14,7 @@ vloc_add_library(dataset
     fourseasons_reader.cc
     vloc_format.cc
     open_sequence.cc
+    image_degradation.cc
   PUBLIC_DEPS vloc::geometry vloc::camera opencv_core
   PRIVATE_DEPS opencv_imgproc opencv_imgcodecs opencv_calib3d yaml-cpp ZLIB::ZLIB)
 
@@ -29,4 +30,5 @@ vloc_add_test(NAME vloc_dataset_test
     tum_reader_test.cc
     kitti_reader_test.cc
     fourseasons_reader_test.cc
+    image_degradation_test.cc
   DEPS vloc::dataset vloc::testing opencv_imgproc opencv_imgcodecs yaml-cpp)

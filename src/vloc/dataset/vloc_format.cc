@@ -1,5 +1,7 @@
 #include "vloc/dataset/vloc_format.h"
 
+#include <algorithm>
+
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
@@ -332,7 +334,15 @@ Status VlocSequenceWriter::Finish() {
   return Status::Ok();
 }
 
-Status ConvertToVlocSequence(const Sequence& sequence, const std::string& dir) {
+Status ConvertToVlocSequence(const Sequence& sequence, const std::string& dir,
+                             const ConvertOptions& options) {
+  const size_t end = std::min(options.end_frame, sequence.size());
+  if (options.first_frame >= end) {
+    return InvalidArgument("frames " + std::to_string(options.first_frame) + " to " +
+                           std::to_string(options.end_frame) + " select none of the " +
+                           std::to_string(sequence.size()) + " frames of " + sequence.info().name);
+  }
+  if (options.degradation) VLOC_RETURN_IF_ERROR(options.degradation->Validate());
   VlocSequenceHeader header;
   header.name = sequence.info().name;
   header.sensor = sequence.sensor();
@@ -341,8 +351,12 @@ Status ConvertToVlocSequence(const Sequence& sequence, const std::string& dir) {
   header.depth_scale = sequence.calibration().depth_scale;
   header.rolling_shutter_readout_s = sequence.calibration().rolling_shutter_readout_s;
   VLOC_ASSIGN_OR_RETURN(VlocSequenceWriter writer, VlocSequenceWriter::Create(dir, header));
-  for (size_t i = 0; i < sequence.size(); ++i) {
-    VLOC_ASSIGN_OR_RETURN(const Frame frame, sequence.LoadFrame(i));
+  for (size_t i = options.first_frame; i < end; ++i) {
+    VLOC_ASSIGN_OR_RETURN(Frame frame, sequence.LoadFrame(i));
+    if (options.degradation) {
+      frame.left = DegradeImage(frame.left, *options.degradation, 2 * i);
+      if (!frame.right.empty()) frame.right = DegradeImage(frame.right, *options.degradation, 2 * i + 1);
+    }
     VLOC_RETURN_IF_ERROR(writer.AddFrame(frame));
   }
   for (const StampedPose& pose : sequence.reference_poses()) {

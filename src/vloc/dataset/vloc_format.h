@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "vloc/dataset/image_degradation.h"
 #include "vloc/dataset/sequence.h"
 
 namespace vloc {
@@ -76,8 +77,18 @@ class VlocSequenceWriter {
   bool finished_ = false;
 };
 
-// Writes every frame of `sequence` (decoding, rectifying, undistorting as LoadFrame does) and its
-// reference poses to `dir` in vloc's format.
-Status ConvertToVlocSequence(const Sequence& sequence, const std::string& dir);
+struct ConvertOptions {
+  // Frames [first_frame, end_frame) are written (end beyond the sequence: to its end).
+  size_t first_frame = 0;
+  size_t end_frame = static_cast<size_t>(-1);
+  // When set, the left and right images are degraded (image_degradation.h); depth is kept.
+  std::optional<DegradationOptions> degradation;
+};
+
+// Writes the frames of `sequence` that the options select (decoding, rectifying, undistorting as
+// LoadFrame does), degraded if asked, and its reference poses to `dir` in vloc's format.
+// InvalidArgument when the range selects no frame or the degradation options are invalid.
+Status ConvertToVlocSequence(const Sequence& sequence, const std::string& dir,
+                             const ConvertOptions& options = {});
 
 }  // namespace vloc

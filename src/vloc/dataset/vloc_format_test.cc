@@ -124,6 +124,26 @@ TEST(VlocFormat, MonoAndConvertRoundTrip) {
   EXPECT_EQ(cv::norm(converted->LoadFrame(1)->left, RandomGray(1), cv::NORM_INF), 0.0);
 }
 
+TEST(VlocFormat, ConvertAFrameRangeDegraded) {
+  const std::string dir = WriteSequence("vloc_stereo_range", SensorType::kStereo, 6);
+  const Sequence sequence = OpenSequence(dir).value();
+  const std::string copy = testing::MakeTempDir("vloc_stereo_range_copy");
+  ConvertOptions options;
+  options.first_frame = 2;
+  options.end_frame = 5;
+  options.degradation = NightDegradation();
+  ASSERT_TRUE(ConvertToVlocSequence(sequence, copy, options).ok());
+  const Sequence converted = OpenSequence(copy).value();
+  ASSERT_EQ(converted.size(), 3u);
+  EXPECT_DOUBLE_EQ(converted.timestamp_s(0), sequence.timestamp_s(2));
+  const Frame frame = converted.LoadFrame(0).value();
+  EXPECT_EQ(cv::norm(frame.left, DegradeImage(RandomGray(2), NightDegradation(), 4), cv::NORM_INF), 0.0);
+  EXPECT_LT(cv::mean(frame.right)[0], 0.6 * cv::mean(RandomGray(102))[0]);
+  EXPECT_TRUE(converted.ReferencePoseAt(0).has_value());
+  options.first_frame = 6;
+  EXPECT_EQ(ConvertToVlocSequence(sequence, copy, options).code(), StatusCode::kInvalidArgument);
+}
+
 TEST(VlocFormat, WriterRejectsWrongImagesAndDecreasingTimes) {
   const std::string dir = testing::MakeTempDir("vloc_writer_bad");
   auto writer = VlocSequenceWriter::Create(dir, Header(SensorType::kMono));
