@@ -1,5 +1,6 @@
 // `vloc map ...`: build, inspect, export and import prior maps (issue 6, paper Sec. III-A).
-//   vloc map build --sequence DIR --features NAME --out MAP [--poses FILE] [--model-dir D]
+//   vloc map build --sequence DIR [--sequence DIR2 ...] --features NAME --out MAP [--poses FILE]
+//                  [--model-dir D] [--triangulator colmap|builtin] [--keep-work DIR]
 //                  [--max-keyframes N] [--keyframe-distance M] [--keyframe-angle DEG]
 //                  [--refine-poses]  (poses refined too, with the reference poses as priors)
 //                  [--config FILE]   (YAML, keys in mapping/map_build_config.h; flags win)
@@ -65,9 +66,13 @@ Status SaveAndSummarize(const PriorMap& map, const std::string& out, const MapBu
   std::printf("map: %zu keyframes, %zu points, %zu observations, %.1f KB (%.1f KB per keyframe) -> %s\n",
               keyframes, map.points().size(), map.num_observations(), bytes / 1024.0,
               keyframes ? bytes / 1024.0 / keyframes : 0.0, out.c_str());
-  std::printf("points: %lld associated tracks, %lld triangulated, %lld kept (%.1f per keyframe)\n",
+  std::printf("points: %lld associated tracks, %lld triangulated, %lld kept (%.1f per keyframe); "
+              "%.1f keypoints per keyframe with a map point, %.2f views per point; %lld keyframe pairs\n",
               build.tracks, build.triangulated, build.points,
-              keyframes ? static_cast<double>(build.points) / keyframes : 0.0);
+              keyframes ? static_cast<double>(build.points) / keyframes : 0.0,
+              keyframes ? static_cast<double>(map.num_observations()) / keyframes : 0.0,
+              map.points().empty() ? 0.0 : static_cast<double>(map.num_observations()) / map.points().size(),
+              build.pairs);
   std::printf("time: %.1f s total, %.0f ms per keyframe (features %.0f, association %.0f, "
               "triangulation %.0f, refinement %.0f ms in all)\n",
               total_ms / 1000.0, keyframes ? total_ms / keyframes : 0.0, features_ms,
@@ -76,7 +81,7 @@ Status SaveAndSummarize(const PriorMap& map, const std::string& out, const MapBu
 }
 
 struct BuildFlags {
-  std::string sequence;
+  std::vector<std::string> sequences;  // one or more recordings of the same place
   std::string poses;
   std::string out;
   std::string config;
@@ -85,17 +90,23 @@ struct BuildFlags {
   std::optional<double> keyframe_distance_m;
   std::optional<double> keyframe_angle_deg;
   bool refine_poses = false;  // set: on whatever the config says
+  std::string triangulator;   // empty: the config's, else the default
+  std::string keep_work;      // the COLMAP back-end's work folder, kept
   ExtractorFlags features = MapExtractorFlags();
 };
 
 Status RunBuild(const BuildFlags& flags) {
   Stopwatch total;
-  VLOC_ASSIGN_OR_RETURN(const Sequence sequence, OpenSequence(flags.sequence));
+  std::vector<Sequence> sequences;
+  for (const std::string& dir : flags.sequences) {
+    VLOC_ASSIGN_OR_RETURN(Sequence sequence, OpenSequence(dir));
+    sequences.push_back(std::move(sequence));
+  }
   std::optional<Trajectory> poses;
   if (!flags.poses.empty()) {
+    if (sequences.size() != 1) return InvalidArgument("map build: --poses goes with one --sequence only");
     VLOC_ASSIGN_OR_RETURN(poses, ReadTrajectory(flags.poses));
   }
-  VLOC_ASSIGN_OR_RETURN(const FeatureFunction extract, MakeFeatureFunction(flags.features));
   SequenceMapOptions options;
   if (!flags.config.empty()) {
     VLOC_ASSIGN_OR_RETURN(ConfigFile config, ConfigFile::Load(flags.config));
@@ -105,15 +116,32 @@ Status RunBuild(const BuildFlags& flags) {
   if (flags.keyframe_distance_m) options.keyframe_distance_m = *flags.keyframe_distance_m;
   if (flags.keyframe_angle_deg) options.keyframe_angle_deg = *flags.keyframe_angle_deg;
   if (flags.refine_poses) options.build.refine_poses = true;
+  if (flags.triangulator == "colmap") {
+    options.build.triangulator = MapTriangulator::kColmap;
+  } else if (flags.triangulator == "builtin") {
+    options.build.triangulator = MapTriangulator::kBuiltin;
+  } else if (!flags.triangulator.empty()) {
+    return InvalidArgument("--triangulator must be colmap or builtin, not '" + flags.triangulator + "'");
+  }
+  if (!flags.keep_work.empty()) options.build.colmap.work_dir = flags.keep_work;
+  VLOC_RETURN_IF_ERROR(options.Validate());
+  VLOC_ASSIGN_OR_RETURN(const FeatureFunction extract, MakeFeatureFunction(flags.features));
   std::unique_ptr<ProgressBar> bar;
   const ProgressFunction progress = [&bar](size_t done, size_t count) {
     if (!bar) bar = std::make_unique<ProgressBar>("map build", static_cast<long long>(count));
     bar->Update(static_cast<long long>(done));
-    if (done == count) bar->Finish();
+    if (done == count) {
+      bar->Finish();
+      bar.reset();
+    }
   };
+  std::vector<const Sequence*> sequence_list;
+  for (const Sequence& sequence : sequences) sequence_list.push_back(&sequence);
+  std::vector<const Trajectory*> poses_list;
+  if (poses) poses_list.push_back(&*poses);
   SequenceMapStats stats;
-  VLOC_ASSIGN_OR_RETURN(PriorMap map, BuildMapFromSequence(sequence, poses ? &*poses : nullptr,
-                                                           extract, options, progress, &stats));
+  VLOC_ASSIGN_OR_RETURN(PriorMap map, BuildMapFromSequences(sequence_list, poses_list, extract, options, progress,
+                                                            &stats));
   return SaveAndSummarize(map, flags.out, stats.build, stats.features_ms, total.ElapsedMs());
 }
 
@@ -286,7 +314,9 @@ void RegisterMapCommands(CLI::App& root, CommandTable& table) {
   auto build = std::make_shared<BuildFlags>();
   CLI::App* b = table.Add(*group, "build", "Build a prior map from a posed sequence",
                           [build] { return RunBuild(*build); });
-  b->add_option("--sequence", build->sequence, "Sequence folder")->required();
+  b->add_option("--sequence", build->sequences,
+                "Sequence folder; repeat it for several recordings of one place whose poses share a frame")
+      ->required();
   b->add_option("--out", build->out, "Output map file (.vmap)")->required();
   b->add_option("--poses", build->poses, "Poses file (TUM/EuRoC/KITTI) instead of the reference poses");
   b->add_option("--config", build->config, "YAML options (see configs/map_*.yaml); flags override it");
@@ -297,6 +327,11 @@ void RegisterMapCommands(CLI::App& root, CommandTable& table) {
                 "... or this many degrees of rotation (default 8)");
   b->add_flag("--refine-poses", build->refine_poses,
               "Refine the keyframe poses too, with the reference poses as priors (build.refine_poses)");
+  b->add_option("--triangulator", build->triangulator,
+                "colmap (colmap point_triangulator on vloc's features and matches) or builtin "
+                "(build.triangulator)");
+  b->add_option("--keep-work", build->keep_work,
+                "Keep the COLMAP back-end's database, models and log in this folder");
   AddExtractorOptions(b, &build->features, kFeatureNames);
 
   auto info = std::make_shared<std::pair<std::string, bool>>("", false);

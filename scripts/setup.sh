@@ -11,6 +11,7 @@ packages=(
   libopencv-dev zlib1g-dev libeigen3-dev libceres-dev libyaml-cpp-dev libcli11-dev libspdlog-dev
   nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev libnanoflann-dev
   libegl-dev libopengl-dev libgl1-mesa-dri libegl-mesa0
+  colmap libsqlite3-dev  # map build --triangulator colmap: the COLMAP program and its database
   clang libclang-rt-14-dev  # libFuzzer for scripts/fuzz_map.sh
 )
 

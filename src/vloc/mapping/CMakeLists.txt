@@ -1,14 +1,18 @@
 # Map building: keyframes, depth, association, triangulation and refinement into a PriorMap;
-# COLMAP sparse-model reading for import.
+# COLMAP sparse-model reading for import; the COLMAP triangulation back-end.
+find_package(SQLite3 REQUIRED)  # the COLMAP database (colmap_database.h)
+
 vloc_add_library(mapping
-  SOURCES colmap_model.cc keyframe_depth.cc map_build_config.cc map_builder.cc
-          patch_stereo.cc sequence_mapper.cc subpixel_refine.cc
+  SOURCES builtin_triangulator.cc colmap_database.cc colmap_model.cc colmap_runner.cc
+          colmap_triangulator.cc keyframe_depth.cc keyframe_pairs.cc map_build_config.cc
+          map_builder.cc patch_stereo.cc sequence_mapper.cc subpixel_refine.cc
   PUBLIC_DEPS vloc::map vloc::dataset vloc::features vloc::camera vloc::geometry vloc::util opencv_core Eigen3::Eigen
-  PRIVATE_DEPS vloc::matching vloc::optim opencv_imgproc)
+  PRIVATE_DEPS vloc::matching vloc::optim opencv_imgproc SQLite::SQLite3)
 
 vloc_add_test(NAME vloc_mapping_test
-  SOURCES mapping_test.cc map_build_config_test.cc patch_stereo_test.cc subpixel_refine_test.cc
-  DEPS vloc::mapping vloc::map vloc::testing opencv_imgproc)
+  SOURCES mapping_test.cc colmap_triangulator_test.cc map_build_config_test.cc patch_stereo_test.cc
+          subpixel_refine_test.cc
+  DEPS vloc::mapping vloc::map vloc::testing opencv_imgproc SQLite::SQLite3)
 
 # Accuracy of a map built on the synthetic world against its exact geometry (a measurement tool).
 add_executable(vloc_mapping_synth_accuracy synth_map_accuracy.cc)

@@ -341,4 +341,51 @@ Result<ColmapModel> ReadColmapModel(const std::string& dir) {
   return NotFound(dir + ": no cameras.bin or cameras.txt (not a COLMAP sparse model folder)");
 }
 
+Status WriteColmapModelText(const ColmapModel& model, const std::string& dir) {
+  std::ostringstream cameras;
+  cameras.precision(17);
+  cameras << "# Camera list with one line of data per camera:\n#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n";
+  for (const auto& [id, camera] : model.cameras) {
+    const char* name = camera.model() == CameraModelId::kPinhole ? "PINHOLE"
+                       : camera.model() == CameraModelId::kRadTan ? "OPENCV"
+                                                                  : "OPENCV_FISHEYE";
+    std::vector<double> p = camera.params();
+    p[2] += 0.5;
+    p[3] += 0.5;
+    if (camera.model() == CameraModelId::kPinhole) p.resize(4);
+    cameras << id << " " << name << " " << camera.width() << " " << camera.height();
+    for (double v : p) cameras << " " << v;
+    cameras << "\n";
+  }
+  std::ostringstream images;
+  images.precision(17);
+  images << "# Image list with two lines of data per image:\n"
+            "#   IMAGE_ID, QW, QX, QY, QZ, TX, TY, TZ, CAMERA_ID, NAME\n#   POINTS2D[] as (X, Y, POINT3D_ID)\n";
+  for (const ColmapImage& image : model.images) {
+    const Eigen::Quaterniond& q = image.cam_from_world.rotation;
+    const Eigen::Vector3d& t = image.cam_from_world.translation;
+    images << image.image_id << " " << q.w() << " " << q.x() << " " << q.y() << " " << q.z() << " " << t.x()
+           << " " << t.y() << " " << t.z() << " " << image.camera_id << " " << image.name << "\n";
+    for (size_t k = 0; k < image.points2d.size(); ++k) {
+      if (k > 0) images << " ";
+      const int64_t id = k < image.point3d_ids.size() ? image.point3d_ids[k] : -1;
+      images << image.points2d[k].x() + 0.5 << " " << image.points2d[k].y() + 0.5 << " " << id;
+    }
+    images << "\n";
+  }
+  std::ostringstream points;
+  points.precision(17);
+  points << "# 3D point list with one line of data per point:\n"
+            "#   POINT3D_ID, X, Y, Z, R, G, B, ERROR, TRACK[] as (IMAGE_ID, POINT2D_IDX)\n";
+  for (const ColmapPoint& p : model.points) {
+    points << p.point3d_id << " " << p.position.x() << " " << p.position.y() << " " << p.position.z()
+           << " 128 128 128 " << p.error;
+    for (const auto& [image, index] : p.track) points << " " << image << " " << index;
+    points << "\n";
+  }
+  VLOC_RETURN_IF_ERROR(WriteFileAtomically(JoinPath(dir, "cameras.txt"), cameras.str()));
+  VLOC_RETURN_IF_ERROR(WriteFileAtomically(JoinPath(dir, "images.txt"), images.str()));
+  return WriteFileAtomically(JoinPath(dir, "points3D.txt"), points.str());
+}
+
 }  // namespace vloc

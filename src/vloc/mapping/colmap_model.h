@@ -1,7 +1,8 @@
 #pragma once
 
 // Reading COLMAP sparse models (cameras, images, points3D), text (*.txt) or binary (*.bin), as
-// COLMAP writes them (https://colmap.github.io/format.html). `vloc map import-colmap` takes the
+// COLMAP writes them (https://colmap.github.io/format.html), and writing them as text (the input
+// model of `colmap point_triangulator`). `vloc map import-colmap` takes the
 // cameras and poses and triangulates learned features; COLMAP's own points are read for
 // completeness and checks, not used for matching.
 //
@@ -52,5 +53,12 @@ struct ColmapModel {
 Result<ColmapModel> ReadColmapModel(const std::string& dir);
 Result<ColmapModel> ReadColmapModelText(const std::string& dir);
 Result<ColmapModel> ReadColmapModelBinary(const std::string& dir);
+
+// Writes DIR/{cameras,images,points3D}.txt (DIR must exist), converting back to COLMAP's
+// conventions: pinhole cameras as PINHOLE, radtan as OPENCV, kannala_brandt as OPENCV_FISHEYE,
+// principal points and 2D points +0.5. An image without points2d gets an empty points line.
+// 2D points are written with their point3d_ids; points with their tracks. Failure: the file
+// writer's status naming the file.
+Status WriteColmapModelText(const ColmapModel& model, const std::string& dir);
 
 }  // namespace vloc

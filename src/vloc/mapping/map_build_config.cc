@@ -41,7 +41,20 @@ Status ReadSequenceMapOptions(ConfigFile& config, SequenceMapOptions* options) {
 
   MapBuildOptions& build = options->build;
   ConfigSection b = config.Section("build");
+  std::string triangulator = build.triangulator == MapTriangulator::kColmap ? "colmap" : "builtin";
+  if (b.Read("triangulator", &triangulator)) {
+    if (triangulator == "colmap") {
+      build.triangulator = MapTriangulator::kColmap;
+    } else if (triangulator == "builtin") {
+      build.triangulator = MapTriangulator::kBuiltin;
+    } else {
+      return InvalidArgument("map build config: build.triangulator must be colmap or builtin, not '" +
+                             triangulator + "'");
+    }
+  }
   b.Read("association_window", &build.association_window);
+  b.Read("overlap_distance_m", &build.overlap_distance_m);
+  b.Read("overlap_angle_deg", &build.overlap_angle_deg);
   b.Read("projection_radius_px", &build.projection_radius_px);
   b.Read("ratio", &build.ratio);
   b.Read("max_float_distance", &build.max_float_distance);
@@ -70,6 +83,21 @@ Status ReadSequenceMapOptions(ConfigFile& config, SequenceMapOptions* options) {
   sp.Read("iterations", &build.subpixel.iterations);
   sp.Read("min_score", &build.subpixel.min_score);
   sp.Read("min_stddev", &build.subpixel.min_stddev);
+  ColmapTriangulatorOptions& colmap = build.colmap;
+  ConfigSection c = b.Section("colmap");
+  c.Read("executable", &colmap.executable);
+  c.Read("min_num_matches", &colmap.min_num_matches);
+  c.Read("tri_min_angle_deg", &colmap.tri_min_angle_deg);
+  c.Read("tri_create_max_angle_error_deg", &colmap.tri_create_max_angle_error_deg);
+  c.Read("tri_continue_max_angle_error_deg", &colmap.tri_continue_max_angle_error_deg);
+  c.Read("tri_merge_max_reproj_error_px", &colmap.tri_merge_max_reproj_error_px);
+  c.Read("tri_complete_max_reproj_error_px", &colmap.tri_complete_max_reproj_error_px);
+  c.Read("filter_max_reproj_error_px", &colmap.filter_max_reproj_error_px);
+  c.Read("filter_min_tri_angle_deg", &colmap.filter_min_tri_angle_deg);
+  c.Read("tri_ignore_two_view_tracks", &colmap.tri_ignore_two_view_tracks);
+  c.Read("num_threads", &colmap.num_threads);
+  c.Read("refine_tracks", &colmap.refine_tracks);
+  c.Read("use_depth", &colmap.use_depth);
 
   GlobalDescriptorOptions& global = build.global_descriptor;
   ConfigSection g = b.Section("global_descriptor");

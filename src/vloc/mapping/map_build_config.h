@@ -10,14 +10,20 @@
 //                       min_stddev, refine},
 //               (descriptor method:) row_tolerance_px, min_disparity_px, min_depth_m, ratio,
 //               max_float_distance, max_binary_distance}
-//   build:     {association_window, projection_radius_px, ratio, max_float_distance,
+//   build:     {triangulator: builtin | colmap, association_window, overlap_distance_m,
+//               overlap_angle_deg, projection_radius_px, ratio, max_float_distance,
 //               max_binary_distance, epipolar_max_px, epipolar_matching_with_depth, min_views,
 //               min_redundancy_with_depth, min_parallax_deg, max_reprojection_error_px, pixel_sigma_px,
 //               virtual_baseline_m, max_depth_m, max_position_sigma_m, max_depth_disagreement,
 //               max_point_distance_m,
 //               refine_points, refine_poses, pose_prior_sigma_rotation_rad,
 //               pose_prior_sigma_translation_m, subpixel_refinement, subpixel_scale,
-//               subpixel: {half_window, search_px, iterations, min_score, min_stddev}}
+//               subpixel: {half_window, search_px, iterations, min_score, min_stddev},
+//               colmap: {executable, min_num_matches, tri_min_angle_deg,
+//                        tri_create_max_angle_error_deg, tri_continue_max_angle_error_deg,
+//                        tri_merge_max_reproj_error_px, tri_complete_max_reproj_error_px,
+//                        filter_max_reproj_error_px, filter_min_tri_angle_deg,
+//                        tri_ignore_two_view_tracks, num_threads, refine_tracks, use_depth}}
 //
 // Failure: the config's one-line errors (file, line, key), unknown keys included, and the
 // options' Validate() message.

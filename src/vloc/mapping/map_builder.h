@@ -4,8 +4,16 @@
 // optionally with a metric depth per keypoint (stereo matching or a depth image), are associated
 // across keyframes, triangulated over all their views, refined with the poses fixed and filtered.
 //
-// Algorithm (BuildMap):
-//   1. Association, for every keyframe i and each of the `association_window` keyframes before it:
+// Two triangulation back-ends share step 4 (options.triangulator):
+//   - kBuiltin, steps 1-3 below (builtin_triangulator.h);
+//   - kColmap: vloc's features and descriptor matches of the same keyframe pairs go through
+//     `colmap point_triangulator` on the given poses (colmap_triangulator.h); its tracks then go
+//     through steps 1b-3 without step 1 (by default without the depths).
+// Keyframe pairs (keyframe_pairs.h): each keyframe with the `association_window` keyframes before
+// it in its recording, plus pairs whose poses overlap (overlap_distance_m, overlap_angle_deg).
+//
+// Algorithm (BuildMap, kBuiltin):
+//   1. Association, for every keyframe pair (j before i):
 //      - keypoints of the earlier keyframe j with a depth are lifted to 3D, projected into i and
 //        matched there by descriptor within `projection_radius_px` (projection_matcher.h);
 //      - descriptors are matched mutually with a ratio test and kept when the pair satisfies the
@@ -56,6 +64,7 @@
 #include "vloc/geometry/rigid3d.h"
 #include "vloc/map/global_descriptor.h"
 #include "vloc/map/prior_map.h"
+#include "vloc/mapping/colmap_options.h"
 #include "vloc/mapping/subpixel_refine.h"
 #include "vloc/util/status.h"
 
@@ -66,6 +75,9 @@ struct MappingKeyframe {
   std::string name;
   Rigid3d cam_from_map;
   uint32_t camera = 0;  // index into the cameras given to BuildMap
+  // Which recording the keyframe comes from (several recordings of one place in one map):
+  // the association window stays within a recording; overlap pairs cross them.
+  int recording = 0;
   FeatureSet features;
   // Empty, or one metric depth (along the camera z axis) per keypoint; <= 0 where unknown.
   std::vector<float> depth_m;
@@ -74,8 +86,19 @@ struct MappingKeyframe {
   cv::Mat image;
 };
 
+// Which engine turns the keyframes' matches into points.
+enum class MapTriangulator {
+  kBuiltin,  // vloc's own: association, sub-pixel alignment, triangulation, refinement, filters
+  kColmap,   // `colmap point_triangulator` on vloc's features and matches (colmap_triangulator.h)
+};
+
 struct MapBuildOptions {
+  MapTriangulator triangulator = MapTriangulator::kBuiltin;
   int association_window = 6;        // earlier keyframes each keyframe is matched against
+  // Pairs beyond the window: keyframes whose centres lie within overlap_distance_m and whose
+  // optical axes differ by at most overlap_angle_deg (keyframe_pairs.h); 0 m: none.
+  double overlap_distance_m = 0.0;
+  double overlap_angle_deg = 35.0;
   double projection_radius_px = 10;  // search radius around a lifted keypoint's projection
   float ratio = 0.9F;                // descriptor ratio test (projection and mono matching)
   float max_float_distance = 1.0F;   // L2 between L2-normalised learned descriptors
@@ -121,6 +144,7 @@ struct MapBuildOptions {
   SubpixelOptions subpixel;
   // Each keyframe's descriptor for retrieval, with a vocabulary trained on the map's keyframes.
   GlobalDescriptorOptions global_descriptor;
+  ColmapTriangulatorOptions colmap;  // MapTriangulator::kColmap
   Status Validate() const;
 };
 
@@ -145,6 +169,7 @@ struct MapBuildStats {
   long long dropped_depth_disagreement = 0;
   long long dropped_distance = 0;
   long long dropped_parallax = 0;
+  long long pairs = 0;               // keyframe pairs matched
   double association_ms = 0.0;
   double subpixel_ms = 0.0;
   double triangulation_ms = 0.0;

@@ -111,7 +111,10 @@ Result<std::vector<MappingKeyframe>> LoadMappingKeyframes(const Sequence& sequen
         kf.image = frame.left;
       }
     }
-    VLOC_RETURN_IF_ERROR(ComputeKeyframeDepth(sequence, frame, extract, options, &kf));
+    // The COLMAP back-end without depths triangulates from the views alone: no stereo matching.
+    const bool needs_depth = options.build.triangulator == MapTriangulator::kBuiltin ||
+                             (options.build.colmap.refine_tracks && options.build.colmap.use_depth);
+    if (needs_depth) VLOC_RETURN_IF_ERROR(ComputeKeyframeDepth(sequence, frame, extract, options, &kf));
     keyframes.push_back(std::move(kf));
     if (progress) progress(n + 1, selected.size());
   }
@@ -132,6 +135,54 @@ Result<PriorMap> BuildMapFromSequence(const Sequence& sequence, const Trajectory
   MapBuildOptions build = options.build;
   if (sequence.sensor() == SensorType::kStereo) build.virtual_baseline_m = calibration.baseline_m;
   VLOC_ASSIGN_OR_RETURN(PriorMap map, BuildMap(calibration.camera, keyframes, build, &st.build));
+  st.total_ms = total.ElapsedMs();
+  return map;
+}
+
+Result<PriorMap> BuildMapFromSequences(const std::vector<const Sequence*>& sequences,
+                                       const std::vector<const Trajectory*>& poses,
+                                       const FeatureFunction& extract,
+                                       const SequenceMapOptions& options,
+                                       const ProgressFunction& progress, SequenceMapStats* stats) {
+  if (sequences.empty()) return InvalidArgument("map build: no sequences");
+  if (!poses.empty() && poses.size() != sequences.size()) {
+    return InvalidArgument("map build: " + std::to_string(poses.size()) + " poses files for " +
+                           std::to_string(sequences.size()) + " sequences");
+  }
+  if (sequences.size() == 1) {
+    return BuildMapFromSequence(*sequences.front(), poses.empty() ? nullptr : poses.front(), extract, options,
+                                progress, stats);
+  }
+  Stopwatch total;
+  SequenceMapStats local;
+  SequenceMapStats& st = stats ? *stats : local;
+  st = SequenceMapStats();
+  std::vector<Camera> cameras;
+  std::vector<MappingKeyframe> keyframes;
+  MapBuildOptions build = options.build;
+  bool have_baseline = false;
+  for (size_t s = 0; s < sequences.size(); ++s) {
+    const Sequence& sequence = *sequences[s];
+    SequenceMapStats one;
+    VLOC_ASSIGN_OR_RETURN(std::vector<MappingKeyframe> part,
+                          LoadMappingKeyframes(sequence, poses.empty() ? nullptr : poses[s], extract, options,
+                                               progress, &one));
+    for (MappingKeyframe& kf : part) {
+      kf.camera = static_cast<uint32_t>(cameras.size());
+      kf.recording = static_cast<int>(s);
+      keyframes.push_back(std::move(kf));
+    }
+    cameras.push_back(sequence.calibration().camera);
+    if (sequence.sensor() == SensorType::kStereo && !have_baseline) {
+      build.virtual_baseline_m = sequence.calibration().baseline_m;
+      have_baseline = true;
+    }
+    st.frames += one.frames;
+    st.frames_with_pose += one.frames_with_pose;
+    st.keyframe_frames.insert(st.keyframe_frames.end(), one.keyframe_frames.begin(), one.keyframe_frames.end());
+    st.features_ms += one.features_ms;
+  }
+  VLOC_ASSIGN_OR_RETURN(PriorMap map, BuildMap(cameras, keyframes, build, &st.build));
   st.total_ms = total.ElapsedMs();
   return map;
 }

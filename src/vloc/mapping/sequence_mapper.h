@@ -75,4 +75,17 @@ Result<PriorMap> BuildMapFromSequence(const Sequence& sequence, const Trajectory
                                       const ProgressFunction& progress = nullptr,
                                       SequenceMapStats* stats = nullptr);
 
+// Several recordings of the same place whose poses share one frame, in one map: each
+// recording's keyframes as above (with its own camera, the map's cameras in recording order, and
+// MappingKeyframe::recording set), then one BuildMap over all of them. poses (one per sequence,
+// or empty for the reference poses) as above. The stereo baseline is the first stereo
+// sequence's. Failure: as BuildMapFromSequence, kInvalidArgument for no sequences, a poses list
+// of another length or recordings with different features.
+Result<PriorMap> BuildMapFromSequences(const std::vector<const Sequence*>& sequences,
+                                       const std::vector<const Trajectory*>& poses,
+                                       const FeatureFunction& extract,
+                                       const SequenceMapOptions& options,
+                                       const ProgressFunction& progress = nullptr,
+                                       SequenceMapStats* stats = nullptr);
+
 }  // namespace vloc

@@ -1,0 +1,41 @@
+#pragma once
+
+// Options of the COLMAP triangulation back-end of `vloc map build` (colmap_triangulator.h):
+// the `colmap` program and the options it is run with (`colmap point_triangulator -h`).
+
+#include <string>
+
+#include "vloc/util/status.h"
+
+namespace vloc {
+
+struct ColmapTriangulatorOptions {
+  std::string executable = "colmap";  // on PATH, or a path
+  // Folder for the database, models and log; empty: a temporary folder, removed afterwards.
+  // Given: created if needed and kept.
+  std::string work_dir;
+  // Pairs with fewer verified matches are not given to COLMAP (its Mapper.min_num_matches).
+  int min_num_matches = 15;
+  // COLMAP Mapper.* options (degrees and pixels as COLMAP takes them).
+  double tri_min_angle_deg = 1.5;
+  double tri_create_max_angle_error_deg = 2.0;
+  double tri_continue_max_angle_error_deg = 2.0;
+  double tri_merge_max_reproj_error_px = 4.0;
+  double tri_complete_max_reproj_error_px = 4.0;
+  double filter_max_reproj_error_px = 4.0;
+  double filter_min_tri_angle_deg = 1.5;
+  bool tri_ignore_two_view_tracks = true;
+  int num_threads = -1;  // -1: all cores
+  // COLMAP's tracks (its associations, merged and filtered) then go through vloc's own steps:
+  // sub-pixel alignment of each track's observations, triangulation and refinement with the
+  // depths, and the build filters (builtin_triangulator.h with given tracks). Off: COLMAP's
+  // points as it triangulated them from the detected keypoints.
+  bool refine_tracks = true;
+  // With refine_tracks: the keyframes' depths (stereo, depth image) enter that refinement and
+  // its depth filters. Off: the points rest on the views alone (on the test world the 12 cm
+  // stereo depths were less accurate than COLMAP's multi-view tracks).
+  bool use_depth = false;
+  Status Validate() const;
+};
+
+}  // namespace vloc
