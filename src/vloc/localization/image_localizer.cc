@@ -17,6 +17,7 @@ Status ImageLocalizationOptions::Validate() const {
   VLOC_RETURN_IF_ERROR(refinement.Validate());
   VLOC_RETURN_IF_ERROR(ransac.Validate());
   if (!(ratio > 0 && ratio <= 1)) return InvalidArgument("ratio must be in (0, 1]");
+  if (!(refine_ratio > 0 && refine_ratio <= 1)) return InvalidArgument("refine_ratio must be in (0, 1]");
   if (!(global_ratio > 0 && global_ratio <= 1)) return InvalidArgument("global_ratio must be in (0, 1]");
   if (!(max_float_distance > 0) || !(max_binary_distance > 0)) {
     return InvalidArgument("max_float_distance and max_binary_distance must be > 0");
@@ -31,6 +32,10 @@ Status ImageLocalizationOptions::Validate() const {
   }
   if (min_inliers < 4) return InvalidArgument("min_inliers must be >= 4");
   if (!(uniqueness_ratio >= 1)) return InvalidArgument("uniqueness_ratio must be >= 1");
+  if (places_refined < 1) return InvalidArgument("places_refined must be >= 1");
+  if (min_inliers_unconfirmed < min_inliers) {
+    return InvalidArgument("min_inliers_unconfirmed must be >= min_inliers");
+  }
   if (!(pixel_sigma_px > 0)) return InvalidArgument("pixel_sigma_px must be > 0");
   return Status::Ok();
 }
@@ -93,7 +98,7 @@ ImageLocalizer::Query ImageLocalizer::PrepareQuery(const Camera& camera,
 
 std::vector<MapAssociation> ImageLocalizer::MatchVisible(const Query& query,
                                                          const Rigid3d& cam_from_map,
-                                                         double radius_px) const {
+                                                         double radius_px, int* num_projected) const {
   const std::vector<int> visible =
       index_.PointsVisibleFrom(cam_from_map, *query.camera, options_.visibility);
   std::vector<int> projected;
@@ -107,6 +112,7 @@ std::vector<MapAssociation> ImageLocalizer::MatchVisible(const Query& query,
     projected.push_back(index);
     predictions.push_back({static_cast<float>(pixel.x()), static_cast<float>(pixel.y()), -1});
   }
+  if (num_projected != nullptr) *num_projected = static_cast<int>(projected.size());
   std::vector<MapAssociation> associations;
   if (projected.empty() || query.features->empty()) return associations;
   cv::Mat descriptors(static_cast<int>(projected.size()), map_.descriptors().cols,
@@ -117,7 +123,7 @@ std::vector<MapAssociation> ImageLocalizer::MatchVisible(const Query& query,
   ProjectionMatchOptions match_options;
   match_options.radius_px = static_cast<float>(radius_px);
   match_options.scale_factor = 1.0F;
-  match_options.ratio = options_.ratio;
+  match_options.ratio = radius_px <= options_.refine_radius_px ? options_.refine_ratio : options_.ratio;
   match_options.max_distance = map_.metadata().descriptor_type == DescriptorType::kFloat
                                    ? options_.max_float_distance
                                    : options_.max_binary_distance;
@@ -185,7 +191,8 @@ void ImageLocalizer::Refine(const Query& query, Rigid3d cam_from_map,
     Stopwatch matching;
     std::vector<char> taken(query.features->size(), 0);
     for (const MapAssociation& a : associations) taken[static_cast<size_t>(a.keypoint)] = 1;
-    for (const MapAssociation& a : MatchVisible(query, cam_from_map, options_.refine_radius_px)) {
+    for (const MapAssociation& a :
+         MatchVisible(query, cam_from_map, options_.refine_radius_px, &result->visible_points)) {
       if (!taken[static_cast<size_t>(a.keypoint)]) associations.push_back(a);
     }
     result->timings.matching_ms += matching.ElapsedMs();
@@ -214,7 +221,7 @@ void ImageLocalizer::Refine(const Query& query, Rigid3d cam_from_map,
     result->refinement_rounds = round + 1;
     if (round + 1 == options_.max_refinement_rounds) break;
     Stopwatch matching;
-    associations = MatchVisible(query, cam_from_map, options_.refine_radius_px);
+    associations = MatchVisible(query, cam_from_map, options_.refine_radius_px, &result->visible_points);
     result->timings.matching_ms += matching.ElapsedMs();
   }
   result->timings.refinement_ms += clock.ElapsedMs();
@@ -253,14 +260,12 @@ ImageLocalizationResult ImageLocalizer::LocalizeWithPrediction(
     auto pnp = SolvePnp(query, candidates);
     result.timings.pnp_ms = pnp_clock.ElapsedMs();
     result.hypotheses = 1;
-    if (!pnp) {
-      result.reason = "PnP found no pose among " + std::to_string(candidates.size()) +
-                      " matches to the points visible from the prediction";
-      result.timings.total_ms = total.ElapsedMs();
-      return result;
+    if (pnp) {
+      start = pnp->first;
+      candidates = std::move(pnp->second);
     }
-    start = pnp->first;
-    candidates = std::move(pnp->second);
+    // Without a PnP pose the prediction itself is refined: with few matches it may be close
+    // enough, and the refinement's inlier count decides.
   }
   Refine(query, start, std::move(candidates), &result);
   result.timings.total_ms = total.ElapsedMs();
@@ -294,40 +299,52 @@ ImageLocalizationResult ImageLocalizer::LocalizeGlobal(
   }
   // 3. Places: hypotheses grouped by pose (greedily, around the one with most inliers).
   std::vector<Place> places = GroupHypotheses(hypotheses);
-  const auto confirmed = std::find_if(places.begin(), places.end(),
-                                      [](const Place& p) { return p.members.size() >= 2; });
-  if (confirmed == places.end()) {
-    result.reason = hypotheses.empty()
-                        ? "no PnP hypothesis among the " + std::to_string(retrieved.size()) +
-                              " retrieved keyframes"
-                        : "no two of the " + std::to_string(hypotheses.size()) +
-                              " PnP hypotheses agree (best: " +
-                              std::to_string(places.front().best().inliers.size()) +
-                              " inliers at rank " + std::to_string(places.front().best().rank) + ")";
+  if (places.empty()) {
+    result.reason = "no PnP hypothesis among the " + std::to_string(retrieved.size()) +
+                    " retrieved keyframes";
     result.timings.total_ms = total.ElapsedMs();
     return result;
   }
-  // 4. The confirmed place is refined; so is the strongest other place, and the image is refused
-  // when the two explain it about equally well (a repetitive scene).
-  const Hypothesis& chosen = confirmed->best();
-  result.retrieval_rank = chosen.rank;
-  result.confirming_rank = confirmed->members[1]->rank;
-  result.cam_from_map = chosen.cam_from_map;
-  Refine(query, chosen.cam_from_map, chosen.inliers, &result);
-  const auto rival = std::find_if(places.begin(), places.end(),
-                                  [&](const Place& p) { return &p != &*confirmed; });
-  if (result.localized && rival != places.end()) {
-    ImageLocalizationResult other;
-    Refine(query, rival->best().cam_from_map, rival->best().inliers, &other);
-    result.timings.refinement_ms += other.timings.refinement_ms;
-    result.timings.matching_ms += other.timings.matching_ms;
-    if (other.num_inliers > 0 && result.num_inliers < options_.uniqueness_ratio * other.num_inliers) {
-      result.localized = false;
-      result.reason = "two places explain the image: " + std::to_string(result.num_inliers) +
-                      " inliers at rank " + std::to_string(chosen.rank) + " against " +
-                      std::to_string(other.num_inliers) + " at rank " +
-                      std::to_string(rival->best().rank);
+  // 4. The strongest places are refined against every point visible from them; the one with the
+  // most inliers wins if it is confirmed and clearly ahead of the next.
+  std::vector<ImageLocalizationResult> refined;
+  for (size_t p = 0; p < places.size() && p < options_.places_refined; ++p) {
+    ImageLocalizationResult candidate;
+    Refine(query, places[p].best().cam_from_map, places[p].best().inliers, &candidate);
+    result.timings.refinement_ms += candidate.timings.refinement_ms;
+    result.timings.matching_ms += candidate.timings.matching_ms;
+    refined.push_back(std::move(candidate));
+  }
+  size_t winner = 0, runner_up = refined.size();
+  for (size_t p = 1; p < refined.size(); ++p) {
+    if (refined[p].num_inliers > refined[winner].num_inliers) winner = p;
+  }
+  for (size_t p = 0; p < refined.size(); ++p) {
+    if (p != winner && (runner_up == refined.size() || refined[p].num_inliers > refined[runner_up].num_inliers)) {
+      runner_up = p;
     }
+  }
+  const Place& place = places[winner];
+  const LocalizationTimings timings = result.timings;
+  const int tried = result.hypotheses;
+  result = std::move(refined[winner]);
+  result.timings = timings;
+  result.hypotheses = tried;
+  result.retrieval_rank = place.best().rank;
+  result.confirming_rank = place.members.size() >= 2 ? place.members[1]->rank : -1;
+  const int rival = runner_up < refined.size() ? refined[runner_up].num_inliers : 0;
+  if (!result.localized) {
+    // Refine's reason: too few inliers.
+  } else if (place.members.size() < 2 && result.num_inliers < options_.min_inliers_unconfirmed) {
+    result.localized = false;
+    result.reason = "unconfirmed: one retrieved keyframe gives this pose (" +
+                    std::to_string(result.num_inliers) + " inliers, " +
+                    std::to_string(options_.min_inliers_unconfirmed) + " needed alone)";
+  } else if (rival > 0 && result.num_inliers < options_.uniqueness_ratio * rival) {
+    result.localized = false;
+    result.reason = "two places explain the image: " + std::to_string(result.num_inliers) +
+                    " inliers at rank " + std::to_string(place.best().rank) + " against " +
+                    std::to_string(rival) + " at rank " + std::to_string(places[runner_up].best().rank);
   }
   result.timings.total_ms = total.ElapsedMs();
   return result;

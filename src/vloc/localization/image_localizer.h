@@ -59,6 +59,7 @@ struct ImageLocalizationOptions {
   double prediction_radius_px = 80.0;  // first matching, around the predicted projections
   bool ransac_on_prediction = true;    // PnP on the first matches (prediction 1 m / 5 deg off)
   double refine_radius_px = 8.0;       // matching again from a refined pose
+  float refine_ratio = 0.9F;           // ratio test of that matching
   int max_refinement_rounds = 4;
   optim::PoseRefinementOptions refinement;
   PnpRansacOptions ransac;
@@ -72,6 +73,9 @@ struct ImageLocalizationOptions {
   // Global: the confirmed place's refined inliers must exceed this many times those of the best
   // other place, else the image is ambiguous (a repetitive scene) and refused.
   double uniqueness_ratio = 1.5;
+  size_t places_refined = 3;  // strongest places refined before choosing
+  // A place that only one retrieved keyframe's PnP supports is accepted with this many inliers.
+  int min_inliers_unconfirmed = 60;
   double pixel_sigma_px = 1.0;
   Status Validate() const;
 };
@@ -103,6 +107,7 @@ struct ImageLocalizationResult {
   int confirming_rank = -1;       // global: rank of the keyframe whose hypothesis agreed
   int hypotheses = 0;             // global: PnP hypotheses tried
   int refinement_rounds = 0;
+  int visible_points = 0;         // map points projected into the image at the last matching
   LocalizationTimings timings;
 };
 
@@ -146,8 +151,10 @@ class ImageLocalizer {
   // PnP with RANSAC on candidate associations: the pose and the inlier associations.
   std::optional<std::pair<Rigid3d, std::vector<MapAssociation>>> SolvePnp(
       const Query& query, const std::vector<MapAssociation>& candidates) const;
+  // Points visible from the pose, projected and matched within radius_px; the number projected
+  // into *num_projected when given.
   std::vector<MapAssociation> MatchVisible(const Query& query, const Rigid3d& cam_from_map,
-                                           double radius_px) const;
+                                           double radius_px, int* num_projected = nullptr) const;
   void Refine(const Query& query, Rigid3d cam_from_map, std::vector<MapAssociation> seed,
               ImageLocalizationResult* result) const;
 

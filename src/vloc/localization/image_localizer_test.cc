@@ -13,7 +13,8 @@ namespace {
 // image, within the cone it was mapped from) becomes a keypoint with 0.5 px noise and its
 // descriptor slightly changed; `clutter` keypoints with random descriptors are added.
 FeatureSet MakeQuery(const PriorMap& map, const Camera& camera, const Rigid3d& cam_from_map,
-                     int clutter, unsigned seed, double descriptor_noise = 0.1) {
+                     int clutter, unsigned seed, double descriptor_noise = 0.1,
+                     std::vector<int>* source_point = nullptr) {
   std::mt19937 rng(seed);
   std::normal_distribution<float> normal(0.0F, 1.0F);
   std::uniform_real_distribution<float> unit(0.0F, 1.0F);
@@ -32,6 +33,7 @@ FeatureSet MakeQuery(const PriorMap& map, const Camera& camera, const Rigid3d& c
     k.x = static_cast<float>(pixel.x()) + 0.5F * normal(rng);
     k.y = static_cast<float>(pixel.y()) + 0.5F * normal(rng);
     features.keypoints.push_back(k);
+    if (source_point != nullptr) source_point->push_back(static_cast<int>(i));
     cv::Mat row = map.descriptors().row(static_cast<int>(i)).clone();
     for (int d = 0; d < dim; ++d) row.at<float>(d) += static_cast<float>(descriptor_noise) * normal(rng) / std::sqrt(static_cast<float>(dim));
     rows.push_back(row / cv::norm(row));
@@ -80,13 +82,27 @@ class ImageLocalizerTest : public ::testing::Test {
     return Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(0.03, Eigen::Vector3d::UnitY())),
                    Eigen::Vector3d(0.2, 0, 0.3)) * a;
   }
+  // The synthetic map's global descriptors are random: the query's is the normalised sum of
+  // those of keyframes 10 and 11, between which it lies.
+  std::vector<float> QueryGlobalDescriptor() const {
+    std::vector<float> sum = map_.keyframes()[10].global_descriptor;
+    const std::vector<float>& other = map_.keyframes()[11].global_descriptor;
+    float norm = 0;
+    for (size_t i = 0; i < sum.size(); ++i) {
+      sum[i] += other[i];
+      norm += sum[i] * sum[i];
+    }
+    for (float& v : sum) v /= std::sqrt(norm);
+    return sum;
+  }
   PriorMap map_;
   MapIndex index_;
 };
 
 TEST_F(ImageLocalizerTest, PredictionOneMetreAndFiveDegreesOffConverges) {
   const Rigid3d truth = TruePose();
-  const FeatureSet query = MakeQuery(map_, camera(), truth, 300, 1);
+  std::vector<int> source;
+  const FeatureSet query = MakeQuery(map_, camera(), truth, 300, 1, 0.1, &source);
   const ImageLocalizer localizer(map_, index_, {});
   ASSERT_TRUE(localizer.CheckInput(camera(), query).ok());
   const ImageLocalizationResult result =
@@ -98,6 +114,11 @@ TEST_F(ImageLocalizerTest, PredictionOneMetreAndFiveDegreesOffConverges) {
   EXPECT_EQ(result.inliers.size(), static_cast<size_t>(result.num_inliers));
   // Every inlier pairs a query keypoint with the map point it was made from (the clutter comes
   // after the true keypoints, so a clutter keypoint has an index past them).
+  int wrong = 0;
+  for (const MapAssociation& a : result.inliers) {
+    wrong += a.keypoint >= static_cast<int>(source.size()) || source[static_cast<size_t>(a.keypoint)] != a.point_index;
+  }
+  EXPECT_EQ(wrong, 0);
   const Eigen::Matrix<double, 6, 6> covariance = result.covariance;
   EXPECT_GT(covariance.diagonal().minCoeff(), 0.0);
   EXPECT_LT(std::sqrt(covariance.diagonal().head<3>().maxCoeff()), 0.05);
@@ -132,11 +153,9 @@ TEST_F(ImageLocalizerTest, GlobalLocalizationRetrievesConfirmsAndRefines) {
   const Rigid3d truth = TruePose();
   const FeatureSet query = MakeQuery(map_, camera(), truth, 300, 4);
   const ImageLocalizer localizer(map_, index_, {});
-  // The synthetic map's global descriptors are random: the query's is keyframe 10's.
-  const ImageLocalizationResult result =
-      localizer.LocalizeGlobal(camera(), query, map_.keyframes()[10].global_descriptor);
+  const ImageLocalizationResult result = localizer.LocalizeGlobal(camera(), query, QueryGlobalDescriptor());
   ASSERT_TRUE(result.localized) << result.reason;
-  EXPECT_EQ(result.retrieval_rank == 0 || result.confirming_rank == 0, true);
+  EXPECT_LE(std::max(result.retrieval_rank, result.confirming_rank), 1);
   EXPECT_GE(result.hypotheses, 2);
   EXPECT_LT(CenterError(result.cam_from_map, truth), 0.02);
   EXPECT_LT(RotationErrorDeg(result.cam_from_map, truth), 0.2);
@@ -153,6 +172,55 @@ TEST_F(ImageLocalizerTest, GlobalLocalizationOfAnUnrelatedImageIsRefused) {
       localizer.LocalizeGlobal(camera(), query, map_.keyframes()[10].global_descriptor);
   EXPECT_FALSE(result.localized);
   EXPECT_FALSE(result.reason.empty());
+}
+
+// The map twice: the second copy of every keyframe and point 100 m above the first, with the
+// same descriptors. Every image of it is explained equally well by two places.
+PriorMap DuplicatePlaces(const PriorMap& map) {
+  PriorMap twice(map.metadata());
+  const Rigid3d up(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0, 0, 100));
+  const uint32_t keyframe_offset = 100000, point_offset = 1000000;
+  for (int copy = 0; copy < 2; ++copy) {
+    for (MapKeyframe keyframe : map.keyframes()) {
+      keyframe.point_ids.clear();
+      if (copy == 1) {
+        keyframe.id = MapKeyframeId(keyframe.id.value + keyframe_offset);
+        keyframe.cam_from_map = keyframe.cam_from_map * up.Inverse();
+      }
+      EXPECT_TRUE(twice.AddKeyframe(std::move(keyframe)).ok());
+    }
+  }
+  for (int copy = 0; copy < 2; ++copy) {
+    for (size_t i = 0; i < map.points().size(); ++i) {
+      MapPoint point = map.points()[i];
+      if (copy == 1) {
+        point.id = MapPointId(point.id.value + point_offset);
+        point.position_in_map = up * point.position_in_map;
+        for (MapObservation& o : point.observations) o.keyframe = MapKeyframeId(o.keyframe.value + keyframe_offset);
+      }
+      EXPECT_TRUE(twice.AddPoint(point, map.descriptors().row(static_cast<int>(i))).ok());
+    }
+  }
+  EXPECT_TRUE(twice.LinkObservations().ok());
+  return twice;
+}
+
+TEST_F(ImageLocalizerTest, GlobalLocalizationRefusesAnImageTwoPlacesExplain) {
+  const PriorMap twice = DuplicatePlaces(map_);
+  const MapIndex index(twice);
+  const Rigid3d truth = TruePose();
+  const FeatureSet query = MakeQuery(map_, camera(), truth, 300, 8);
+  ImageLocalizationOptions options;
+  options.retrieval_k = 6;
+  const ImageLocalizer localizer(twice, index, options);
+  const ImageLocalizationResult result = localizer.LocalizeGlobal(camera(), query, QueryGlobalDescriptor());
+  EXPECT_FALSE(result.localized) << "at " << result.cam_from_map.Inverse().translation.transpose();
+  EXPECT_NE(result.reason.find("two places explain the image"), std::string::npos) << result.reason;
+  // With the check off, either copy may be returned: the check is what refuses it.
+  options.uniqueness_ratio = 1.0;
+  const ImageLocalizationResult unchecked =
+      ImageLocalizer(twice, index, options).LocalizeGlobal(camera(), query, QueryGlobalDescriptor());
+  EXPECT_TRUE(unchecked.localized) << unchecked.reason;
 }
 
 TEST_F(ImageLocalizerTest, GlobalLocalizationWithoutDescriptorsSaysSo) {
