@@ -11,7 +11,8 @@ add_executable(vloc
   features_match_command.cc
   synth_command.cc
   odometry_command.cc
-  map_command.cc)
+  map_command.cc
+  map_retrieval_command.cc)
 target_link_libraries(vloc PRIVATE
   vloc::util vloc::geometry vloc::camera vloc::dataset vloc::eval vloc::viz vloc::features vloc::matching vloc::synth vloc::pipeline vloc::map vloc::mapping
   CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json glog::glog)

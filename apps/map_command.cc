@@ -355,6 +355,7 @@ void RegisterMapCommands(CLI::App& root, CommandTable& table) {
   c->add_option("--images", import->images, "Image folder")->required();
   c->add_option("--out", import->out, "Output map file (.vmap)")->required();
   AddExtractorOptions(c, &import->features, kFeatureNames);
+  RegisterMapRetrievalCommand(*group, table);  // map_retrieval_command.cc
 }
 
 }  // namespace vloc::apps

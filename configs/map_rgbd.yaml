@@ -41,3 +41,13 @@ build:
   subpixel_refinement: true
   subpixel_scale: true
   subpixel: {half_window: 5, search_px: 3, iterations: 10, min_score: 0.8, min_stddev: 4}
+  # Each keyframe's global descriptor for retrieval (map/global_descriptor.h): VLAD over a k-means
+  # vocabulary of the map's own descriptors (K = clusters, at most max_vlad_dims / D), signed
+  # square root (power 0.5), PCA-whitened to output_dims (at most keyframes - 1), stored in the
+  # map. Test world (XFeat, map from day, queries every 5th frame), recall@10 within 5 m / 30 deg:
+  # night 95 %, dusk 97.5 %, season 100 %, fog 95 % (the mean descriptor: 37.5 / 67.5 / 95 /
+  # 57.5 %). method: mean gives the old mean descriptor and no vocabulary.
+  global_descriptor: {method: vlad, clusters: 128, max_vlad_dims: 8192, assignments: 1,
+                      normalize_residuals: false, power: 0.5, output_dims: 128,
+                      whitening_shrinkage: 0.03, kmeans_iterations: 20,
+                      max_training_descriptors: 60000, seed: 1}

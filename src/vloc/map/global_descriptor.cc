@@ -120,24 +120,54 @@ RowMatrix KMeans(const RowMatrix& x, int k, int iterations, std::mt19937& rng) {
   return centroids;
 }
 
-// Steps 2-4 of the header: residuals per cluster, intra-normalisation, signed square root, L2.
-// Empty (size 0) when there are no rows.
-Eigen::VectorXf Vlad(const RowMatrix& centroids, const RowMatrix& x) {
+// The `count` nearest centroids of every row (row-major, rows x count), nearest first.
+std::vector<int> NearestCentroids(const RowMatrix& x, const RowMatrix& centroids, int count) {
+  const Eigen::VectorXf centroid_norms = centroids.rowwise().squaredNorm();
+  const int k = static_cast<int>(centroids.rows());
+  std::vector<int> nearest(static_cast<size_t>(x.rows()) * static_cast<size_t>(count));
+  const Eigen::MatrixXf dots = x * centroids.transpose();
+  std::vector<int> order(static_cast<size_t>(k));
+  for (Eigen::Index r = 0; r < x.rows(); ++r) {
+    const Eigen::RowVectorXf distance = centroid_norms.transpose() - 2.0F * dots.row(r);
+    std::iota(order.begin(), order.end(), 0);
+    std::partial_sort(order.begin(), order.begin() + count, order.end(),
+                      [&distance](int a, int b) { return distance[a] < distance[b]; });
+    std::copy(order.begin(), order.begin() + count,
+              nearest.begin() + static_cast<std::ptrdiff_t>(r * count));
+  }
+  return nearest;
+}
+
+// Steps 2-4 of the header: residuals per cluster (each row to its `assignments` nearest
+// centroids), intra-normalisation, signed square root, L2. Empty (size 0) when there are no rows.
+Eigen::VectorXf Vlad(const GlobalDescriptorModel& model, const RowMatrix& x) {
+  const RowMatrix& centroids = model.centroids;
+  const int assignments = model.assignments;
   if (x.rows() == 0) return {};
   const Eigen::Index k = centroids.rows();
   const Eigen::Index d = centroids.cols();
-  const std::vector<int> assignment = Assign(x, centroids);
+  const int count = std::clamp(assignments, 1, static_cast<int>(k));
+  const std::vector<int> nearest = NearestCentroids(x, centroids, count);
   RowMatrix residuals = RowMatrix::Zero(k, d);
   for (Eigen::Index r = 0; r < x.rows(); ++r) {
-    const int c = assignment[static_cast<size_t>(r)];
-    residuals.row(c) += x.row(r) - centroids.row(c);
+    for (int j = 0; j < count; ++j) {
+      const int c = nearest[static_cast<size_t>(r * count + j)];
+      const Eigen::RowVectorXf residual = x.row(r) - centroids.row(c);
+      const float length = residual.norm();
+      if (!model.normalize_residuals) {
+        residuals.row(c) += residual;
+      } else if (length > 0) {
+        residuals.row(c) += residual / length;
+      }
+    }
   }
   for (Eigen::Index c = 0; c < k; ++c) {
     const float norm = residuals.row(c).norm();
     if (norm > 0) residuals.row(c) /= norm;
   }
   Eigen::VectorXf v = Eigen::Map<const Eigen::VectorXf>(residuals.data(), k * d);
-  v = v.unaryExpr([](float a) { return std::copysign(std::sqrt(std::abs(a)), a); });
+  const float power = model.power;
+  v = v.unaryExpr([power](float a) { return std::copysign(std::pow(std::abs(a), power), a); });
   const float norm = v.norm();
   if (norm > 0) v /= norm;
   return v;
@@ -194,12 +224,19 @@ Status GlobalDescriptorOptions::Validate() const {
   if (clusters < 1 || clusters > 4096) {
     return InvalidArgument("global_descriptor: clusters must be in [1, 4096]");
   }
+  if (max_vlad_dims < 1 || max_vlad_dims > (1 << 22)) {
+    return InvalidArgument("global_descriptor: max_vlad_dims must be in [1, 4194304]");
+  }
   if (output_dims < 0 || output_dims > 4096) {
     return InvalidArgument("global_descriptor: output_dims must be in [0, 4096]");
   }
   if (!(whitening_shrinkage >= 0) || !std::isfinite(whitening_shrinkage)) {
     return InvalidArgument("global_descriptor: whitening_shrinkage must be >= 0");
   }
+  if (assignments < 1 || assignments > 16) {
+    return InvalidArgument("global_descriptor: assignments must be in [1, 16]");
+  }
+  if (!(power > 0 && power <= 1)) return InvalidArgument("global_descriptor: power must be in (0, 1]");
   if (kmeans_iterations < 1) {
     return InvalidArgument("global_descriptor: kmeans_iterations must be >= 1");
   }
@@ -223,6 +260,12 @@ Status GlobalDescriptorModel::Validate() const {
     return Status::Ok();
   }
   if (!centroids.allFinite()) return InvalidArgument("global descriptor model: non-finite centroid");
+  if (!(power > 0 && power <= 1)) {
+    return InvalidArgument("global descriptor model: power must be in (0, 1]");
+  }
+  if (assignments < 1 || assignments > clusters()) {
+    return InvalidArgument("global descriptor model: assignments must be in [1, clusters]");
+  }
   if (descriptor_type == DescriptorType::kBinary && input_dim() % 8 != 0) {
     return InvalidArgument("global descriptor model: binary input width is not a whole byte count");
   }
@@ -289,13 +332,18 @@ Result<GlobalDescriptorModel> TrainGlobalDescriptorModel(
     const cv::Mat& m = keyframe_descriptors[rows[i].first];
     training.row(static_cast<Eigen::Index>(i)) = ToInputSpace(m.row(rows[i].second), type);
   }
-  const int k = static_cast<int>(std::min<size_t>(static_cast<size_t>(options.clusters), sample));
+  const int k = static_cast<int>(std::min<size_t>(
+      {static_cast<size_t>(options.clusters),
+       static_cast<size_t>(std::max(1, options.max_vlad_dims / dim)), sample}));
   model.centroids = KMeans(training, k, options.kmeans_iterations, rng);
+  model.assignments = std::min(options.assignments, k);
+  model.normalize_residuals = options.normalize_residuals;
+  model.power = static_cast<float>(options.power);
 
   std::vector<Eigen::VectorXf> vlads;
   for (const cv::Mat& m : keyframe_descriptors) {
     if (m.empty()) continue;
-    Eigen::VectorXf v = Vlad(model.centroids, ToInputSpace(m, type));
+    Eigen::VectorXf v = Vlad(model, ToInputSpace(m, type));
     if (v.norm() > 0) vlads.push_back(std::move(v));
   }
   RowMatrix stacked(static_cast<Eigen::Index>(vlads.size()),
@@ -315,7 +363,7 @@ std::vector<float> ComputeGlobalDescriptor(const GlobalDescriptorModel& model,
   const RowMatrix x = ToInputSpace(descriptors, type);
   VLOC_CHECK(x.cols() == model.input_dim())
       << "descriptor width " << x.cols() << " differs from the model's " << model.input_dim();
-  const Eigen::VectorXf vlad = Vlad(model.centroids, x);
+  const Eigen::VectorXf vlad = Vlad(model, x);
   if (!(vlad.norm() > 0)) return {};
   if (!model.has_pca()) return ToUnitVector(vlad);
   const Eigen::VectorXf projected =

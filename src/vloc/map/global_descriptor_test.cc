@@ -135,6 +135,38 @@ TEST(GlobalDescriptor, VladRetrievesTheRevisitedPlaceFirst) {
   }
 }
 
+TEST(GlobalDescriptor, MultipleAssignmentStillRetrievesTheRevisitedPlace) {
+  const Places places = MakePlaces(20, 32, 4);
+  GlobalDescriptorOptions options;
+  options.clusters = 16;
+  options.output_dims = 19;
+  options.assignments = 3;
+  const auto model = TrainGlobalDescriptorModel(places.descriptors, DescriptorType::kFloat, options);
+  ASSERT_TRUE(model.ok()) << model.status().ToString();
+  EXPECT_EQ(model->assignments, 3);
+  std::vector<std::vector<float>> database;
+  for (const cv::Mat& rows : places.descriptors) {
+    database.push_back(ComputeGlobalDescriptor(*model, rows, DescriptorType::kFloat));
+  }
+  for (int place = 0; place < 20; ++place) {
+    const std::vector<float> query = ComputeGlobalDescriptor(
+        *model, Revisit(places, place, 200 + place), DescriptorType::kFloat);
+    int best = -1;
+    double best_similarity = -2;
+    for (size_t i = 0; i < database.size(); ++i) {
+      double similarity = 0;
+      for (size_t d = 0; d < query.size(); ++d) similarity += query[d] * database[i][d];
+      if (similarity > best_similarity) {
+        best_similarity = similarity;
+        best = static_cast<int>(i);
+      }
+    }
+    EXPECT_EQ(best, place);
+  }
+  options.assignments = 0;
+  EXPECT_FALSE(options.Validate().ok());
+}
+
 TEST(GlobalDescriptor, TrainingIsDeterministicForASeed) {
   const Places places = MakePlaces(12, 16, 5);
   GlobalDescriptorOptions options;
@@ -164,8 +196,9 @@ TEST(GlobalDescriptor, BinaryDescriptorsAsSignedBits) {
     keyframes.push_back(rows);
   }
   GlobalDescriptorOptions options;
-  options.clusters = 4;
-  options.output_dims = 100;  // capped at keyframes - 1
+  options.clusters = 64;
+  options.max_vlad_dims = 1024;  // 4 clusters of 256 bits
+  options.output_dims = 100;     // capped at keyframes - 1
   const auto model = TrainGlobalDescriptorModel(keyframes, DescriptorType::kBinary, options);
   ASSERT_TRUE(model.ok()) << model.status().ToString();
   EXPECT_EQ(model->input_dim(), 256);

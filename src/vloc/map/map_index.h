@@ -53,8 +53,11 @@ class MapIndex {
   std::vector<int> PointsVisibleFrom(const Rigid3d& cam_from_map, const Camera& camera,
                                      const VisibilityOptions& options = {}) const;
 
-  // The k keyframes whose global descriptor is most similar to `query` (same length as the map's;
-  // keyframes without one are skipped). Empty when the query has the wrong length.
+  // The k keyframes whose global descriptor is most similar to `query`, most similar first, by
+  // cosine similarity (one matrix product over the keyframes' descriptors). The query must be
+  // computed with the map's model (ComputeGlobalDescriptor(map.global_descriptor_model(), ...)),
+  // so that it has the keyframes' length; keyframes without a descriptor are skipped. Empty when
+  // the query has the wrong length.
   std::vector<RetrievedKeyframe> Retrieve(const std::vector<float>& query, size_t k) const;
 
  private:

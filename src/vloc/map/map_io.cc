@@ -2,6 +2,7 @@
 
 #include <zlib.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <utility>
@@ -35,7 +36,7 @@ constexpr uint32_t kObservations = Tag("OBSV");
 constexpr uint32_t kDescriptors = Tag("DESC");
 constexpr uint32_t kGlobalModel = Tag("GDSC");
 constexpr uint8_t kGlobalModelLayout = 1;
-constexpr size_t kGlobalModelHeaderBytes = 1 + 1 + 4 + 4 + 4;
+constexpr size_t kGlobalModelHeaderBytes = 1 + 1 + 4 + 4 + 4 + 1 + 1 + 4;
 
 enum class Storage : uint8_t { kFloat32 = 0, kFloat16 = 1, kBytes = 2 };
 
@@ -145,10 +146,24 @@ std::string GlobalModelSection(const GlobalDescriptorModel& model) {
   w.Put(static_cast<uint32_t>(model.clusters()));
   w.Put(static_cast<uint32_t>(model.input_dim()));
   w.Put(static_cast<uint32_t>(model.has_pca() ? model.pca_projection.rows() : 0));
+  w.Put(static_cast<uint8_t>(model.assignments));
+  w.Put(static_cast<uint8_t>(model.normalize_residuals ? 1 : 0));
+  w.Put(model.power);
   PutHalves(w, model.centroids.data(), model.centroids.size());
   if (model.has_pca()) {
     PutHalves(w, model.pca_mean.data(), model.pca_mean.size());
-    PutHalves(w, model.pca_projection.data(), model.pca_projection.size());
+    // Each projection row as int8 with its own scale: the rows are unit vectors of thousands of
+    // small entries, and the projected value sums over all of them, so the rounding (about 1 %
+    // of an entry's spread) averages out; half the bytes of float16.
+    for (Eigen::Index row = 0; row < model.pca_projection.rows(); ++row) {
+      const float largest = model.pca_projection.row(row).cwiseAbs().maxCoeff();
+      const float scale = largest > 0 ? largest / 127.0F : 1.0F;
+      w.Put(scale);
+      for (Eigen::Index c = 0; c < model.pca_projection.cols(); ++c) {
+        const float q = std::round(model.pca_projection(row, c) / scale);
+        w.Put(static_cast<int8_t>(std::clamp(q, -127.0F, 127.0F)));
+      }
+    }
     for (Eigen::Index i = 0; i < model.pca_whitening.size(); ++i) w.Put(model.pca_whitening[i]);
   }
   return w.bytes();
@@ -331,18 +346,24 @@ Status ReadGlobalModel(const std::string& bytes, const std::string& name,
   uint32_t clusters = 0;
   uint32_t input_dim = 0;
   uint32_t pca_dims = 0;
+  uint8_t assignments = 0;
+  uint8_t normalize_residuals = 0;
+  float power = 0;
   if (!r.Get(&layout) || !r.Get(&type) || !r.Get(&clusters) || !r.Get(&input_dim) ||
-      !r.Get(&pca_dims)) {
+      !r.Get(&pca_dims) || !r.Get(&assignments) || !r.Get(&normalize_residuals) ||
+      !r.Get(&power)) {
     return Corrupt(name, "global descriptor model header");
   }
-  if (layout != kGlobalModelLayout || type > 1 || clusters == 0 || clusters > 4096 ||
+  if (layout != kGlobalModelLayout || type > 1 || normalize_residuals > 1 || clusters == 0 || clusters > 4096 ||
       input_dim == 0 || input_dim > 32768 || pca_dims > 4096 ||
       static_cast<uint64_t>(clusters) * input_dim > (uint64_t{1} << 22)) {
     return Corrupt(name, "global descriptor model shape");
   }
   const uint64_t vlad_dim = static_cast<uint64_t>(clusters) * input_dim;
   uint64_t expected = kGlobalModelHeaderBytes + 2 * vlad_dim;
-  if (pca_dims > 0) expected += 2 * vlad_dim + 2 * vlad_dim * pca_dims + 4 * uint64_t{pca_dims};
+  if (pca_dims > 0) {
+    expected += 2 * vlad_dim + (4 + vlad_dim) * pca_dims + 4 * uint64_t{pca_dims};
+  }
   if (bytes.size() != expected) return Corrupt(name, "global descriptor model size");
   const auto get_halves = [&r](float* values, Eigen::Index count) {
     for (Eigen::Index i = 0; i < count; ++i) {
@@ -352,6 +373,9 @@ Status ReadGlobalModel(const std::string& bytes, const std::string& name,
     }
   };
   model->descriptor_type = type == 0 ? DescriptorType::kFloat : DescriptorType::kBinary;
+  model->assignments = assignments;
+  model->normalize_residuals = normalize_residuals == 1;
+  model->power = power;
   model->centroids.resize(clusters, input_dim);
   get_halves(model->centroids.data(), model->centroids.size());
   if (pca_dims > 0) {
@@ -359,7 +383,15 @@ Status ReadGlobalModel(const std::string& bytes, const std::string& name,
     model->pca_mean.resize(n);
     get_halves(model->pca_mean.data(), n);
     model->pca_projection.resize(pca_dims, n);
-    get_halves(model->pca_projection.data(), model->pca_projection.size());
+    for (Eigen::Index row = 0; row < model->pca_projection.rows(); ++row) {
+      float scale = 0;
+      (void)r.Get(&scale);
+      for (Eigen::Index c = 0; c < n; ++c) {
+        int8_t q = 0;
+        (void)r.Get(&q);
+        model->pca_projection(row, c) = scale * static_cast<float>(q);
+      }
+    }
     model->pca_whitening.resize(pca_dims);
     for (Eigen::Index i = 0; i < model->pca_whitening.size(); ++i) {
       (void)r.Get(&model->pca_whitening[i]);

@@ -18,9 +18,10 @@
 //   DESC  one descriptor per point, float16 by default
 //   GDSC  (since 1.1; only when the map has one) the global descriptor model: u8 layout version
 //         (1), u8 descriptor type, u32 clusters K, u32 input width D, u32 PCA dimensions R (0:
-//         none); K x D centroids (float16); when R > 0, the K·D PCA mean and R x K·D projection
-//         (float16) and R whitening scales (float32). A 1.0 file has none: an empty model, the
-//         mean descriptor.
+//         none), u8 assignments per descriptor, u8 residual normalisation (0 / 1), f32 power;
+//         K x D centroids (float16); when R > 0, the K·D PCA mean (float16), the R x K·D
+//         projection (per row: f32 scale, K·D int8) and R whitening scales (float32). A 1.0
+//         file has none: an empty model, the mean descriptor.
 // Spatial and covisibility indices are rebuilt on load (map_index.h): cheaper than storing them.
 //
 // Files of the same major version are read (unknown sections of a newer minor version are

@@ -202,8 +202,14 @@ TEST(MapIo, RoundTripOfTheGlobalDescriptorModel) {
   ASSERT_EQ(back.input_dim(), model.input_dim());
   ASSERT_EQ(back.output_dim(), model.output_dim());
   EXPECT_LT((back.centroids - model.centroids).cwiseAbs().maxCoeff(), 1e-3F);
-  EXPECT_LT((back.pca_projection - model.pca_projection).cwiseAbs().maxCoeff(), 1e-3F);
+  // int8 rows: each entry within half a step (max |entry| / 254) of the original.
+  for (Eigen::Index row = 0; row < model.pca_projection.rows(); ++row) {
+    const float step = model.pca_projection.row(row).cwiseAbs().maxCoeff() / 127.0F;
+    EXPECT_LE((back.pca_projection.row(row) - model.pca_projection.row(row)).cwiseAbs().maxCoeff(),
+              0.5F * step * 1.001F);
+  }
   EXPECT_EQ(back.pca_whitening, model.pca_whitening);
+  EXPECT_EQ(back.assignments, model.assignments);
   // A query described with the loaded model lands where it did with the original (float16).
   cv::Mat rows(30, 16, CV_32F);
   cv::randn(rows, 0, 1);
@@ -212,7 +218,7 @@ TEST(MapIo, RoundTripOfTheGlobalDescriptorModel) {
   ASSERT_EQ(a.size(), b.size());
   double dot = 0;
   for (size_t i = 0; i < a.size(); ++i) dot += static_cast<double>(a[i]) * b[i];
-  EXPECT_GT(dot, 0.999);
+  EXPECT_GT(dot, 0.995);
   // A map without a model writes no such section and loads with an empty model.
   const std::string plain = SerializeMap(MakeSyntheticMap({}));
   EXPECT_EQ(FindSection(plain, "GDSC").payload, 0u);

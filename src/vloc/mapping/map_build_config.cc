@@ -113,6 +113,10 @@ Status ReadSequenceMapOptions(ConfigFile& config, SequenceMapOptions* options) {
     }
   }
   g.Read("clusters", &global.clusters);
+  g.Read("max_vlad_dims", &global.max_vlad_dims);
+  g.Read("assignments", &global.assignments);
+  g.Read("normalize_residuals", &global.normalize_residuals);
+  g.Read("power", &global.power);
   g.Read("output_dims", &global.output_dims);
   g.Read("whitening_shrinkage", &global.whitening_shrinkage);
   g.Read("kmeans_iterations", &global.kmeans_iterations);

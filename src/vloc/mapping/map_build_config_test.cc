@@ -95,5 +95,68 @@ TEST(MapBuildConfigTest, ShippedConfigsAreTheDefaults) {
   }
 }
 
+TEST(MapBuildConfigTest, GlobalDescriptorKeys) {
+  auto config = ConfigFile::Parse(
+      "build: {global_descriptor: {method: vlad, clusters: 16, output_dims: 64, assignments: 2,\n"
+      "        normalize_residuals: true, power: 0.3,\n"
+      "        whitening_shrinkage: 0.5, kmeans_iterations: 7, max_training_descriptors: 5000,\n"
+      "        seed: 3}}\n",
+      "map.yaml");
+  ASSERT_TRUE(config.ok()) << config.status().ToString();
+  SequenceMapOptions options;
+  const Status read = ReadSequenceMapOptions(*config, &options);
+  ASSERT_TRUE(read.ok()) << read.ToString();
+  const GlobalDescriptorOptions& g = options.build.global_descriptor;
+  EXPECT_EQ(g.method, GlobalDescriptorMethod::kVlad);
+  EXPECT_EQ(g.clusters, 16);
+  EXPECT_EQ(g.output_dims, 64);
+  EXPECT_EQ(g.assignments, 2);
+  EXPECT_TRUE(g.normalize_residuals);
+  EXPECT_DOUBLE_EQ(g.power, 0.3);
+  EXPECT_DOUBLE_EQ(g.whitening_shrinkage, 0.5);
+  EXPECT_EQ(g.kmeans_iterations, 7);
+  EXPECT_EQ(g.max_training_descriptors, 5000);
+  EXPECT_EQ(g.seed, 3u);
+  auto mean = ConfigFile::Parse("build: {global_descriptor: {method: mean}}\n", "map.yaml");
+  ASSERT_TRUE(mean.ok());
+  SequenceMapOptions mean_options;
+  ASSERT_TRUE(ReadSequenceMapOptions(*mean, &mean_options).ok());
+  EXPECT_EQ(mean_options.build.global_descriptor.method, GlobalDescriptorMethod::kMean);
+  EXPECT_EQ(mean_options.build.global_descriptor.clusters, GlobalDescriptorOptions().clusters);
+  for (const char* text : {"build: {global_descriptor: {method: netvlad}}\n",
+                           "build: {global_descriptor: {clusters: 0}}\n",
+                           "build: {global_descriptor: {output_dim: 64}}\n"}) {
+    auto bad = ConfigFile::Parse(text, "map.yaml");
+    ASSERT_TRUE(bad.ok());
+    SequenceMapOptions o;
+    const Status status = ReadSequenceMapOptions(*bad, &o);
+    EXPECT_FALSE(status.ok()) << text;
+    EXPECT_NE(status.message().find("global_descriptor"), std::string::npos) << status.message();
+    EXPECT_EQ(status.message().find('\n'), std::string::npos);
+  }
+  // The shipped configs state the defaults.
+  const char* source = std::getenv("VLOC_SOURCE_DIR");
+  if (source == nullptr) GTEST_SKIP() << "VLOC_SOURCE_DIR not set (ctest sets it)";
+  for (const char* name : {"map_stereo.yaml", "map_rgbd.yaml"}) {
+    auto shipped = ConfigFile::Load(std::string(source) + "/configs/" + name);
+    ASSERT_TRUE(shipped.ok()) << shipped.status().ToString();
+    SequenceMapOptions o;
+    ASSERT_TRUE(ReadSequenceMapOptions(*shipped, &o).ok()) << name;
+    const GlobalDescriptorOptions defaults;
+    const GlobalDescriptorOptions& read = o.build.global_descriptor;
+    EXPECT_EQ(read.method, defaults.method) << name;
+    EXPECT_EQ(read.clusters, defaults.clusters) << name;
+    EXPECT_EQ(read.max_vlad_dims, defaults.max_vlad_dims) << name;
+    EXPECT_EQ(read.assignments, defaults.assignments) << name;
+    EXPECT_EQ(read.normalize_residuals, defaults.normalize_residuals) << name;
+    EXPECT_DOUBLE_EQ(read.power, defaults.power) << name;
+    EXPECT_EQ(read.output_dims, defaults.output_dims) << name;
+    EXPECT_DOUBLE_EQ(read.whitening_shrinkage, defaults.whitening_shrinkage) << name;
+    EXPECT_EQ(read.kmeans_iterations, defaults.kmeans_iterations) << name;
+    EXPECT_EQ(read.max_training_descriptors, defaults.max_training_descriptors) << name;
+    EXPECT_EQ(read.seed, defaults.seed) << name;
+  }
+}
+
 }  // namespace
 }  // namespace vloc
