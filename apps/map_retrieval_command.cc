@@ -169,8 +169,11 @@ Result<std::vector<Variant>> MakeVariants(const RetrievalFlags& flags, const Pri
       model = map.global_descriptor_model();
     } else {
       VLOC_ASSIGN_OR_RETURN(const GlobalDescriptorOptions options, ParseSpec(spec));
+      Stopwatch training;
       VLOC_ASSIGN_OR_RETURN(model, TrainGlobalDescriptorModel(
                                        descriptors, map.metadata().descriptor_type, options));
+      std::printf("%s: trained on %zu keyframes in %.0f ms\n", spec.c_str(), descriptors.size(),
+                  training.ElapsedMs());
     }
     VLOC_ASSIGN_OR_RETURN(PriorMap described, Redescribe(map, descriptors, model));
     variants.push_back({spec, std::move(model), std::move(described)});

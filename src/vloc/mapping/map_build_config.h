@@ -23,7 +23,10 @@
 //                        tri_create_max_angle_error_deg, tri_continue_max_angle_error_deg,
 //                        tri_merge_max_reproj_error_px, tri_complete_max_reproj_error_px,
 //                        filter_max_reproj_error_px, filter_min_tri_angle_deg,
-//                        tri_ignore_two_view_tracks, num_threads, refine_tracks, use_depth}}
+//                        tri_ignore_two_view_tracks, num_threads, refine_tracks, use_depth},
+//               global_descriptor: {method: vlad | mean, clusters, max_vlad_dims, assignments,
+//                                   normalize_residuals, power, output_dims, whitening_shrinkage,
+//                                   kmeans_iterations, max_training_descriptors, seed}}
 //
 // Failure: the config's one-line errors (file, line, key), unknown keys included, and the
 // options' Validate() message.
