@@ -276,6 +276,32 @@ TEST(MapIo, CorruptGlobalDescriptorModelIsOneDataLossLine) {
   expect_rejected(whitening, "non-finite");
 }
 
+// The global descriptor model's parser on mutated bytes (checksums off, as the fuzzer runs).
+TEST(MapIo, CorruptModelPayloadsPastTheChecksumsAreHandled) {
+  const std::string bytes = SerializeMap(MapWithModel());
+  const SectionSpan span = FindSection(bytes, "GDSC");
+  ASSERT_NE(span.payload, 0u);
+  MapReadOptions unchecked;
+  unchecked.verify_checksums = false;
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<size_t> position(span.payload, span.payload + span.size - 1);
+  std::uniform_int_distribution<size_t> header(span.payload, span.payload + 22);
+  std::uniform_int_distribution<int> value(0, 255);
+  for (int trial = 0; trial < 1000; ++trial) {
+    std::string corrupt = bytes;
+    for (int c = 0; c < 1 + trial % 4; ++c) {
+      corrupt[trial % 2 == 0 ? header(rng) : position(rng)] = static_cast<char>(value(rng));
+    }
+    const auto loaded = DeserializeMap(corrupt, "mutated.vmap", unchecked);
+    if (loaded.ok()) {
+      EXPECT_TRUE(loaded->Validate().ok()) << "trial " << trial;
+      continue;
+    }
+    EXPECT_EQ(loaded.status().code(), StatusCode::kDataLoss);
+    EXPECT_EQ(loaded.status().message().rfind("mutated.vmap: ", 0), 0u);
+  }
+}
+
 TEST(MapIo, RefusesToSaveAnInvalidMap) {
   MapMetadata meta;
   meta.feature_model = "xfeat";
