@@ -58,6 +58,7 @@ struct RetrievalFlags {
   std::string json;
   std::string retrain;
   std::string map_sequence;
+  GlobalDescriptorOptions training;  // k-means iterations and sample size of --retrain
   ExtractorFlags features;
 };
 
@@ -86,8 +87,11 @@ struct Variant {
   PriorMap map;  // the map's keyframes with this variant's global descriptors
 };
 
-Result<GlobalDescriptorOptions> ParseSpec(const std::string& spec) {
+Result<GlobalDescriptorOptions> ParseSpec(const std::string& spec,
+                                          const GlobalDescriptorOptions& training) {
   GlobalDescriptorOptions options;
+  options.kmeans_iterations = training.kmeans_iterations;
+  options.max_training_descriptors = training.max_training_descriptors;
   if (spec == "mean") {
     options.method = GlobalDescriptorMethod::kMean;
     return options;
@@ -97,8 +101,9 @@ Result<GlobalDescriptorOptions> ParseSpec(const std::string& spec) {
   std::string part;
   while (std::getline(stream, part, ':')) parts.push_back(part);
   const auto bad = [&spec] {
-    return InvalidArgument("--retrain: '" + spec +
-                           "' is not mean, map or vlad:CLUSTERS:DIMS[:SHRINKAGE[:ASSIGNMENTS[:POWER[:rn]]]]");
+    return InvalidArgument(
+        "--retrain: '" + spec +
+        "' is not mean, map or vlad:CLUSTERS:DIMS[:SHRINKAGE[:ASSIGNMENTS[:POWER[:rn]]]]");
   };
   if (parts.size() < 3 || parts.size() > 7 || parts[0] != "vlad") return bad();
   try {
@@ -121,8 +126,8 @@ Result<PriorMap> Redescribe(const PriorMap& map, const std::vector<cv::Mat>& key
   PriorMap out(map.metadata());
   for (size_t i = 0; i < map.keyframes().size(); ++i) {
     MapKeyframe keyframe = map.keyframes()[i];
-    keyframe.global_descriptor = ComputeGlobalDescriptor(model, keyframe_descriptors[i],
-                                                         map.metadata().descriptor_type);
+    keyframe.global_descriptor =
+        ComputeGlobalDescriptor(model, keyframe_descriptors[i], map.metadata().descriptor_type);
     VLOC_RETURN_IF_ERROR(out.AddKeyframe(std::move(keyframe)));
   }
   out.SetGlobalDescriptorModel(model);
@@ -151,7 +156,8 @@ Result<std::vector<Variant>> MakeVariants(const RetrievalFlags& flags, const Pri
         best = i;
       }
     }
-    if (sequence.size() == 0 || std::abs(sequence.timestamp_s(best) - keyframe.timestamp_s) > 1e-3) {
+    if (sequence.size() == 0 ||
+        std::abs(sequence.timestamp_s(best) - keyframe.timestamp_s) > 1e-3) {
       return InvalidArgument(flags.map_sequence + ": no frame at the time of map keyframe " +
                              std::to_string(keyframe.id.value) + " (not the map's sequence?)");
     }
@@ -168,10 +174,10 @@ Result<std::vector<Variant>> MakeVariants(const RetrievalFlags& flags, const Pri
     if (spec == "map") {
       model = map.global_descriptor_model();
     } else {
-      VLOC_ASSIGN_OR_RETURN(const GlobalDescriptorOptions options, ParseSpec(spec));
+      VLOC_ASSIGN_OR_RETURN(const GlobalDescriptorOptions options, ParseSpec(spec, flags.training));
       Stopwatch training;
-      VLOC_ASSIGN_OR_RETURN(model, TrainGlobalDescriptorModel(
-                                       descriptors, map.metadata().descriptor_type, options));
+      VLOC_ASSIGN_OR_RETURN(
+          model, TrainGlobalDescriptorModel(descriptors, map.metadata().descriptor_type, options));
       std::printf("%s: trained on %zu keyframes in %.0f ms\n", spec.c_str(), descriptors.size(),
                   training.ElapsedMs());
     }
@@ -214,7 +220,8 @@ Status RunEvalRetrieval(RetrievalFlags flags) {
     indices.push_back(std::make_unique<MapIndex>(v.map.keyframes().empty() ? map : v.map));
   }
   std::vector<Rigid3d> map_from_keyframe;
-  for (const MapKeyframe& k : map.keyframes()) map_from_keyframe.push_back(k.cam_from_map.Inverse());
+  for (const MapKeyframe& k : map.keyframes())
+    map_from_keyframe.push_back(k.cam_from_map.Inverse());
   const auto correct = [&](const Rigid3d& map_from_query, size_t keyframe) {
     return (map_from_keyframe[keyframe].translation - map_from_query.translation).norm() <=
                flags.max_distance_m &&
@@ -262,24 +269,24 @@ Status RunEvalRetrieval(RetrievalFlags flags) {
       for (size_t r = 0; r < retrieved.size(); ++r) {
         const size_t k = keyframe_index.at(retrieved[r].id);
         ids.push_back(retrieved[r].id.value);
-        if (first_correct < 0 && correct(map_from_query, k)) first_correct = static_cast<int>(r) + 1;
+        if (first_correct < 0 && correct(map_from_query, k))
+          first_correct = static_cast<int>(r) + 1;
       }
       for (size_t j = 0; j < ks.size(); ++j) {
         if (first_correct > 0 && first_correct <= ks[j]) ++hits[v][j];
       }
-      per_query[v].push_back({{"frame", i},
-                              {"first_correct_rank", first_correct},
-                              {"retrieved", ids}});
+      per_query[v].push_back(
+          {{"frame", i}, {"first_correct_rank", first_correct}, {"retrieved", ids}});
     }
     progress.Update(queries);
   }
   progress.Finish();
 
-  std::printf("%s against %s: %d queries (every %d frames), correct within %.1f m and %.0f deg; "
-              "a correct keyframe exists for %.1f %%; extraction %.1f ms per query\n",
-              sequence.info().name.c_str(), flags.map.c_str(), queries, flags.step,
-              flags.max_distance_m, flags.max_angle_deg, 100.0 * reachable / queries,
-              Median(extract_ms));
+  std::printf(
+      "%s against %s: %d queries (every %d frames), correct within %.1f m and %.0f deg; "
+      "a correct keyframe exists for %.1f %%; extraction %.1f ms per query\n",
+      sequence.info().name.c_str(), flags.map.c_str(), queries, flags.step, flags.max_distance_m,
+      flags.max_angle_deg, 100.0 * reachable / queries, Median(extract_ms));
   nlohmann::json out;
   out["map"] = flags.map;
   out["sequence"] = flags.sequence;
@@ -318,7 +325,8 @@ Status RunEvalRetrieval(RetrievalFlags flags) {
                                {"retrieve_ms_median", Median(retrieve_ms[v])},
                                {"queries", per_query[v]}});
   }
-  if (!flags.json.empty()) VLOC_RETURN_IF_ERROR(WriteFileAtomically(flags.json, out.dump(1) + "\n"));
+  if (!flags.json.empty())
+    VLOC_RETURN_IF_ERROR(WriteFileAtomically(flags.json, out.dump(1) + "\n"));
   return Status::Ok();
 }
 
@@ -328,9 +336,10 @@ void RegisterMapRetrievalCommand(CLI::App& map_group, CommandTable& table) {
   auto flags = std::make_shared<RetrievalFlags>();
   flags->features.name = "";  // the map's feature by default
   flags->features.flag = "--features";
-  CLI::App* c = table.Add(map_group, "eval-retrieval",
-                          "Recall@k of global-descriptor retrieval against a sequence's ground truth",
-                          [flags] { return RunEvalRetrieval(*flags); });
+  CLI::App* c =
+      table.Add(map_group, "eval-retrieval",
+                "Recall@k of global-descriptor retrieval against a sequence's ground truth",
+                [flags] { return RunEvalRetrieval(*flags); });
   c->add_option("--map", flags->map, "Map file (.vmap)")->required();
   c->add_option("--sequence", flags->sequence, "Query sequence with ground truth in the map frame")
       ->required();
@@ -343,10 +352,13 @@ void RegisterMapRetrievalCommand(CLI::App& map_group, CommandTable& table) {
   c->add_option("--retrain", flags->retrain,
                 "Compare settings, comma-separated: mean | map | "
                 "vlad:CLUSTERS:DIMS[:SHRINKAGE[:ASSIGNMENTS[:POWER[:rn]]]]");
+  c->add_option("--kmeans-iterations", flags->training.kmeans_iterations,
+                "With --retrain: k-means iterations (default 20)");
+  c->add_option("--max-training-descriptors", flags->training.max_training_descriptors,
+                "With --retrain: descriptors k-means runs on (default 60000)");
   c->add_option("--map-sequence", flags->map_sequence,
                 "With --retrain: the sequence the map was built from");
-  AddExtractorOptions(c, &flags->features,
-                      "the map's feature (default: the one the map holds)");
+  AddExtractorOptions(c, &flags->features, "the map's feature (default: the one the map holds)");
 }
 
 }  // namespace vloc::apps

@@ -51,8 +51,7 @@ std::vector<int> Assign(const RowMatrix& x, const RowMatrix& centroids,
     const Eigen::MatrixXf dots = x.middleRows(start, rows) * centroids.transpose();
     for (Eigen::Index r = 0; r < rows; ++r) {
       Eigen::Index best = 0;
-      const float value =
-          (centroid_norms.transpose() - 2.0F * dots.row(r)).minCoeff(&best);
+      const float value = (centroid_norms.transpose() - 2.0F * dots.row(r)).minCoeff(&best);
       assignment[static_cast<size_t>(start + r)] = static_cast<int>(best);
       if (squared_distance != nullptr) {
         (*squared_distance)[static_cast<size_t>(start + r)] =
@@ -85,8 +84,8 @@ RowMatrix SeedCentroids(const RowMatrix& x, int k, std::mt19937& rng) {
       chosen = static_cast<Eigen::Index>(rng() % static_cast<uint32_t>(n));
     }
     centroids.row(c) = x.row(chosen);
-    nearest = nearest.cwiseMin(
-        (x.rowwise() - centroids.row(c)).rowwise().squaredNorm().cast<double>());
+    nearest =
+        nearest.cwiseMin((x.rowwise() - centroids.row(c)).rowwise().squaredNorm().cast<double>());
   }
   return centroids;
 }
@@ -236,7 +235,8 @@ Status GlobalDescriptorOptions::Validate() const {
   if (assignments < 1 || assignments > 16) {
     return InvalidArgument("global_descriptor: assignments must be in [1, 16]");
   }
-  if (!(power > 0 && power <= 1)) return InvalidArgument("global_descriptor: power must be in (0, 1]");
+  if (!(power > 0 && power <= 1))
+    return InvalidArgument("global_descriptor: power must be in (0, 1]");
   if (kmeans_iterations < 1) {
     return InvalidArgument("global_descriptor: kmeans_iterations must be >= 1");
   }
@@ -259,7 +259,8 @@ Status GlobalDescriptorModel::Validate() const {
     }
     return Status::Ok();
   }
-  if (!centroids.allFinite()) return InvalidArgument("global descriptor model: non-finite centroid");
+  if (!centroids.allFinite())
+    return InvalidArgument("global descriptor model: non-finite centroid");
   if (!(power > 0 && power <= 1)) {
     return InvalidArgument("global descriptor model: power must be in (0, 1]");
   }
@@ -332,9 +333,9 @@ Result<GlobalDescriptorModel> TrainGlobalDescriptorModel(
     const cv::Mat& m = keyframe_descriptors[rows[i].first];
     training.row(static_cast<Eigen::Index>(i)) = ToInputSpace(m.row(rows[i].second), type);
   }
-  const int k = static_cast<int>(std::min<size_t>(
-      {static_cast<size_t>(options.clusters),
-       static_cast<size_t>(std::max(1, options.max_vlad_dims / dim)), sample}));
+  const int k = static_cast<int>(
+      std::min<size_t>({static_cast<size_t>(options.clusters),
+                        static_cast<size_t>(std::max(1, options.max_vlad_dims / dim)), sample}));
   model.centroids = KMeans(training, k, options.kmeans_iterations, rng);
   model.assignments = std::min(options.assignments, k);
   model.normalize_residuals = options.normalize_residuals;
@@ -346,8 +347,7 @@ Result<GlobalDescriptorModel> TrainGlobalDescriptorModel(
     Eigen::VectorXf v = Vlad(model, ToInputSpace(m, type));
     if (v.norm() > 0) vlads.push_back(std::move(v));
   }
-  RowMatrix stacked(static_cast<Eigen::Index>(vlads.size()),
-                    static_cast<Eigen::Index>(k) * dim);
+  RowMatrix stacked(static_cast<Eigen::Index>(vlads.size()), static_cast<Eigen::Index>(k) * dim);
   for (size_t i = 0; i < vlads.size(); ++i) {
     stacked.row(static_cast<Eigen::Index>(i)) = vlads[i].transpose();
   }

@@ -47,7 +47,7 @@ enum class GlobalDescriptorMethod {
 // worse); multiple assignment, residual normalisation and α = 0.3 lowered recall.
 struct GlobalDescriptorOptions {
   GlobalDescriptorMethod method = GlobalDescriptorMethod::kVlad;
-  int clusters = 128;   // K, the vocabulary size
+  int clusters = 128;  // K, the vocabulary size
   // K·D at most this: K shrinks for wider descriptors (256-bit ORB, 256-float SuperPoint: K =
   // 32), which bounds the model's bytes in the map file at about max_vlad_dims · (R + 4).
   int max_vlad_dims = 8192;
@@ -69,14 +69,15 @@ struct GlobalDescriptorOptions {
 };
 
 // Row-major float matrix (one row per centroid or per principal direction).
-using GlobalDescriptorMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using GlobalDescriptorMatrix =
+    Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 struct GlobalDescriptorModel {
   DescriptorType descriptor_type = DescriptorType::kFloat;  // what it was trained on
   // K x D vocabulary in the input space: float rows as they are, binary rows as ±1 bits
   // (D = 8 · bytes).
   GlobalDescriptorMatrix centroids;
-  int assignments = 1;  // r of step 2
+  int assignments = 1;               // r of step 2
   bool normalize_residuals = false;  // step 2
   float power = 0.5F;                // α of step 4
   // PCA of the (power-normalised) K·D VLADs; empty when output_dims was 0 or the training set

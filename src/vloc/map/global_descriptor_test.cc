@@ -102,7 +102,8 @@ TEST(GlobalDescriptor, VladRetrievesTheRevisitedPlaceFirst) {
   GlobalDescriptorOptions options;
   options.clusters = 16;
   options.output_dims = 20;
-  const auto model = TrainGlobalDescriptorModel(places.descriptors, DescriptorType::kFloat, options);
+  const auto model =
+      TrainGlobalDescriptorModel(places.descriptors, DescriptorType::kFloat, options);
   ASSERT_TRUE(model.ok()) << model.status().ToString();
   EXPECT_EQ(model->clusters(), 16);
   EXPECT_EQ(model->input_dim(), 32);
@@ -125,9 +126,9 @@ TEST(GlobalDescriptor, VladRetrievesTheRevisitedPlaceFirst) {
   with_vlad.SetGlobalDescriptorModel(*model);
   const MapIndex index(with_vlad);
   for (int place = 0; place < 30; ++place) {
-    const std::vector<float> query = ComputeGlobalDescriptor(
-        with_vlad.global_descriptor_model(), Revisit(places, place, 100 + place),
-        DescriptorType::kFloat);
+    const std::vector<float> query =
+        ComputeGlobalDescriptor(with_vlad.global_descriptor_model(),
+                                Revisit(places, place, 100 + place), DescriptorType::kFloat);
     const auto retrieved = index.Retrieve(query, 1);
     ASSERT_EQ(retrieved.size(), 1u);
     EXPECT_EQ(retrieved[0].id, with_vlad.keyframes()[static_cast<size_t>(place)].id)
@@ -141,7 +142,8 @@ TEST(GlobalDescriptor, MultipleAssignmentStillRetrievesTheRevisitedPlace) {
   options.clusters = 16;
   options.output_dims = 19;
   options.assignments = 3;
-  const auto model = TrainGlobalDescriptorModel(places.descriptors, DescriptorType::kFloat, options);
+  const auto model =
+      TrainGlobalDescriptorModel(places.descriptors, DescriptorType::kFloat, options);
   ASSERT_TRUE(model.ok()) << model.status().ToString();
   EXPECT_EQ(model->assignments, 3);
   std::vector<std::vector<float>> database;

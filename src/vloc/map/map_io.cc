@@ -205,9 +205,9 @@ Result<Sections> SplitSections(const std::string& bytes, const std::string& name
   }
   Sections sections;
   // The first five are required; the global descriptor model is optional.
-  std::array<std::string*, 6> targets = {&sections.meta,         &sections.keyframes,
-                                         &sections.points,       &sections.observations,
-                                         &sections.descriptors,  &sections.global_model};
+  std::array<std::string*, 6> targets = {&sections.meta,        &sections.keyframes,
+                                         &sections.points,      &sections.observations,
+                                         &sections.descriptors, &sections.global_model};
   const std::array<uint32_t, 6> tags = {kMeta,         kKeyframes,   kPoints,
                                         kObservations, kDescriptors, kGlobalModel};
   std::array<bool, 6> seen{};
@@ -350,12 +350,11 @@ Status ReadGlobalModel(const std::string& bytes, const std::string& name,
   uint8_t normalize_residuals = 0;
   float power = 0;
   if (!r.Get(&layout) || !r.Get(&type) || !r.Get(&clusters) || !r.Get(&input_dim) ||
-      !r.Get(&pca_dims) || !r.Get(&assignments) || !r.Get(&normalize_residuals) ||
-      !r.Get(&power)) {
+      !r.Get(&pca_dims) || !r.Get(&assignments) || !r.Get(&normalize_residuals) || !r.Get(&power)) {
     return Corrupt(name, "global descriptor model header");
   }
-  if (layout != kGlobalModelLayout || type > 1 || normalize_residuals > 1 || clusters == 0 || clusters > 4096 ||
-      input_dim == 0 || input_dim > 32768 || pca_dims > 4096 ||
+  if (layout != kGlobalModelLayout || type > 1 || normalize_residuals > 1 || clusters == 0 ||
+      clusters > 4096 || input_dim == 0 || input_dim > 32768 || pca_dims > 4096 ||
       static_cast<uint64_t>(clusters) * input_dim > (uint64_t{1} << 22)) {
     return Corrupt(name, "global descriptor model shape");
   }

@@ -1,7 +1,6 @@
 #include "vloc/map/map_io.h"
 
 #include <gtest/gtest.h>
-
 #include <zlib.h>
 
 #include <cstring>
@@ -89,7 +88,7 @@ TEST(MapIo, RejectsOtherMajorVersion) {
   ASSERT_FALSE(loaded.ok());
   EXPECT_EQ(loaded.status().code(), StatusCode::kDataLoss);
   EXPECT_NE(loaded.status().message().find("version 2." + std::to_string(kMapFormatMinor) +
-                                            " is not supported"),
+                                           " is not supported"),
             std::string::npos)
       << loaded.status().message();
 }
@@ -171,7 +170,8 @@ SectionSpan FindSection(const std::string& bytes, const char (&tag)[5]) {
   return {};
 }
 uint32_t Crc(const char* data, size_t size) {
-  return static_cast<uint32_t>(crc32(0L, reinterpret_cast<const Bytef*>(data), static_cast<uInt>(size)));
+  return static_cast<uint32_t>(
+      crc32(0L, reinterpret_cast<const Bytef*>(data), static_cast<uInt>(size)));
 }
 void FixCrc(std::string* bytes, const SectionSpan& span) {
   const uint32_t crc = Crc(bytes->data() + span.payload, span.size);
@@ -247,7 +247,8 @@ TEST(MapIo, CorruptGlobalDescriptorModelIsOneDataLossLine) {
     const auto loaded = DeserializeMap(corrupt, "bad_model.vmap");
     ASSERT_FALSE(loaded.ok()) << what;
     EXPECT_EQ(loaded.status().code(), StatusCode::kDataLoss);
-    EXPECT_EQ(loaded.status().message().rfind("bad_model.vmap: ", 0), 0u) << loaded.status().message();
+    EXPECT_EQ(loaded.status().message().rfind("bad_model.vmap: ", 0), 0u)
+        << loaded.status().message();
     EXPECT_NE(loaded.status().message().find(what), std::string::npos) << loaded.status().message();
     EXPECT_EQ(loaded.status().message().find('\n'), std::string::npos);
   };

@@ -124,9 +124,10 @@ Status PriorMap::Validate() const {
   for (const MapKeyframe& keyframe : keyframes_) {
     if (!model.empty() && !keyframe.global_descriptor.empty() &&
         static_cast<int>(keyframe.global_descriptor.size()) != model.output_dim()) {
-      return DataLoss("keyframe " + std::to_string(keyframe.id.value) + " has a global descriptor of " +
-                      std::to_string(keyframe.global_descriptor.size()) + " values, the model gives " +
-                      std::to_string(model.output_dim()));
+      return DataLoss("keyframe " + std::to_string(keyframe.id.value) +
+                      " has a global descriptor of " +
+                      std::to_string(keyframe.global_descriptor.size()) +
+                      " values, the model gives " + std::to_string(model.output_dim()));
     }
     if (keyframe.camera >= metadata_.cameras.size()) {
       return DataLoss("keyframe " + std::to_string(keyframe.id.value) + " names camera " +
