@@ -11,7 +11,15 @@ keyframes:
   max_count: 0
   max_pose_time_difference_s: 0.02
 build:
+  # fr1_rpy, 148 kf (keypoints per keyframe with a map point; median |depth image - point depth|
+  # in keyframes that do not observe the point): builtin 48.3, 1.53 cm; colmap with the depth
+  # images and 3 px: 96.6, 1.73 cm; colmap without depths: 67.3, 6.1 cm (rolling shutter).
+  triangulator: colmap
   association_window: 6
+  overlap_distance_m: 4
+  overlap_angle_deg: 35
+  max_overlap_pairs: 8
+  colmap: {use_depth: true, max_reprojection_error_px: 3}
   projection_radius_px: 20
   ratio: 0.9
   epipolar_max_px: 4

@@ -35,6 +35,15 @@ struct ColmapTriangulatorOptions {
   // its depth filters. Off: the points rest on the views alone (on the test world the 12 cm
   // stereo depths were less accurate than COLMAP's multi-view tracks).
   bool use_depth = false;
+  // The build filters and sub-pixel thresholds for COLMAP's tracks (they replace the build.*
+  // values of the same names in that refinement). Test world (XFeat 1000, 200 kf, without
+  // depths): sigma 0.1 / reprojection 2 px / ZNCC 0.8, 10.6 points/kf, median 1.1 cm;
+  // 0.2 / 1 px / 0.6: 31 points/kf, 148 keypoints per keyframe with a point, median 1.5 cm, p90 6.9 cm;
+  // no sigma filter: 82 points/kf, median 3.7 cm, p90 34 cm.
+  double max_position_sigma_m = 0.2;
+  double max_reprojection_error_px = 1.0;
+  float subpixel_min_score = 0.6F;
+  float subpixel_min_stddev = 2.0F;
   Status Validate() const;
 };
 

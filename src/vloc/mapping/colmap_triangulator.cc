@@ -112,6 +112,12 @@ Status ColmapTriangulatorOptions::Validate() const {
   for (double v : {tri_merge_max_reproj_error_px, tri_complete_max_reproj_error_px, filter_max_reproj_error_px}) {
     if (!(v > 0)) return InvalidArgument("map build: colmap reprojection errors must be > 0");
   }
+  if (!(max_position_sigma_m >= 0)) return InvalidArgument("map build: colmap.max_position_sigma_m must be >= 0");
+  if (!(max_reprojection_error_px > 0))
+    return InvalidArgument("map build: colmap.max_reprojection_error_px must be > 0");
+  if (!(subpixel_min_score >= -1 && subpixel_min_score <= 1))
+    return InvalidArgument("map build: colmap.subpixel_min_score must be in [-1, 1]");
+  if (!(subpixel_min_stddev >= 0)) return InvalidArgument("map build: colmap.subpixel_min_stddev must be >= 0");
   return Status::Ok();
 }
 
@@ -243,7 +249,12 @@ Result<TriangulatedTracks> TriangulateWithColmap(const std::vector<Camera>& came
   const double colmap_ms = triangulation_clock.ElapsedMs();
   if (colmap.refine_tracks) {
     const double association_ms = st.association_ms;
-    VLOC_ASSIGN_OR_RETURN(out, TriangulateBuiltin(cameras, keyframes, pairs, options, &st, &colmap_tracks));
+    MapBuildOptions refine = options;
+    refine.max_position_sigma_m = colmap.max_position_sigma_m;
+    refine.max_reprojection_error_px = colmap.max_reprojection_error_px;
+    refine.subpixel.min_score = colmap.subpixel_min_score;
+    refine.subpixel.min_stddev = colmap.subpixel_min_stddev;
+    VLOC_ASSIGN_OR_RETURN(out, TriangulateBuiltin(cameras, keyframes, pairs, refine, &st, &colmap_tracks));
     st.association_ms = association_ms;
     st.triangulation_ms += colmap_ms;
     return out;

@@ -150,6 +150,10 @@ TEST(KeyframePairsTest, WindowWithinRecordingOverlapAcross) {
   EXPECT_EQ(with_overlap.size(), 13u);
   EXPECT_TRUE(std::is_sorted(with_overlap.begin(), with_overlap.end()));
   EXPECT_NE(std::find(with_overlap.begin(), with_overlap.end(), std::make_pair(0, 9)), with_overlap.end());
+  // At most one overlap partner per keyframe: the 5 keyframes of recording 1 each get theirs
+  // (the same ones), so no more pairs than before, and none are lost below the bound.
+  options.max_overlap_pairs = 1;
+  EXPECT_EQ(SelectKeyframePairs(cam_from_map, recording, options).size(), 13u);
   options.overlap_angle_deg = -1;
   EXPECT_FALSE(options.Validate().ok());
 }

@@ -10,6 +10,7 @@ Status KeyframePairOptions::Validate() const {
   if (!(overlap_distance_m >= 0)) return InvalidArgument("map build: overlap_distance_m must be >= 0");
   if (!(overlap_angle_deg >= 0 && overlap_angle_deg <= 180))
     return InvalidArgument("map build: overlap_angle_deg must be in [0, 180]");
+  if (max_overlap_pairs < 0) return InvalidArgument("map build: max_overlap_pairs must be >= 0");
   return Status::Ok();
 }
 
@@ -37,11 +38,19 @@ std::vector<std::pair<int, int>> SelectKeyframePairs(const std::vector<Rigid3d>&
     const double min_cos = std::cos(options.overlap_angle_deg * M_PI / 180.0);
     const double max_squared = options.overlap_distance_m * options.overlap_distance_m;
     for (int i = 0; i < n; ++i) {
-      for (int j = i + 1; j < n; ++j) {
-        if ((centers[i] - centers[j]).squaredNorm() <= max_squared && axes[i].dot(axes[j]) >= min_cos) {
-          pairs.emplace_back(i, j);
+      std::vector<std::pair<double, int>> partners;  // (squared distance, keyframe)
+      for (int j = 0; j < n; ++j) {
+        if (j == i || (recording_of(i) == recording_of(j) && std::abs(i - j) <= options.window)) {
+          continue;  // a window pair (or near enough in time to be one)
         }
+        const double squared = (centers[i] - centers[j]).squaredNorm();
+        if (squared <= max_squared && axes[i].dot(axes[j]) >= min_cos) partners.emplace_back(squared, j);
       }
+      std::sort(partners.begin(), partners.end());
+      if (options.max_overlap_pairs > 0 && static_cast<int>(partners.size()) > options.max_overlap_pairs) {
+        partners.resize(options.max_overlap_pairs);
+      }
+      for (const auto& [squared, j] : partners) pairs.emplace_back(std::min(i, j), std::max(i, j));
     }
   }
   std::sort(pairs.begin(), pairs.end());

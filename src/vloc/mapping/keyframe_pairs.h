@@ -6,7 +6,9 @@
 // time (a loop, or a second recording of the place) get associated too.
 //
 // Overlap (both must hold): camera centres within `overlap_distance_m`, optical axes (camera +z
-// in the map frame) within `overlap_angle_deg`. Poses are cam_from_map.
+// in the map frame) within `overlap_angle_deg`; per keyframe at most `max_overlap_pairs` of
+// them (the nearest, ties by index), so the pairs of a keyframe may come from either end.
+// Poses are cam_from_map.
 
 #include <utility>
 #include <vector>
@@ -20,6 +22,10 @@ struct KeyframePairOptions {
   int window = 6;                    // earlier keyframes of the same recording
   double overlap_distance_m = 0.0;   // 0: no overlap pairs
   double overlap_angle_deg = 35.0;
+  // At most this many overlap partners per keyframe, the nearest by centre distance (a camera
+  // turning on the spot overlaps with every keyframe: TUM fr1_rpy gave 9214 pairs for 148
+  // keyframes without this bound); 0: no bound.
+  int max_overlap_pairs = 8;
   Status Validate() const;
 };
 

@@ -55,6 +55,7 @@ Status ReadSequenceMapOptions(ConfigFile& config, SequenceMapOptions* options) {
   b.Read("association_window", &build.association_window);
   b.Read("overlap_distance_m", &build.overlap_distance_m);
   b.Read("overlap_angle_deg", &build.overlap_angle_deg);
+  b.Read("max_overlap_pairs", &build.max_overlap_pairs);
   b.Read("projection_radius_px", &build.projection_radius_px);
   b.Read("ratio", &build.ratio);
   b.Read("max_float_distance", &build.max_float_distance);
@@ -98,6 +99,10 @@ Status ReadSequenceMapOptions(ConfigFile& config, SequenceMapOptions* options) {
   c.Read("num_threads", &colmap.num_threads);
   c.Read("refine_tracks", &colmap.refine_tracks);
   c.Read("use_depth", &colmap.use_depth);
+  c.Read("max_position_sigma_m", &colmap.max_position_sigma_m);
+  c.Read("max_reprojection_error_px", &colmap.max_reprojection_error_px);
+  c.Read("subpixel_min_score", &colmap.subpixel_min_score);
+  c.Read("subpixel_min_stddev", &colmap.subpixel_min_stddev);
 
   GlobalDescriptorOptions& global = build.global_descriptor;
   ConfigSection g = b.Section("global_descriptor");

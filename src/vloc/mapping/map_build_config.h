@@ -11,7 +11,7 @@
 //               (descriptor method:) row_tolerance_px, min_disparity_px, min_depth_m, ratio,
 //               max_float_distance, max_binary_distance}
 //   build:     {triangulator: builtin | colmap, association_window, overlap_distance_m,
-//               overlap_angle_deg, projection_radius_px, ratio, max_float_distance,
+//               overlap_angle_deg, max_overlap_pairs, projection_radius_px, ratio, max_float_distance,
 //               max_binary_distance, epipolar_max_px, epipolar_matching_with_depth, min_views,
 //               min_redundancy_with_depth, min_parallax_deg, max_reprojection_error_px, pixel_sigma_px,
 //               virtual_baseline_m, max_depth_m, max_position_sigma_m, max_depth_disagreement,
@@ -23,7 +23,9 @@
 //                        tri_create_max_angle_error_deg, tri_continue_max_angle_error_deg,
 //                        tri_merge_max_reproj_error_px, tri_complete_max_reproj_error_px,
 //                        filter_max_reproj_error_px, filter_min_tri_angle_deg,
-//                        tri_ignore_two_view_tracks, num_threads, refine_tracks, use_depth},
+//                        tri_ignore_two_view_tracks, num_threads, refine_tracks, use_depth,
+//                        max_position_sigma_m, max_reprojection_error_px, subpixel_min_score,
+//                        subpixel_min_stddev},
 //               global_descriptor: {method: vlad | mean, clusters, max_vlad_dims, assignments,
 //                                   normalize_residuals, power, output_dims, whitening_shrinkage,
 //                                   kmeans_iterations, max_training_descriptors, seed}}

@@ -52,6 +52,7 @@ Status MapBuildOptions::Validate() const {
   if (!(overlap_distance_m >= 0)) return InvalidArgument("map build: overlap_distance_m must be >= 0");
   if (!(overlap_angle_deg >= 0 && overlap_angle_deg <= 180))
     return InvalidArgument("map build: overlap_angle_deg must be in [0, 180]");
+  if (max_overlap_pairs < 0) return InvalidArgument("map build: max_overlap_pairs must be >= 0");
   VLOC_RETURN_IF_ERROR(colmap.Validate());
   return subpixel.Validate();
 }
@@ -116,6 +117,7 @@ Result<PriorMap> BuildMap(const std::vector<Camera>& cameras,
   pair_options.window = options.association_window;
   pair_options.overlap_distance_m = options.overlap_distance_m;
   pair_options.overlap_angle_deg = options.overlap_angle_deg;
+  pair_options.max_overlap_pairs = options.max_overlap_pairs;
   const std::vector<std::pair<int, int>> pairs = SelectKeyframePairs(given_cam_from_map, recording, pair_options);
   st.pairs = static_cast<long long>(pairs.size());
   TriangulatedTracks triangulated;

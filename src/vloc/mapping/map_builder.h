@@ -93,12 +93,16 @@ enum class MapTriangulator {
 };
 
 struct MapBuildOptions {
-  MapTriangulator triangulator = MapTriangulator::kBuiltin;
+  // COLMAP by default: on the test world it gives 3 times the keypoints with a map point of the
+  // built-in back-end (148 instead of 48 of 1000 per keyframe; median distance to the surface
+  // 1.5 instead of 0.8 cm). Needs the `colmap` program (Debian package colmap).
+  MapTriangulator triangulator = MapTriangulator::kColmap;
   int association_window = 6;        // earlier keyframes each keyframe is matched against
   // Pairs beyond the window: keyframes whose centres lie within overlap_distance_m and whose
   // optical axes differ by at most overlap_angle_deg (keyframe_pairs.h); 0 m: none.
-  double overlap_distance_m = 0.0;
+  double overlap_distance_m = 4.0;
   double overlap_angle_deg = 35.0;
+  int max_overlap_pairs = 8;  // overlap partners per keyframe, the nearest (0: all)
   double projection_radius_px = 10;  // search radius around a lifted keypoint's projection
   float ratio = 0.9F;                // descriptor ratio test (projection and mono matching)
   float max_float_distance = 1.0F;   // L2 between L2-normalised learned descriptors

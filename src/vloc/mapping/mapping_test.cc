@@ -26,6 +26,15 @@ using testing::WriteTextFile;
 
 const Camera kCamera = Camera::Pinhole(640, 480, 400, 400, 319.5, 239.5);
 
+// The built-in back-end with its window-only pairs: what these tests measure (the COLMAP
+// back-end has its own tests, colmap_triangulator_test.cc).
+MapBuildOptions Builtin() {
+  MapBuildOptions options;
+  options.triangulator = MapTriangulator::kBuiltin;
+  options.overlap_distance_m = 0.0;
+  return options;
+}
+
 // A world of points on two walls seen by cameras moving along x; each point has a descriptor,
 // every observation a noisy copy of it; plus distractor keypoints with random descriptors.
 struct SyntheticScene {
@@ -134,7 +143,7 @@ Accuracy Evaluate(const PriorMap& map, const SyntheticScene& scene) {
 TEST(BuildMapTest, MonocularPointsAreAccurate) {
   const SyntheticScene scene = MakeScene(10, /*with_depth=*/false, 0.5, 3);
   MapBuildStats stats;
-  Result<PriorMap> map = BuildMap(kCamera, scene.keyframes, {}, &stats);
+  Result<PriorMap> map = BuildMap(kCamera, scene.keyframes, Builtin(), &stats);
   ASSERT_TRUE(map.ok()) << map.status().ToString();
   const Accuracy a = Evaluate(*map, scene);
   EXPECT_GT(a.points, 300u);
@@ -152,7 +161,7 @@ TEST(BuildMapTest, SeveralCamerasAndTwoViews) {
   ASSERT_TRUE(other.ok()) << other.status().ToString();
   const std::vector<Camera> cameras = {kCamera, *other};
   const SyntheticScene scene = MakeScene(8, /*with_depth=*/false, 0.5, 5, cameras);
-  Result<PriorMap> map = BuildMap(cameras, scene.keyframes);
+  Result<PriorMap> map = BuildMap(cameras, scene.keyframes, Builtin());
   ASSERT_TRUE(map.ok()) << map.status().ToString();
   const Accuracy a = Evaluate(*map, scene);
   EXPECT_GT(a.points, 300u);
@@ -167,7 +176,7 @@ TEST(BuildMapTest, SeveralCamerasAndTwoViews) {
   pair_scene.keyframes = {scene.keyframes[0], scene.keyframes[5]};
   pair_scene.truth = {scene.truth[0], scene.truth[5]};
   const std::vector<MappingKeyframe>& two = pair_scene.keyframes;
-  Result<PriorMap> pair = BuildMap(cameras, two);
+  Result<PriorMap> pair = BuildMap(cameras, two, Builtin());
   ASSERT_TRUE(pair.ok()) << pair.status().ToString();
   const Accuracy b = Evaluate(*pair, pair_scene);
   EXPECT_GT(b.points, 150u);
@@ -176,12 +185,12 @@ TEST(BuildMapTest, SeveralCamerasAndTwoViews) {
   // A camera index beyond the cameras is an error, not a crash.
   std::vector<MappingKeyframe> broken = two;
   broken[1].camera = 2;
-  EXPECT_EQ(BuildMap(cameras, broken).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(BuildMap(cameras, broken, Builtin()).status().code(), StatusCode::kInvalidArgument);
 }
 
 TEST(BuildMapTest, DepthPointsAreAccurate) {
   const SyntheticScene scene = MakeScene(8, /*with_depth=*/true, 0.5, 4);
-  Result<PriorMap> map = BuildMap(kCamera, scene.keyframes);
+  Result<PriorMap> map = BuildMap(kCamera, scene.keyframes, Builtin());
   ASSERT_TRUE(map.ok()) << map.status().ToString();
   const Accuracy a = Evaluate(*map, scene);
   EXPECT_GT(a.points, 300u);
@@ -236,7 +245,7 @@ TEST(BuildMapTest, DepthDisagreementFilterDropsBiasedDepths) {
     }
     return biased;
   };
-  MapBuildOptions options;
+  MapBuildOptions options = Builtin();
   options.max_depth_disagreement = 0.0;  // off
   Result<PriorMap> loose = BuildMap(kCamera, scene.keyframes, options);
   ASSERT_TRUE(loose.ok()) << loose.status().ToString();
@@ -271,7 +280,7 @@ TEST(BuildMapTest, RefinePosesWithPriorsImprovesNoisyPoses) {
     }
     return std::sqrt(sum / truth.size());
   };
-  MapBuildOptions options;
+  MapBuildOptions options = Builtin();
   Result<PriorMap> fixed = BuildMap(kCamera, scene.keyframes, options);
   ASSERT_TRUE(fixed.ok()) << fixed.status().ToString();
   for (size_t k = 0; k < truth.size(); ++k) {
@@ -291,7 +300,7 @@ TEST(BuildMapTest, RefinePosesWithPriorsImprovesNoisyPoses) {
 
 TEST(BuildMapTest, RoundTripBuildSaveLoadQuery) {
   const SyntheticScene scene = MakeScene(8, true, 0.5, 5);
-  Result<PriorMap> built = BuildMap(kCamera, scene.keyframes);
+  Result<PriorMap> built = BuildMap(kCamera, scene.keyframes, Builtin());
   ASSERT_TRUE(built.ok()) << built.status().ToString();
   const std::string path = MakeTempDir("mapping_round_trip") + "/map.vmap";
   ASSERT_TRUE(SaveMap(*built, path).ok());
@@ -316,15 +325,15 @@ TEST(BuildMapTest, RoundTripBuildSaveLoadQuery) {
 }
 
 TEST(BuildMapTest, RejectsBadInput) {
-  EXPECT_EQ(BuildMap(kCamera, {}).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(BuildMap(kCamera, {}, Builtin()).status().code(), StatusCode::kInvalidArgument);
   SyntheticScene scene = MakeScene(3, true, 0.5, 6);
   scene.keyframes[1].depth_m.pop_back();
-  const Status wrong_depth = BuildMap(kCamera, scene.keyframes).status();
+  const Status wrong_depth = BuildMap(kCamera, scene.keyframes, Builtin()).status();
   EXPECT_NE(wrong_depth.message().find("keyframe 1"), std::string::npos) << wrong_depth.ToString();
   scene = MakeScene(3, false, 0.5, 6);
   scene.keyframes[2].features.model = "other";
-  EXPECT_EQ(BuildMap(kCamera, scene.keyframes).status().code(), StatusCode::kInvalidArgument);
-  MapBuildOptions options;
+  EXPECT_EQ(BuildMap(kCamera, scene.keyframes, Builtin()).status().code(), StatusCode::kInvalidArgument);
+  MapBuildOptions options = Builtin();
   options.min_views = 1;
   EXPECT_FALSE(options.Validate().ok());
   options = MapBuildOptions();
@@ -332,7 +341,7 @@ TEST(BuildMapTest, RejectsBadInput) {
   EXPECT_FALSE(options.Validate().ok());
   scene = MakeScene(3, false, 0.5, 6);
   scene.keyframes[2].image = cv::Mat(480, 640, CV_16UC1, cv::Scalar(0));
-  const Status wrong_image = BuildMap(kCamera, scene.keyframes).status();
+  const Status wrong_image = BuildMap(kCamera, scene.keyframes, Builtin()).status();
   EXPECT_NE(wrong_image.message().find("keyframe 2"), std::string::npos) << wrong_image.ToString();
   EXPECT_NE(wrong_image.message().find("image"), std::string::npos) << wrong_image.ToString();
 }
