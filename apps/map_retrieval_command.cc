@@ -58,7 +58,7 @@ struct RetrievalFlags {
   std::string json;
   std::string retrain;
   std::string map_sequence;
-  GlobalDescriptorOptions training;  // k-means iterations and sample size of --retrain
+  GlobalDescriptorOptions training;  // k-means iterations, sample size and seed of --retrain
   ExtractorFlags features;
 };
 
@@ -92,6 +92,7 @@ Result<GlobalDescriptorOptions> ParseSpec(const std::string& spec,
   GlobalDescriptorOptions options;
   options.kmeans_iterations = training.kmeans_iterations;
   options.max_training_descriptors = training.max_training_descriptors;
+  options.seed = training.seed;
   if (spec == "mean") {
     options.method = GlobalDescriptorMethod::kMean;
     return options;
@@ -356,6 +357,7 @@ void RegisterMapRetrievalCommand(CLI::App& map_group, CommandTable& table) {
                 "With --retrain: k-means iterations (default 20)");
   c->add_option("--max-training-descriptors", flags->training.max_training_descriptors,
                 "With --retrain: descriptors k-means runs on (default 60000)");
+  c->add_option("--seed", flags->training.seed, "With --retrain: the k-means seed (default 1)");
   c->add_option("--map-sequence", flags->map_sequence,
                 "With --retrain: the sequence the map was built from");
   AddExtractorOptions(c, &flags->features, "the map's feature (default: the one the map holds)");
