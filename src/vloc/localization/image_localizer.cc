@@ -7,6 +7,7 @@
 #include "vloc/matching/descriptor_matcher.h"
 #include "vloc/matching/keypoint_grid.h"
 #include "vloc/matching/projection_matcher.h"
+#include "vloc/localization/place_matcher.h"
 #include "vloc/util/check.h"
 #include "vloc/util/timer.h"
 
@@ -288,10 +289,23 @@ ImageLocalizationResult ImageLocalizer::LocalizeGlobal(
   }
   const Query query = PrepareQuery(camera, features);
 
-  // 2. One PnP hypothesis per retrieved keyframe.
+  // 2. One PnP hypothesis per retrieved keyframe, the descriptor distances to all their points
+  // computed at once.
+  Stopwatch matching;
+  std::vector<std::vector<int>> place_points;
+  std::vector<int> all_points;
+  for (const RetrievedKeyframe& r : retrieved) {
+    place_points.push_back(PlacePoints(r.id));
+    all_points.insert(all_points.end(), place_points.back().begin(), place_points.back().end());
+  }
+  const PlaceMatcher matcher(map_, features.descriptors, std::move(all_points), options_.global_ratio,
+                             map_.metadata().descriptor_type == DescriptorType::kFloat
+                                 ? options_.max_float_distance
+                                 : options_.max_binary_distance);
+  result.timings.matching_ms += matching.ElapsedMs();
   std::vector<Hypothesis> hypotheses;
   for (size_t rank = 0; rank < retrieved.size(); ++rank) {
-    std::optional<Hypothesis> hypothesis = HypothesisFromKeyframe(query, retrieved[rank].id, &result.timings);
+    std::optional<Hypothesis> hypothesis = HypothesisFromPlace(query, matcher, place_points[rank], &result.timings);
     ++result.hypotheses;
     if (!hypothesis) continue;
     hypothesis->rank = static_cast<int>(rank);
@@ -350,9 +364,7 @@ ImageLocalizationResult ImageLocalizer::LocalizeGlobal(
   return result;
 }
 
-std::optional<ImageLocalizer::Hypothesis> ImageLocalizer::HypothesisFromKeyframe(
-    const Query& query, MapKeyframeId keyframe, LocalizationTimings* timings) const {
-  Stopwatch matching;
+std::vector<int> ImageLocalizer::PlacePoints(MapKeyframeId keyframe) const {
   std::vector<MapKeyframeId> place = {keyframe};
   for (const auto& [id, shared] : index_.CovisibleKeyframes(keyframe, options_.covisible_per_retrieved)) {
     place.push_back(id);
@@ -365,24 +377,18 @@ std::optional<ImageLocalizer::Hypothesis> ImageLocalizer::HypothesisFromKeyframe
   }
   std::sort(points.begin(), points.end());
   points.erase(std::unique(points.begin(), points.end()), points.end());
+  return points;
+}
+
+std::optional<ImageLocalizer::Hypothesis> ImageLocalizer::HypothesisFromPlace(
+    const Query& query, const PlaceMatcher& matcher, const std::vector<int>& points,
+    LocalizationTimings* timings) const {
   if (points.size() < 4) return std::nullopt;
-  cv::Mat train(static_cast<int>(points.size()), map_.descriptors().cols, map_.descriptors().type());
-  for (size_t i = 0; i < points.size(); ++i) {
-    map_.descriptors().row(points[i]).copyTo(train.row(static_cast<int>(i)));
-  }
-  DescriptorMatchOptions match_options;
-  match_options.ratio = options_.global_ratio;
-  match_options.mutual = true;
-  match_options.max_distance = map_.metadata().descriptor_type == DescriptorType::kFloat
-                                   ? options_.max_float_distance
-                                   : options_.max_binary_distance;
-  const Result<std::vector<Match>> matches = MatchDescriptors(
-      query.features->descriptors, train, map_.metadata().descriptor_type, match_options);
-  VLOC_CHECK(matches.ok()) << matches.status().ToString();
+  Stopwatch matching;
   std::vector<MapAssociation> candidates;
-  for (const Match& m : *matches) {
+  for (const Match& m : matcher.MatchPlace(points)) {
     if (!query.pinhole_pixels[static_cast<size_t>(m.query)].allFinite()) continue;
-    candidates.push_back({m.query, points[static_cast<size_t>(m.train)]});
+    candidates.push_back({m.query, m.train});
   }
   timings->matching_ms += matching.ElapsedMs();
   Stopwatch pnp_clock;

@@ -49,6 +49,8 @@
 
 namespace vloc {
 
+class PlaceMatcher;
+
 struct ImageLocalizationOptions {
   VisibilityOptions visibility;
   // Matching by projection: descriptor ratio test among the candidates, largest L2 (learned,
@@ -59,23 +61,23 @@ struct ImageLocalizationOptions {
   double prediction_radius_px = 80.0;  // first matching, around the predicted projections
   bool ransac_on_prediction = true;    // PnP on the first matches (prediction 1 m / 5 deg off)
   double refine_radius_px = 8.0;       // matching again from a refined pose
-  float refine_ratio = 0.9F;           // ratio test of that matching
+  float refine_ratio = 1.0F;           // ratio test of that matching
   int max_refinement_rounds = 4;
   optim::PoseRefinementOptions refinement;
   PnpRansacOptions ransac;
   // Global localization.
-  size_t retrieval_k = 10;
+  size_t retrieval_k = 20;
   size_t covisible_per_retrieved = 2;
   float global_ratio = 0.9F;
   double agreement_translation_m = 1.0;
   double agreement_rotation_deg = 10.0;
-  int min_inliers = 30;  // after refinement, to accept a pose
+  int min_inliers = 50;  // after refinement, to accept a pose
   // Global: the confirmed place's refined inliers must exceed this many times those of the best
   // other place, else the image is ambiguous (a repetitive scene) and refused.
   double uniqueness_ratio = 1.5;
   size_t places_refined = 3;  // strongest places refined before choosing
   // A place that only one retrieved keyframe's PnP supports is accepted with this many inliers.
-  int min_inliers_unconfirmed = 60;
+  int min_inliers_unconfirmed = 80;
   double pixel_sigma_px = 1.0;
   Status Validate() const;
 };
@@ -142,9 +144,12 @@ class ImageLocalizer {
     size_t total_inliers = 0;
     const Hypothesis& best() const { return *members.front(); }
   };
-  // Matches the query to the points of `keyframe` and its covisible keyframes, then PnP.
-  std::optional<Hypothesis> HypothesisFromKeyframe(const Query& query, MapKeyframeId keyframe,
-                                                   LocalizationTimings* timings) const;
+  // The points of `keyframe` and its covisible keyframes (indices into map.points(), sorted).
+  std::vector<int> PlacePoints(MapKeyframeId keyframe) const;
+  // The query matched to those points, then PnP.
+  std::optional<Hypothesis> HypothesisFromPlace(const Query& query, const PlaceMatcher& matcher,
+                                                const std::vector<int>& points,
+                                                LocalizationTimings* timings) const;
   // Places, most total inliers first.
   std::vector<Place> GroupHypotheses(const std::vector<Hypothesis>& hypotheses) const;
   Query PrepareQuery(const Camera& camera, const FeatureSet& features) const;
