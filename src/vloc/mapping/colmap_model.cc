@@ -153,24 +153,32 @@ Status CheckReferences(const ColmapModel& model, const std::string& dir) {
 
 }  // namespace
 
+Result<Camera> ParseColmapCameraLine(const std::string& line, uint32_t* camera_id) {
+  const std::vector<std::string> f = SplitFields(line, " \t");
+  long long id = 0, width = 0, height = 0;
+  if (f.size() < 4 || !ParseId(f[0], 0, &id) || !ParseInt64(f[2], &width) || !ParseInt64(f[3], &height)) {
+    return ParseError("expected CAMERA_ID MODEL WIDTH HEIGHT PARAMS[]");
+  }
+  std::vector<double> params;
+  if (!ParseDoubles(f, 4, f.size(), &params)) return ParseError("bad parameter");
+  const int model_id = ModelIdByName(f[1]);
+  if (model_id < 0) return ParseError("unknown camera model " + f[1]);
+  Result<Camera> camera = MakeCamera(model_id, width, height, params);
+  if (!camera.ok()) return ParseError(camera.status().message());
+  if (camera_id != nullptr) *camera_id = static_cast<uint32_t>(id);
+  return camera;
+}
+
 Result<ColmapModel> ReadColmapModelText(const std::string& dir) {
   if (!IsDirectory(dir)) return NotFound("COLMAP model folder " + dir + " does not exist");
   ColmapModel model;
   const std::string cameras_path = JoinPath(dir, "cameras.txt");
   VLOC_ASSIGN_OR_RETURN(const std::vector<TextLine> camera_lines, ReadTextLines(cameras_path));
   for (const TextLine& line : camera_lines) {
-    const std::vector<std::string> f = SplitFields(line.text, " \t");
-    long long id = 0, width = 0, height = 0;
-    if (f.size() < 4 || !ParseId(f[0], 0, &id) || !ParseInt64(f[2], &width) || !ParseInt64(f[3], &height)) {
-      return LineError(cameras_path, line.number, "expected CAMERA_ID MODEL WIDTH HEIGHT PARAMS[]");
-    }
-    std::vector<double> params;
-    if (!ParseDoubles(f, 4, f.size(), &params)) return LineError(cameras_path, line.number, "bad parameter");
-    const int model_id = ModelIdByName(f[1]);
-    if (model_id < 0) return LineError(cameras_path, line.number, "unknown camera model " + f[1]);
-    Result<Camera> camera = MakeCamera(model_id, width, height, params);
+    uint32_t id = 0;
+    Result<Camera> camera = ParseColmapCameraLine(line.text, &id);
     if (!camera.ok()) return LineError(cameras_path, line.number, camera.status().message());
-    model.cameras.emplace(static_cast<uint32_t>(id), *camera);
+    model.cameras.emplace(id, *camera);
   }
   const std::string images_path = JoinPath(dir, "images.txt");
   VLOC_ASSIGN_OR_RETURN(std::vector<TextLine> image_lines, ReadLinesKeepEmpty(images_path));

@@ -48,6 +48,10 @@ struct ColmapModel {
   std::vector<ColmapPoint> points;
 };
 
+// One line of cameras.txt ("CAMERA_ID MODEL WIDTH HEIGHT PARAMS[]"), converted as above; the id
+// into *camera_id when given. ParseError naming the problem, or the model's InvalidArgument text.
+Result<Camera> ParseColmapCameraLine(const std::string& line, uint32_t* camera_id = nullptr);
+
 // Reads DIR/{cameras,images,points3D}.bin when cameras.bin exists, else the .txt files. A missing
 // points3D file is accepted (empty points).
 Result<ColmapModel> ReadColmapModel(const std::string& dir);
