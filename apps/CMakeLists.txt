@@ -12,9 +12,10 @@ add_executable(vloc
   synth_command.cc
   odometry_command.cc
   map_command.cc
-  map_retrieval_command.cc)
+  map_retrieval_command.cc
+  localize_image_command.cc)
 target_link_libraries(vloc PRIVATE
-  vloc::util vloc::geometry vloc::camera vloc::dataset vloc::eval vloc::viz vloc::features vloc::matching vloc::synth vloc::pipeline vloc::map vloc::mapping
+  vloc::util vloc::geometry vloc::camera vloc::dataset vloc::eval vloc::viz vloc::features vloc::matching vloc::synth vloc::pipeline vloc::map vloc::mapping vloc::localization
   CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json glog::glog)
 vloc_set_warnings(vloc)
 set_target_properties(vloc PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")

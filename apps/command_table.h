@@ -39,6 +39,8 @@ void RegisterSynthCommands(CLI::App& root, CommandTable& table);
 void RegisterOdometryCommands(CLI::App& root, CommandTable& table);
 // `vloc map build|info|export-ply|import-colmap` (map_command.cc).
 void RegisterMapCommands(CLI::App& root, CommandTable& table);
+// `vloc localize-image` (localize_image_command.cc).
+void RegisterLocalizeImageCommand(CLI::App& root, CommandTable& table);
 // `vloc map eval-retrieval` (map_retrieval_command.cc), added to the map group.
 void RegisterMapRetrievalCommand(CLI::App& map_group, CommandTable& table);
 

@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   vloc::apps::RegisterSynthCommands(root, table);
   vloc::apps::RegisterOdometryCommands(root, table);
   vloc::apps::RegisterMapCommands(root, table);
+  vloc::apps::RegisterLocalizeImageCommand(root, table);
 
   try {
     root.parse(argc, argv);

@@ -8,3 +8,12 @@ if(TARGET vloc_eval_cli_test)
   target_compile_definitions(vloc_eval_cli_test PRIVATE VLOC_BINARY="$<TARGET_FILE:vloc>")
   add_dependencies(vloc_eval_cli_test vloc)
 endif()
+
+# `vloc localize-image` end to end: its input errors and JSON output.
+vloc_add_test(NAME vloc_localize_image_cli_test
+  SOURCES localize_image_cli_test.cc
+  DEPS vloc::testing vloc::map opencv_core opencv_imgcodecs)
+if(TARGET vloc_localize_image_cli_test)
+  target_compile_definitions(vloc_localize_image_cli_test PRIVATE VLOC_BINARY="$<TARGET_FILE:vloc>")
+  add_dependencies(vloc_localize_image_cli_test vloc)
+endif()
