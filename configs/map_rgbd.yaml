@@ -12,14 +12,17 @@ keyframes:
   max_pose_time_difference_s: 0.02
 build:
   # fr1_rpy, 148 kf (keypoints per keyframe with a map point; median |depth image - point depth|
-  # in keyframes that do not observe the point): builtin 48.3, 1.53 cm; colmap with the depth
-  # images and 3 px: 96.6, 1.73 cm; colmap without depths: 67.3, 6.1 cm (rolling shutter).
-  triangulator: colmap
+  # in keyframes that do not observe the point): builtin 105.2, 1.66 cm (with the overlap pairs
+  # of the stereo default, 4 m: 48.3, 1.53 cm: a camera turning on the spot pairs every keyframe
+  # and the extra matches conflict); colmap with the depth images and 3 px, overlap 4 m: 96.6,
+  # 1.73 cm (without overlap pairs 75.2); colmap without depths: 67.3, 6.1 cm (rolling shutter).
+  # With good depth images the built-in association by projection wins.
+  triangulator: builtin
   association_window: 6
-  overlap_distance_m: 4
+  overlap_distance_m: 0         # only with several recordings (then e.g. 4)
   overlap_angle_deg: 35
   max_overlap_pairs: 8
-  colmap: {use_depth: true, max_reprojection_error_px: 3}
+  colmap: {use_depth: true, max_reprojection_error_px: 3}   # for --triangulator colmap
   projection_radius_px: 20
   ratio: 0.9
   epipolar_max_px: 4

@@ -95,7 +95,8 @@ enum class MapTriangulator {
 struct MapBuildOptions {
   // COLMAP by default: on the test world it gives 3 times the keypoints with a map point of the
   // built-in back-end (148 instead of 48 of 1000 per keyframe; median distance to the surface
-  // 1.5 instead of 0.8 cm). Needs the `colmap` program (Debian package colmap).
+  // 1.5 instead of 0.8 cm). Needs the `colmap` program (Debian package colmap). With good
+  // depth images (TUM fr1_rpy) kBuiltin wins (105 against 97), so configs/map_rgbd.yaml keeps it.
   MapTriangulator triangulator = MapTriangulator::kColmap;
   int association_window = 6;        // earlier keyframes each keyframe is matched against
   // Pairs beyond the window: keyframes whose centres lie within overlap_distance_m and whose

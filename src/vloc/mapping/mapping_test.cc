@@ -497,6 +497,14 @@ TEST(SequenceMapperTest, NoPosesIsAnError) {
   EXPECT_NE(s.message().find("no reference poses"), std::string::npos) << s.ToString();
   const Trajectory far_poses = {{100.0, Rigid3d()}};
   EXPECT_FALSE(BuildMapFromSequence(*sequence, &far_poses, never, {}).ok());
+  // Several recordings: none, or a poses list of another length, are one-line errors; each
+  // recording's own failure names it.
+  EXPECT_EQ(BuildMapFromSequences({}, {}, never, {}).status().code(), StatusCode::kInvalidArgument);
+  const Sequence* both[] = {&*sequence, &*sequence};
+  const Status mismatch = BuildMapFromSequences({both[0], both[1]}, {&far_poses}, never, {}).status();
+  EXPECT_NE(mismatch.message().find("1 poses files for 2 sequences"), std::string::npos) << mismatch.ToString();
+  const Status none = BuildMapFromSequences({both[0], both[1]}, {}, never, {}).status();
+  EXPECT_NE(none.message().find("no reference poses"), std::string::npos) << none.ToString();
 }
 
 }  // namespace
