@@ -44,7 +44,12 @@ enum class GlobalDescriptorMethod {
 // gave the best recall@1 at night and in fog (K = 32: 47.5 / 45 %, 64: 67.5 / 50 %, 128: 77.5 /
 // 55 %); 128 dimensions equalled 199 at recall@10 with better recall@1; whitening shrinkage 0.03
 // lifted night recall@10 from 90 to 95 % over 0.1 (full whitening, 0, and 0.3 or more were
-// worse); multiple assignment, residual normalisation and α = 0.3 lowered recall.
+// worse); multiple assignment, residual normalisation, α = 0.3, database-side augmentation and
+// PCA on several views per keyframe lowered recall. The vocabulary's seed matters: over k-means
+// seeds 1, 2, 3 recall@10 was 95 / 92.5 / 97.5 % at night and 95 / 90 / 97.5 % in fog (40
+// queries per session: one query is 2.5 %). Training costs about 2-4 s for 200 keyframes on two
+// busy cores (20 ms per keyframe); 10 iterations on 30000 descriptors halve that but lost fog
+// recall@10 (95 -> 90 %).
 struct GlobalDescriptorOptions {
   GlobalDescriptorMethod method = GlobalDescriptorMethod::kVlad;
   int clusters = 128;  // K, the vocabulary size
