@@ -8,23 +8,27 @@
 //      keyframes and their covisible ones, viewing-angle and distance filters) are projected and
 //      matched by descriptor within `prediction_radius_px`, a radius that covers the prediction's
 //      uncertainty;
-//   2. those candidates give a pose by PnP with RANSAC (OpenCV's USAC, MAGSAC++ scoring), unless
-//      the prediction is trusted (`ransac_on_prediction` off);
-//   3. refinement rounds: the pose is optimised against its inliers (optim::RefinePose, robust,
-//      the same pose-only solve as tracking), the visible points are projected again from it and
-//      matched within `refine_radius_px`, until the inlier set stops growing
-//      (`max_refinement_rounds`).
+//   2. those candidates give a pose by PnP with RANSAC (OpenCV's USAC, pnp_ransac.h), unless the
+//      prediction is trusted (`ransac_on_prediction` off); if PnP finds none, the prediction is
+//      refined as it is;
+//   3. refinement rounds: the visible points are projected from the pose and matched within
+//      `refine_radius_px` (no ratio test by default: the radius is small and the robust solve
+//      rejects what does not fit), the pose is optimised against them (optim::RefinePose,
+//      robust, the same pose-only solve as tracking), until the inlier set stops growing
+//      (`max_refinement_rounds`); accepted with `min_inliers`.
 // Without a prediction (cold start, after loss; LocalizeGlobal):
 //   1. the top `retrieval_k` map keyframes by global descriptor (MapIndex::Retrieve with the
 //      map's own vocabulary, map/global_descriptor.h);
-//   2. for each in rank order, the query's descriptors are matched (mutual nearest neighbour and
-//      ratio) to the points of that keyframe and its `covisible_per_retrieved` covisible ones,
-//      and PnP with RANSAC gives a hypothesis;
-//   3. a hypothesis is confirmed when another retrieved keyframe's hypothesis agrees with it
-//      (`agreement_*`): two places of the map independently put the camera at one pose. Wrong
-//      places in a repetitive scene rarely agree, right ones nearly always do;
-//   4. the confirmed hypothesis goes through the refinement rounds above, and is accepted with
-//      at least `min_inliers` inliers.
+//   2. for each, the query's descriptors are matched (mutual nearest neighbour and ratio) to the
+//      points of that keyframe and its `covisible_per_retrieved` covisible ones (one distance
+//      product for all of them, place_matcher.h), and PnP with RANSAC gives a hypothesis;
+//   3. hypotheses that agree in pose (`agreement_*`) form a place;
+//   4. the `places_refined` strongest places go through the refinement rounds above, against
+//      every map point visible from them; the place with the most inliers is accepted when it has
+//      at least `min_inliers`, is confirmed (two retrieved keyframes' hypotheses agree, or it has
+//      `min_inliers_unconfirmed` alone), and has `uniqueness_ratio` times the inliers of the next
+//      place. The last test is what refuses a repetitive scene: the test world's garage looks
+//      alike from its opposite side, and there both places gather inliers.
 // Anything else is "not localized" with the reason, never a guessed pose.
 //
 // Frames: cam_from_map maps map points into the query camera. Keypoints are pixels of `camera`
