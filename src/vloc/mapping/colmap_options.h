@@ -39,8 +39,9 @@ struct ColmapTriangulatorOptions {
   // values of the same names in that refinement). Test world (XFeat 1000, 200 kf, without
   // depths): sigma 0.1 / reprojection 2 px / ZNCC 0.8, 10.6 points/kf, median 1.1 cm;
   // 0.2 / 1 px / 0.6: 31 points/kf, 148 keypoints per keyframe with a point, median 1.5 cm, p90 6.9 cm;
-  // no sigma filter: 82 points/kf, median 3.7 cm, p90 34 cm.
-  double max_position_sigma_m = 0.2;
+  // 0.3 / 1 px / 0.6: 42 points/kf, 186 keypoints, median 1.8 cm, p90 9.3 cm (RMS 15 cm);
+  // no sigma filter (2 px): 82 points/kf, 330 keypoints, median 3.7 cm, p90 34 cm.
+  double max_position_sigma_m = 0.3;
   double max_reprojection_error_px = 1.0;
   float subpixel_min_score = 0.6F;
   float subpixel_min_stddev = 2.0F;

@@ -93,9 +93,9 @@ enum class MapTriangulator {
 };
 
 struct MapBuildOptions {
-  // COLMAP by default: on the test world it gives 3 times the keypoints with a map point of the
-  // built-in back-end (148 instead of 48 of 1000 per keyframe; median distance to the surface
-  // 1.5 instead of 0.8 cm). Needs the `colmap` program (Debian package colmap). With good
+  // COLMAP by default: on the test world it gives 4 times the keypoints with a map point of the
+  // built-in back-end (186 instead of 48 of 1000 per keyframe; distance to the surface median
+  // 1.8 instead of 0.8 cm, p90 9.3 instead of 2.6 cm). Needs the `colmap` program (Debian package colmap). With good
   // depth images (TUM fr1_rpy) kBuiltin wins (105 against 97), so configs/map_rgbd.yaml keeps it.
   MapTriangulator triangulator = MapTriangulator::kColmap;
   int association_window = 6;        // earlier keyframes each keyframe is matched against
