@@ -14,8 +14,8 @@ build:
   # fr1_rpy, 148 kf (keypoints per keyframe with a map point; median |depth image - point depth|
   # in keyframes that do not observe the point): builtin 105.2, 1.66 cm (with the overlap pairs
   # of the stereo default, 4 m: 48.3, 1.53 cm: a camera turning on the spot pairs every keyframe
-  # and the extra matches conflict); colmap with the depth images and 3 px, overlap 4 m: 96.6,
-  # 1.73 cm (without overlap pairs 75.2); colmap without depths: 67.3, 6.1 cm (rolling shutter).
+  # and the extra matches conflict); colmap with the depth images and 3 px, overlap 4 m: 97.8,
+  # 1.75 cm (sigma 0.2 m: 96.6, 1.73 cm; without overlap pairs 75.2); colmap without depths: 67.3, 6.1 cm (rolling shutter).
   # With good depth images the built-in association by projection wins.
   triangulator: builtin
   association_window: 6

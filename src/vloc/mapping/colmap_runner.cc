@@ -48,7 +48,8 @@ Status RunColmapCommand(const std::string& executable, const std::vector<std::st
   close(log);
   if (spawned != 0) {
     return NotFound("`" + command + "`: cannot run " + executable + " (" + std::strerror(spawned) +
-                    "); --triangulator colmap needs COLMAP 3.8 on PATH (Debian package colmap)");
+                    "); --triangulator colmap needs COLMAP 3.8 on PATH (Debian package colmap), "
+                    "or use --triangulator builtin");
   }
   int status = 0;
   while (waitpid(pid, &status, 0) < 0) {
