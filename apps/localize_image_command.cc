@@ -303,6 +303,7 @@ Status RunLocalizeImage(const LocalizeImageFlags& flags) {
     j["visible_points"] = r.visible_points;
     j["retrieval_rank"] = r.retrieval_rank;
     j["confirming_rank"] = r.confirming_rank;
+    j["rival_inliers"] = r.rival_inliers;
     j["time_ms"] = extract_ms + r.timings.total_ms;
     j["stages_ms"] = {{"extraction", extract_ms},         {"retrieval", r.timings.retrieval_ms},
                       {"matching", r.timings.matching_ms}, {"pnp", r.timings.pnp_ms},
@@ -396,6 +397,12 @@ void RegisterLocalizeImageCommand(CLI::App& root, CommandTable& table) {
                 "Search radius around the refined pose's projections, px")
       ->capture_default_str();
   c->add_option("--refine-ratio", flags->options.refine_ratio, "Ratio test when matching from a refined pose")
+      ->capture_default_str();
+  c->add_option("--hypothesis-keypoints", flags->options.hypothesis_keypoints,
+                "Global: strongest keypoints the hypotheses are made from (0: all)")
+      ->capture_default_str();
+  c->add_option("--global-ransac-iterations", flags->options.global_ransac.max_iterations,
+                "Global: RANSAC iterations per hypothesis")
       ->capture_default_str();
   c->add_option("--pixel-sigma", flags->options.pixel_sigma_px, "Keypoint position noise, px")
       ->capture_default_str();

@@ -17,6 +17,7 @@ Status ImageLocalizationOptions::Validate() const {
   VLOC_RETURN_IF_ERROR(visibility.Validate());
   VLOC_RETURN_IF_ERROR(refinement.Validate());
   VLOC_RETURN_IF_ERROR(ransac.Validate());
+  VLOC_RETURN_IF_ERROR(global_ransac.Validate());
   if (!(ratio > 0 && ratio <= 1)) return InvalidArgument("ratio must be in (0, 1]");
   if (!(refine_ratio > 0 && refine_ratio <= 1)) return InvalidArgument("refine_ratio must be in (0, 1]");
   if (!(global_ratio > 0 && global_ratio <= 1)) return InvalidArgument("global_ratio must be in (0, 1]");
@@ -140,7 +141,8 @@ std::vector<MapAssociation> ImageLocalizer::MatchVisible(const Query& query,
 }
 
 std::optional<std::pair<Rigid3d, std::vector<MapAssociation>>> ImageLocalizer::SolvePnp(
-    const Query& query, const std::vector<MapAssociation>& candidates) const {
+    const Query& query, const std::vector<MapAssociation>& candidates,
+    const PnpRansacOptions& ransac) const {
   std::vector<Eigen::Vector3d> points;
   std::vector<Eigen::Vector2d> pixels;
   points.reserve(candidates.size());
@@ -150,7 +152,7 @@ std::optional<std::pair<Rigid3d, std::vector<MapAssociation>>> ImageLocalizer::S
     pixels.push_back(query.pinhole_pixels[static_cast<size_t>(a.keypoint)]);
   }
   const std::optional<PnpRansacResult> pnp =
-      EstimatePoseRansac(points, pixels, query.intrinsics, options_.ransac);
+      EstimatePoseRansac(points, pixels, query.intrinsics, ransac);
   if (!pnp) return std::nullopt;
   std::vector<MapAssociation> inliers;
   inliers.reserve(pnp->inliers.size());
@@ -258,7 +260,7 @@ ImageLocalizationResult ImageLocalizer::LocalizeWithPrediction(
   Rigid3d start = predicted_cam_from_map;
   if (options_.ransac_on_prediction) {
     Stopwatch pnp_clock;
-    auto pnp = SolvePnp(query, candidates);
+    auto pnp = SolvePnp(query, candidates, options_.ransac);
     result.timings.pnp_ms = pnp_clock.ElapsedMs();
     result.hypotheses = 1;
     if (pnp) {
@@ -298,14 +300,30 @@ ImageLocalizationResult ImageLocalizer::LocalizeGlobal(
     place_points.push_back(PlacePoints(r.id));
     all_points.insert(all_points.end(), place_points.back().begin(), place_points.back().end());
   }
-  const PlaceMatcher matcher(map_, features.descriptors, std::move(all_points), options_.global_ratio,
+  // The hypotheses need only the strongest keypoints (the refinement uses all of them).
+  std::vector<int> strongest(features.keypoints.size());
+  for (size_t i = 0; i < strongest.size(); ++i) strongest[i] = static_cast<int>(i);
+  if (options_.hypothesis_keypoints > 0 && strongest.size() > options_.hypothesis_keypoints) {
+    std::stable_sort(strongest.begin(), strongest.end(), [&](int a, int b) {
+      return features.keypoints[static_cast<size_t>(a)].score > features.keypoints[static_cast<size_t>(b)].score;
+    });
+    strongest.resize(options_.hypothesis_keypoints);
+    std::sort(strongest.begin(), strongest.end());
+  }
+  cv::Mat strongest_descriptors(static_cast<int>(strongest.size()), features.descriptors.cols,
+                                features.descriptors.type());
+  for (size_t i = 0; i < strongest.size(); ++i) {
+    features.descriptors.row(strongest[i]).copyTo(strongest_descriptors.row(static_cast<int>(i)));
+  }
+  const PlaceMatcher matcher(map_, strongest_descriptors, std::move(all_points), options_.global_ratio,
                              map_.metadata().descriptor_type == DescriptorType::kFloat
                                  ? options_.max_float_distance
                                  : options_.max_binary_distance);
   result.timings.matching_ms += matching.ElapsedMs();
   std::vector<Hypothesis> hypotheses;
   for (size_t rank = 0; rank < retrieved.size(); ++rank) {
-    std::optional<Hypothesis> hypothesis = HypothesisFromPlace(query, matcher, place_points[rank], &result.timings);
+    std::optional<Hypothesis> hypothesis =
+        HypothesisFromPlace(query, matcher, strongest, place_points[rank], &result.timings);
     ++result.hypotheses;
     if (!hypothesis) continue;
     hypothesis->rank = static_cast<int>(rank);
@@ -347,6 +365,7 @@ ImageLocalizationResult ImageLocalizer::LocalizeGlobal(
   result.retrieval_rank = place.best().rank;
   result.confirming_rank = place.members.size() >= 2 ? place.members[1]->rank : -1;
   const int rival = runner_up < refined.size() ? refined[runner_up].num_inliers : 0;
+  result.rival_inliers = rival;
   if (!result.localized) {
     // Refine's reason: too few inliers.
   } else if (place.members.size() < 2 && result.num_inliers < options_.min_inliers_unconfirmed) {
@@ -381,18 +400,19 @@ std::vector<int> ImageLocalizer::PlacePoints(MapKeyframeId keyframe) const {
 }
 
 std::optional<ImageLocalizer::Hypothesis> ImageLocalizer::HypothesisFromPlace(
-    const Query& query, const PlaceMatcher& matcher, const std::vector<int>& points,
-    LocalizationTimings* timings) const {
+    const Query& query, const PlaceMatcher& matcher, const std::vector<int>& matcher_keypoints,
+    const std::vector<int>& points, LocalizationTimings* timings) const {
   if (points.size() < 4) return std::nullopt;
   Stopwatch matching;
   std::vector<MapAssociation> candidates;
   for (const Match& m : matcher.MatchPlace(points)) {
-    if (!query.pinhole_pixels[static_cast<size_t>(m.query)].allFinite()) continue;
-    candidates.push_back({m.query, m.train});
+    const int keypoint = matcher_keypoints[static_cast<size_t>(m.query)];
+    if (!query.pinhole_pixels[static_cast<size_t>(keypoint)].allFinite()) continue;
+    candidates.push_back({keypoint, m.train});
   }
   timings->matching_ms += matching.ElapsedMs();
   Stopwatch pnp_clock;
-  auto pnp = SolvePnp(query, candidates);
+  auto pnp = SolvePnp(query, candidates, options_.global_ransac);
   timings->pnp_ms += pnp_clock.ElapsedMs();
   if (!pnp) return std::nullopt;
   return Hypothesis{pnp->first, std::move(pnp->second), -1};

@@ -72,6 +72,12 @@ struct ImageLocalizationOptions {
   // Global localization.
   size_t retrieval_k = 20;
   size_t covisible_per_retrieved = 2;
+  // Hypotheses come from this many of the query's strongest keypoints (0: all); the
+  // refinement matches all of them.
+  size_t hypothesis_keypoints = 0;
+  // Of the hypotheses: 300 iterations (night, colmap-loose test map: 97.5 % localized as with 1000,
+  // PnP time 124 -> 88 ms on a loaded machine).
+  PnpRansacOptions global_ransac = {6.0, 0.999, 300, 12, 0};
   float global_ratio = 0.9F;
   double agreement_translation_m = 1.0;
   double agreement_rotation_deg = 10.0;
@@ -114,6 +120,7 @@ struct ImageLocalizationResult {
   int hypotheses = 0;             // global: PnP hypotheses tried
   int refinement_rounds = 0;
   int visible_points = 0;         // map points projected into the image at the last matching
+  int rival_inliers = 0;          // global: refined inliers of the best other place (0: none)
   LocalizationTimings timings;
 };
 
@@ -151,7 +158,9 @@ class ImageLocalizer {
   // The points of `keyframe` and its covisible keyframes (indices into map.points(), sorted).
   std::vector<int> PlacePoints(MapKeyframeId keyframe) const;
   // The query matched to those points, then PnP.
+  // `matcher_keypoints`: the query keypoint of each of the matcher's descriptor rows.
   std::optional<Hypothesis> HypothesisFromPlace(const Query& query, const PlaceMatcher& matcher,
+                                                const std::vector<int>& matcher_keypoints,
                                                 const std::vector<int>& points,
                                                 LocalizationTimings* timings) const;
   // Places, most total inliers first.
@@ -159,7 +168,8 @@ class ImageLocalizer {
   Query PrepareQuery(const Camera& camera, const FeatureSet& features) const;
   // PnP with RANSAC on candidate associations: the pose and the inlier associations.
   std::optional<std::pair<Rigid3d, std::vector<MapAssociation>>> SolvePnp(
-      const Query& query, const std::vector<MapAssociation>& candidates) const;
+      const Query& query, const std::vector<MapAssociation>& candidates,
+      const PnpRansacOptions& ransac) const;
   // Points visible from the pose, projected and matched within radius_px; the number projected
   // into *num_projected when given.
   std::vector<MapAssociation> MatchVisible(const Query& query, const Rigid3d& cam_from_map,
