@@ -28,16 +28,17 @@ stereo:
 build:
   # colmap: the keyframe pairs' descriptor matches through `colmap point_triangulator` on the
   # reference poses, its tracks then aligned, refined and filtered by vloc (without the stereo
-  # depths: colmap.use_depth). Test world day, 200 kf: 186 instead of 48 keypoints per keyframe
-  # with a map point, distance to the surface median 1.8 / p90 9.3 cm instead of 0.8 / 2.6 (README).
+  # depths: colmap.use_depth). Test world day, 200 kf: 341 instead of 48 keypoints per keyframe
+  # with a map point, distance to the surface median 3.7 / p90 35 cm instead of 0.8 / 2.6 (README):
+  # the densest maps localize best (mapping/colmap_options.h lists the trade-off).
   triangulator: colmap
   association_window: 6         # earlier keyframes each keyframe is matched against
   overlap_distance_m: 4         # + keyframes whose centres lie this close ...
   overlap_angle_deg: 35         # ... with optical axes this close (other recordings, loops)
   max_overlap_pairs: 8          # the nearest 8 of them per keyframe
   colmap: {min_num_matches: 15, tri_min_angle_deg: 1.5, filter_max_reproj_error_px: 4,
-           refine_tracks: true, use_depth: false, max_position_sigma_m: 0.3,
-           max_reprojection_error_px: 1, subpixel_min_score: 0.6, subpixel_min_stddev: 2}
+           refine_tracks: true, use_depth: false, max_position_sigma_m: 0,
+           max_reprojection_error_px: 2, subpixel_min_score: 0.6, subpixel_min_stddev: 2}
   projection_radius_px: 10
   ratio: 0.9
   epipolar_max_px: 2

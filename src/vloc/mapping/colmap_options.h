@@ -41,8 +41,15 @@ struct ColmapTriangulatorOptions {
   // 0.2 / 1 px / 0.6: 31 points/kf, 148 keypoints per keyframe with a point, median 1.5 cm, p90 6.9 cm;
   // 0.3 / 1 px / 0.6: 42 points/kf, 186 keypoints, median 1.8 cm, p90 9.3 cm (RMS 15 cm);
   // no sigma filter (2 px): 82 points/kf, 330 keypoints, median 3.7 cm, p90 34 cm.
-  double max_position_sigma_m = 0.3;
-  double max_reprojection_error_px = 1.0;
+  // The default is the last, chosen by what the maps do for one-image localization (`vloc
+  // localize-image`, night / dusk / season / fog, every 5th frame, within 0.25 m and 2 deg):
+  //   0.3 / 1 px:     cold start 72.5 / 95 / 92.5 / 95 %, prediction 1 m / 5 deg off 87.5 / 92.5 / 100 / 70 %
+  //   0.5 / 2 px:     cold start 85 / 97.5 / 92.5 / 97.5 %, prediction 87.5 / 97.5 / 97.5 / 90 %
+  //   none / 2 px:    cold start 95 / 100 / 100 / 92.5 %,   prediction 87.5 / 100 / 100 / 87.5 %
+  // The localizer's robust solve and inlier tests absorb the tail of bad points; with fewer
+  // points it starves at night and in fog.
+  double max_position_sigma_m = 0.0;  // 0: no sigma filter
+  double max_reprojection_error_px = 2.0;
   float subpixel_min_score = 0.6F;
   float subpixel_min_stddev = 2.0F;
   Status Validate() const;
