@@ -398,6 +398,9 @@ void RegisterLocalizeImageCommand(CLI::App& root, CommandTable& table) {
       ->capture_default_str();
   c->add_option("--refine-ratio", flags->options.refine_ratio, "Ratio test when matching from a refined pose")
       ->capture_default_str();
+  c->add_option("--covisible", flags->options.covisible_per_retrieved,
+                "Global: covisible keyframes whose points join each retrieved keyframe's")
+      ->capture_default_str();
   c->add_option("--hypothesis-keypoints", flags->options.hypothesis_keypoints,
                 "Global: strongest keypoints the hypotheses are made from (0: all)")
       ->capture_default_str();

@@ -5,7 +5,8 @@
 #   2. measures how hard matching across those conditions is for ORB and XFeat (the paper's Fig. 1);
 #   3. runs ORB visual odometry on real TUM RGB-D data (when ../shared is there) and evaluates it
 #      against the ground truth, with plots;
-#   4. builds a prior map of learned features from the day session and reports its size;
+#   4. builds a prior map of learned features from the day session and reports its size, then
+#      localizes night frames in it without any prediction, against an ORB map of the same frames;
 #   5. matches a real night/morning pair with ORB and with XFeat, drawn side by side.
 # Steps whose inputs are absent (the shared data or models) are skipped with a message.
 set -euo pipefail
@@ -47,6 +48,12 @@ if [[ -f "$models/xfeat.onnx" ]]; then
     --out "$out/day_xfeat.vmap"
   "$vloc" map info "$out/day_xfeat.vmap"
   "$vloc" map export-ply "$out/day_xfeat.vmap" "$out/day_xfeat.ply"
+  step "4b. Every 5th night frame localized in the day maps, without a prediction: XFeat, then ORB"
+  "$vloc" localize-image --map "$out/day_xfeat.vmap" --model-dir "$models" \
+    --sequence "$out/world/night" --step 5 --json "$out/night_in_day_xfeat.json"
+  "$vloc" -q map build --sequence "$out/world/day" --features orb --out "$out/day_orb.vmap"
+  "$vloc" localize-image --map "$out/day_orb.vmap" --sequence "$out/world/night" --step 5 \
+    --json "$out/night_in_day_orb.json"
 else
   echo "skipped: no xfeat.onnx in $models (set VLOC_MODEL_DIR)"
 fi
