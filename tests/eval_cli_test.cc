@@ -17,42 +17,16 @@
 #include <vector>
 
 #include "vloc/testing/test_data.h"
+#include "vloc_cli.h"
 #include "vloc/util/file.h"
 
 namespace vloc {
 namespace {
 
-struct RunResult {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string Slurp(const std::string& path) {
-  std::ifstream file(path, std::ios::binary);
-  std::stringstream buffer;
-  buffer << file.rdbuf();
-  return buffer.str();
-}
-
-RunResult RunVloc(const std::string& args) {
-  static int counter = 0;
-  const std::string dir = testing::MakeTempDir("eval_cli_run" + std::to_string(counter++));
-  const std::string command = std::string(VLOC_BINARY) + " " + args + " >" + dir + "/out 2>" +
-                              dir + "/err";
-  const int status = std::system(command.c_str());
-  RunResult result;
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  result.out = Slurp(dir + "/out");
-  result.err = Slurp(dir + "/err");
-  return result;
-}
-
-int CountLines(const std::string& text) {
-  int lines = 0;
-  for (const char c : text) lines += c == '\n';
-  return lines;
-}
+using testing::CountLines;
+using testing::RunResult;
+using testing::RunVloc;
+using testing::Slurp;
 
 void ExpectStatistics(const nlohmann::json& stats) {
   ASSERT_TRUE(stats.is_object());

@@ -16,37 +16,15 @@
 #include "vloc/map/map_io.h"
 #include "vloc/map/synthetic_map.h"
 #include "vloc/testing/test_data.h"
+#include "vloc_cli.h"
 
 namespace vloc {
 namespace {
 
-struct RunResult {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string Slurp(const std::string& path) {
-  std::ifstream file(path, std::ios::binary);
-  std::stringstream buffer;
-  buffer << file.rdbuf();
-  return buffer.str();
-}
-
-RunResult RunVloc(const std::string& args) {
-  static int counter = 0;
-  const std::string dir = testing::MakeTempDir("localize_image_cli" + std::to_string(counter++));
-  const std::string command =
-      std::string(VLOC_BINARY) + " " + args + " >" + dir + "/out 2>" + dir + "/err";
-  const int status = std::system(command.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(dir + "/out"), Slurp(dir + "/err")};
-}
-
-int CountLines(const std::string& text) {
-  int lines = 0;
-  for (const char c : text) lines += c == '\n';
-  return lines;
-}
+using testing::CountLines;
+using testing::RunResult;
+using testing::RunVloc;
+using testing::Slurp;
 
 class LocalizeImageCli : public ::testing::Test {
  protected:
