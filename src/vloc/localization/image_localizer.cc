@@ -1,6 +1,5 @@
 #include "vloc/localization/image_localizer.h"
 
-#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 
@@ -100,7 +99,8 @@ ImageLocalizer::Query ImageLocalizer::PrepareQuery(const Camera& camera,
 
 std::vector<MapAssociation> ImageLocalizer::MatchVisible(const Query& query,
                                                          const Rigid3d& cam_from_map,
-                                                         double radius_px, int* num_projected) const {
+                                                         double radius_px, float ratio,
+                                                         int* num_projected) const {
   const std::vector<int> visible =
       index_.PointsVisibleFrom(cam_from_map, *query.camera, options_.visibility);
   std::vector<int> projected;
@@ -125,10 +125,8 @@ std::vector<MapAssociation> ImageLocalizer::MatchVisible(const Query& query,
   ProjectionMatchOptions match_options;
   match_options.radius_px = static_cast<float>(radius_px);
   match_options.scale_factor = 1.0F;
-  match_options.ratio = radius_px <= options_.refine_radius_px ? options_.refine_ratio : options_.ratio;
-  match_options.max_distance = map_.metadata().descriptor_type == DescriptorType::kFloat
-                                   ? options_.max_float_distance
-                                   : options_.max_binary_distance;
+  match_options.ratio = ratio;
+  match_options.max_distance = MaxDescriptorDistance();
   const Result<std::vector<Match>> matches =
       MatchByProjection(descriptors, predictions, *query.features, query.grid, match_options);
   VLOC_CHECK(matches.ok()) << matches.status().ToString();
@@ -160,29 +158,24 @@ std::optional<std::pair<Rigid3d, std::vector<MapAssociation>>> ImageLocalizer::S
   return std::make_pair(pnp->cam_from_world, std::move(inliers));
 }
 
-namespace {
-
-// Information of the pose from its inliers: sum of J^T J of the whitened pinhole projections,
-// with d point_in_cam / d [rho; phi] = [I, -[p]x] for the left perturbation.
-Eigen::Matrix<double, 6, 6> PoseInformation(const optim::PinholeIntrinsics& k,
-                                            const std::vector<Eigen::Vector3d>& points_in_cam,
-                                            double sigma_px) {
-  Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Zero();
-  for (const Eigen::Vector3d& p : points_in_cam) {
-    if (p.z() <= 0) continue;
-    const double iz = 1.0 / p.z();
-    Eigen::Matrix<double, 2, 3> d_pixel_d_point;
-    d_pixel_d_point << k.fx * iz, 0, -k.fx * p.x() * iz * iz, 0, k.fy * iz, -k.fy * p.y() * iz * iz;
-    Eigen::Matrix<double, 3, 6> d_point_d_delta;
-    d_point_d_delta.leftCols<3>().setIdentity();
-    d_point_d_delta.rightCols<3>() << 0, p.z(), -p.y(), -p.z(), 0, p.x(), p.y(), -p.x(), 0;
-    const Eigen::Matrix<double, 2, 6> j = d_pixel_d_point * d_point_d_delta / sigma_px;
-    information += j.transpose() * j;
+std::vector<optim::PoseCorrespondence> ImageLocalizer::Correspondences(
+    const Query& query, const std::vector<MapAssociation>& associations) const {
+  std::vector<optim::PoseCorrespondence> correspondences;
+  correspondences.reserve(associations.size());
+  for (const MapAssociation& a : associations) {
+    optim::PoseCorrespondence c;
+    c.point_in_world = map_.points()[static_cast<size_t>(a.point_index)].position_in_map;
+    c.observation.pixel = query.pinhole_pixels[static_cast<size_t>(a.keypoint)];
+    c.observation.sigma_px = options_.pixel_sigma_px;
+    correspondences.push_back(c);
   }
-  return information;
+  return correspondences;
 }
 
-}  // namespace
+float ImageLocalizer::MaxDescriptorDistance() const {
+  return map_.metadata().descriptor_type == DescriptorType::kFloat ? options_.max_float_distance
+                                                                   : options_.max_binary_distance;
+}
 
 void ImageLocalizer::Refine(const Query& query, Rigid3d cam_from_map,
                             std::vector<MapAssociation> associations,
@@ -195,21 +188,15 @@ void ImageLocalizer::Refine(const Query& query, Rigid3d cam_from_map,
     std::vector<char> taken(query.features->size(), 0);
     for (const MapAssociation& a : associations) taken[static_cast<size_t>(a.keypoint)] = 1;
     for (const MapAssociation& a :
-         MatchVisible(query, cam_from_map, options_.refine_radius_px, &result->visible_points)) {
+         MatchVisible(query, cam_from_map, options_.refine_radius_px, options_.refine_ratio,
+                      &result->visible_points)) {
       if (!taken[static_cast<size_t>(a.keypoint)]) associations.push_back(a);
     }
     result->timings.matching_ms += matching.ElapsedMs();
   }
+  std::vector<optim::PoseCorrespondence> inlier_correspondences;
   for (int round = 0; round < options_.max_refinement_rounds; ++round) {
-    std::vector<optim::PoseCorrespondence> correspondences;
-    correspondences.reserve(associations.size());
-    for (const MapAssociation& a : associations) {
-      optim::PoseCorrespondence c;
-      c.point_in_world = map_.points()[static_cast<size_t>(a.point_index)].position_in_map;
-      c.observation.pixel = query.pinhole_pixels[static_cast<size_t>(a.keypoint)];
-      c.observation.sigma_px = options_.pixel_sigma_px;
-      correspondences.push_back(c);
-    }
+    const std::vector<optim::PoseCorrespondence> correspondences = Correspondences(query, associations);
     const optim::PoseRefinementResult refined =
         optim::RefinePose(query.intrinsics, correspondences, cam_from_map, options_.refinement);
     if (!refined.success || refined.num_inliers <= best) break;
@@ -217,14 +204,18 @@ void ImageLocalizer::Refine(const Query& query, Rigid3d cam_from_map,
     cam_from_map = refined.cam_from_world;
     result->cam_from_map = cam_from_map;
     result->inliers.clear();
+    inlier_correspondences.clear();
     for (size_t i = 0; i < associations.size(); ++i) {
-      if (refined.inliers[i]) result->inliers.push_back(associations[i]);
+      if (!refined.inliers[i]) continue;
+      result->inliers.push_back(associations[i]);
+      inlier_correspondences.push_back(correspondences[i]);
     }
     result->num_inliers = refined.num_inliers;
     result->refinement_rounds = round + 1;
     if (round + 1 == options_.max_refinement_rounds) break;
     Stopwatch matching;
-    associations = MatchVisible(query, cam_from_map, options_.refine_radius_px, &result->visible_points);
+    associations = MatchVisible(query, cam_from_map, options_.refine_radius_px, options_.refine_ratio,
+                                &result->visible_points);
     result->timings.matching_ms += matching.ElapsedMs();
   }
   result->timings.refinement_ms += clock.ElapsedMs();
@@ -234,15 +225,7 @@ void ImageLocalizer::Refine(const Query& query, Rigid3d cam_from_map,
                      " inliers, fewer than " + std::to_string(options_.min_inliers);
     return;
   }
-  std::vector<Eigen::Vector3d> in_cam;
-  in_cam.reserve(result->inliers.size());
-  for (const MapAssociation& a : result->inliers) {
-    in_cam.push_back(result->cam_from_map * map_.points()[static_cast<size_t>(a.point_index)].position_in_map);
-  }
-  const Eigen::Matrix<double, 6, 6> information =
-      PoseInformation(query.intrinsics, in_cam, options_.pixel_sigma_px);
-  const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(information);
-  result->covariance = ldlt.solve(Eigen::Matrix<double, 6, 6>::Identity());
+  result->covariance = optim::PoseCovariance(query.intrinsics, inlier_correspondences, result->cam_from_map);
   result->localized = true;
   result->reason.clear();
 }
@@ -255,7 +238,7 @@ ImageLocalizationResult ImageLocalizer::LocalizeWithPrediction(
   const Query query = PrepareQuery(camera, features);
   Stopwatch matching;
   std::vector<MapAssociation> candidates =
-      MatchVisible(query, predicted_cam_from_map, options_.prediction_radius_px);
+      MatchVisible(query, predicted_cam_from_map, options_.prediction_radius_px, options_.ratio);
   result.timings.matching_ms = matching.ElapsedMs();
   Rigid3d start = predicted_cam_from_map;
   if (options_.ransac_on_prediction) {
@@ -316,9 +299,7 @@ ImageLocalizationResult ImageLocalizer::LocalizeGlobal(
     features.descriptors.row(strongest[i]).copyTo(strongest_descriptors.row(static_cast<int>(i)));
   }
   const PlaceMatcher matcher(map_, strongest_descriptors, std::move(all_points), options_.global_ratio,
-                             map_.metadata().descriptor_type == DescriptorType::kFloat
-                                 ? options_.max_float_distance
-                                 : options_.max_binary_distance);
+                             MaxDescriptorDistance());
   result.timings.matching_ms += matching.ElapsedMs();
   std::vector<Hypothesis> hypotheses;
   for (size_t rank = 0; rank < retrieved.size(); ++rank) {

@@ -170,10 +170,16 @@ class ImageLocalizer {
   std::optional<std::pair<Rigid3d, std::vector<MapAssociation>>> SolvePnp(
       const Query& query, const std::vector<MapAssociation>& candidates,
       const PnpRansacOptions& ransac) const;
-  // Points visible from the pose, projected and matched within radius_px; the number projected
-  // into *num_projected when given.
+  // Points visible from the pose, projected and matched within radius_px with this ratio test;
+  // the number projected into *num_projected when given.
   std::vector<MapAssociation> MatchVisible(const Query& query, const Rigid3d& cam_from_map,
-                                           double radius_px, int* num_projected = nullptr) const;
+                                           double radius_px, float ratio,
+                                           int* num_projected = nullptr) const;
+  // The associations as pose-refinement correspondences (pinhole pixels, pixel_sigma_px).
+  std::vector<optim::PoseCorrespondence> Correspondences(
+      const Query& query, const std::vector<MapAssociation>& associations) const;
+  // The options' largest descriptor distance for the map's descriptor type.
+  float MaxDescriptorDistance() const;
   void Refine(const Query& query, Rigid3d cam_from_map, std::vector<MapAssociation> seed,
               ImageLocalizationResult* result) const;
 

@@ -3,6 +3,8 @@
 #include <ceres/ceres.h>
 #include <ceres/normal_prior.h>
 
+#include <Eigen/Cholesky>
+
 #include <cmath>
 #include <memory>
 
@@ -280,6 +282,24 @@ PoseRefinementResult RefinePose(const PinholeIntrinsics& intrinsics,
   result.angular_velocity = w;
   result.success = result.num_inliers >= options.min_inliers;
   return result;
+}
+
+Eigen::Matrix<double, 6, 6> PoseCovariance(const PinholeIntrinsics& intrinsics,
+                                           const std::vector<PoseCorrespondence>& correspondences,
+                                           const Rigid3d& cam_from_world) {
+  Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Zero();
+  for (const PoseCorrespondence& c : correspondences) {
+    const Eigen::Vector3d point_in_cam = cam_from_world * c.point_in_world;
+    double residual[3];
+    Eigen::Matrix<double, 3, 3> d_residual_d_point;
+    if (!ProjectionResidual(intrinsics, c.observation, point_in_cam, residual, &d_residual_d_point)) {
+      continue;
+    }
+    const int rows = c.observation.residual_size();
+    const Eigen::Matrix<double, 3, 6> j = d_residual_d_point * DPointDLeftDelta(point_in_cam);
+    information += j.topRows(rows).transpose() * j.topRows(rows);
+  }
+  return information.ldlt().solve(Eigen::Matrix<double, 6, 6>::Identity());
 }
 
 }  // namespace vloc::optim

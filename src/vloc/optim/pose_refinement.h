@@ -61,4 +61,12 @@ PoseRefinementResult RefinePose(const PinholeIntrinsics& intrinsics,
                                 const PoseRefinementOptions& options = {},
                                 const AngularVelocityPrior* angular_velocity = nullptr);
 
+// Covariance of cam_from_world under the correspondences' pixel sigmas: the inverse of the
+// Gauss-Newton information, the sum of J^T J of their whitened residuals (mono or stereo rows), in
+// the tangent of the left perturbation [rho; phi]. Correspondences behind the camera are skipped;
+// too few of them leave the information singular (the result is then not finite).
+Eigen::Matrix<double, 6, 6> PoseCovariance(const PinholeIntrinsics& intrinsics,
+                                           const std::vector<PoseCorrespondence>& correspondences,
+                                           const Rigid3d& cam_from_world);
+
 }  // namespace vloc::optim

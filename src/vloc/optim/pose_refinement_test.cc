@@ -95,6 +95,36 @@ TEST(PoseRefinement, TooFewCorrespondencesIsNotASuccess) {
   EXPECT_FALSE(RefinePose(test::TestIntrinsics(), {}, Rigid3d()).success);
 }
 
+// The information sum J^T J with J by central differences of the whitened residuals over the
+// left perturbation, against the analytic covariance.
+TEST(PoseCovariance, InvertsTheNumericInformationAndScalesWithTheSigma) {
+  for (const bool stereo : {false, true}) {
+    const Scene scene = MakeScene(4, 40, 0.0, stereo);
+    const PinholeIntrinsics k = test::TestIntrinsics();
+    Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Zero();
+    for (const PoseCorrespondence& c : scene.correspondences) {
+      const int rows = c.observation.residual_size();
+      Eigen::Matrix<double, 3, 6> j = Eigen::Matrix<double, 3, 6>::Zero();
+      for (int d = 0; d < 6; ++d) {
+        Vector6d delta = Vector6d::Zero();
+        delta[d] = 1e-6;
+        double plus[3] = {0, 0, 0}, minus[3] = {0, 0, 0};
+        ASSERT_TRUE(ProjectionResidual(k, c.observation, Rigid3d::Exp(delta) * scene.cam_from_world * c.point_in_world,
+                                       plus, nullptr));
+        ASSERT_TRUE(ProjectionResidual(k, c.observation, Rigid3d::Exp(-delta) * scene.cam_from_world * c.point_in_world,
+                                       minus, nullptr));
+        for (int r = 0; r < rows; ++r) j(r, d) = (plus[r] - minus[r]) / 2e-6;
+      }
+      information += j.topRows(rows).transpose() * j.topRows(rows);
+    }
+    const Eigen::Matrix<double, 6, 6> covariance = PoseCovariance(k, scene.correspondences, scene.cam_from_world);
+    EXPECT_LT((covariance * information - Eigen::Matrix<double, 6, 6>::Identity()).norm(), 1e-4) << stereo;
+    std::vector<PoseCorrespondence> doubled = scene.correspondences;
+    for (PoseCorrespondence& c : doubled) c.observation.sigma_px *= 2;
+    EXPECT_LT((PoseCovariance(k, doubled, scene.cam_from_world) - 4 * covariance).norm(), 1e-6 * covariance.norm());
+  }
+}
+
 TEST(PoseRefinementOptions, Validate) {
   PoseRefinementOptions options;
   EXPECT_TRUE(options.Validate().ok());

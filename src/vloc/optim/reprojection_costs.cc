@@ -3,18 +3,18 @@
 #include <limits>
 
 namespace vloc::optim {
-namespace {
 
-using RowMajor2x7 = Eigen::Matrix<double, 2, kPoseSize, Eigen::RowMajor>;
-using RowMajor3x7 = Eigen::Matrix<double, 3, kPoseSize, Eigen::RowMajor>;
-
-// d(point_in_cam)/d(delta) for point_in_cam = Exp(delta) * cam_from_x * point: [I, -skew(p)].
 Eigen::Matrix<double, 3, 6> DPointDLeftDelta(const Eigen::Vector3d& point_in_cam) {
   Eigen::Matrix<double, 3, 6> d;
   d.leftCols<3>().setIdentity();
   d.rightCols<3>() = -Skew(point_in_cam);
   return d;
 }
+
+namespace {
+
+using RowMajor2x7 = Eigen::Matrix<double, 2, kPoseSize, Eigen::RowMajor>;
+using RowMajor3x7 = Eigen::Matrix<double, 3, kPoseSize, Eigen::RowMajor>;
 
 // Writes rows x 7 ambient Jacobian (last column zero) from a rows x 6 tangent Jacobian.
 void WritePoseJacobian(int rows, const Eigen::Matrix<double, 3, 6>& tangent, double* out) {

@@ -41,6 +41,10 @@ bool ProjectionResidual(const PinholeIntrinsics& intrinsics, const PixelObservat
                         const Eigen::Vector3d& point_in_cam, double* residual,
                         Eigen::Matrix<double, 3, 3>* d_residual_d_point);
 
+// d(point_in_cam)/d(delta) for point_in_cam = Exp(delta) * cam_from_x * point, the left
+// perturbation delta = [rho; phi] of pose_parameters.h: [I, -skew(point_in_cam)].
+Eigen::Matrix<double, 3, 6> DPointDLeftDelta(const Eigen::Vector3d& point_in_cam);
+
 // Squared whitened residual, comparable to chi-square thresholds with 2 (mono) or 3 (stereo)
 // degrees of freedom. +inf when the point is behind the camera.
 double ChiSquare(const PinholeIntrinsics& intrinsics, const PixelObservation& observation,
