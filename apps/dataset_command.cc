@@ -29,6 +29,7 @@
 #include <string>
 
 #include "command_table.h"
+#include "flag_parsing.h"
 #include "vloc/dataset/open_sequence.h"
 #include "vloc/dataset/vloc_format.h"
 #include "vloc/util/file.h"
@@ -55,12 +56,8 @@ struct DatasetFlags {
 Result<DegradationOptions> ParseDegradation(const std::string& text, uint64_t seed) {
   DegradationOptions options = NightDegradation();
   if (text != "night") {
-    const std::vector<std::string> fields = SplitFields(text, ",");
-    double v[4];
-    if (fields.size() != 4 || !ParseDouble(fields[0], &v[0]) || !ParseDouble(fields[1], &v[1]) ||
-        !ParseDouble(fields[2], &v[2]) || !ParseDouble(fields[3], &v[3])) {
-      return InvalidArgument("--degrade: expected night or GAMMA,GAIN,NOISE,BLUR, got " + text);
-    }
+    VLOC_ASSIGN_OR_RETURN(const std::vector<double> v,
+                          ParseNumberList(text, 4, "--degrade", "night or GAMMA,GAIN,NOISE,BLUR"));
     options.gamma = v[0];
     options.gain = v[1];
     options.noise_sigma = v[2];

@@ -16,4 +16,16 @@ Result<ImageSize> ParseImageSize(const std::string& text, int min_px, int max_px
   return ImageSize{static_cast<int>(w), static_cast<int>(h)};
 }
 
+Result<std::vector<double>> ParseNumberList(const std::string& text, size_t count,
+                                            const std::string& context, const std::string& form) {
+  std::vector<double> values;
+  for (const std::string& field : SplitFields(text, ",")) {
+    double value = 0;
+    if (!ParseDouble(field, &value)) return InvalidArgument(context + ": '" + field + "' is not a number");
+    values.push_back(value);
+  }
+  if (values.size() != count) return InvalidArgument(context + ": expected " + form + ", got " + text);
+  return values;
+}
+
 }  // namespace vloc::apps

@@ -26,10 +26,10 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <random>
-#include <sstream>
 
 #include "command_table.h"
 #include "extractor_by_name.h"
+#include "flag_parsing.h"
 #include "vloc/dataset/image_file.h"
 #include "vloc/dataset/open_sequence.h"
 #include "vloc/localization/image_localizer.h"
@@ -63,17 +63,9 @@ struct LocalizeImageFlags {
 Result<Camera> ParseCalibration(const std::string& calib) {
   const std::string prefix = "pinhole:";
   if (calib.rfind(prefix, 0) == 0) {
-    std::vector<double> v;
-    std::stringstream in(calib.substr(prefix.size()));
-    std::string field;
-    while (std::getline(in, field, ',')) {
-      char* end = nullptr;
-      v.push_back(std::strtod(field.c_str(), &end));
-      if (end == field.c_str() || *end != '\0') {
-        return InvalidArgument("--camera " + calib + ": '" + field + "' is not a number");
-      }
-    }
-    if (v.size() != 4) return InvalidArgument("--camera " + calib + ": expected pinhole:fx,fy,cx,cy");
+    VLOC_ASSIGN_OR_RETURN(const std::vector<double> v,
+                          ParseNumberList(calib.substr(prefix.size()), 4, "--camera " + calib,
+                                          "pinhole:fx,fy,cx,cy"));
     if (!(v[0] > 0) || !(v[1] > 0)) return InvalidArgument("--camera " + calib + ": fx and fy must be > 0");
     return Camera::Pinhole(0, 0, v[0], v[1], v[2], v[3]);
   }
@@ -106,29 +98,20 @@ Result<Camera> ParseCalibration(const std::string& calib) {
 
 // "tx,ty,tz,qx,qy,qz,qw" (map_from_cam) as cam_from_map.
 Result<Rigid3d> ParsePrior(const std::string& text) {
-  std::vector<double> v;
-  std::stringstream in(text);
-  std::string field;
-  while (std::getline(in, field, ',')) {
-    char* end = nullptr;
-    v.push_back(std::strtod(field.c_str(), &end));
-    if (end == field.c_str() || *end != '\0') return InvalidArgument("--prior: '" + field + "' is not a number");
-  }
-  if (v.size() != 7) return InvalidArgument("--prior: expected tx,ty,tz,qx,qy,qz,qw, got " + text);
+  VLOC_ASSIGN_OR_RETURN(const std::vector<double> v,
+                        ParseNumberList(text, 7, "--prior", "tx,ty,tz,qx,qy,qz,qw"));
   const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
   if (!(q.norm() > 0.5 && q.norm() < 1.5)) return InvalidArgument("--prior: the quaternion is not unit");
   return Rigid3d(q, Eigen::Vector3d(v[0], v[1], v[2])).Inverse();
 }
 
 Result<std::pair<double, double>> ParsePerturbation(const std::string& text) {
-  double metres = 0, degrees = 0;
-  char comma = 0;
-  std::stringstream in(text);
-  if (!(in >> metres >> comma >> degrees) || comma != ',' || !(metres >= 0) || !(degrees >= 0) ||
-      !in.eof()) {
-    return InvalidArgument("--perturb-prior: expected METRES,DEGREES (>= 0), got " + text);
+  const std::string form = "METRES,DEGREES (>= 0)";
+  VLOC_ASSIGN_OR_RETURN(const std::vector<double> v, ParseNumberList(text, 2, "--perturb-prior", form));
+  if (!(v[0] >= 0) || !(v[1] >= 0)) {
+    return InvalidArgument("--perturb-prior: expected " + form + ", got " + text);
   }
-  return std::make_pair(metres, degrees);
+  return std::make_pair(v[0], v[1]);
 }
 
 // `cam_from_map` moved by `metres` and turned by `degrees` about random directions.
