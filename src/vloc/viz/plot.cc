@@ -99,6 +99,7 @@ void DrawVerticalText(cv::Mat& image, const std::string& text, cv::Point centre,
 void DrawSegment(cv::Mat& image, cv::Point a, cv::Point b, const Series& series,
                  double* dash_phase_px) {
   const cv::Scalar color = ToScalar(series.color);
+  if (series.style == LineStyle::kNone) return;
   if (series.style == LineStyle::kSolid) {
     cv::line(image, a, b, color, series.thickness_px, cv::LINE_AA, kShift);
     return;
@@ -133,7 +134,17 @@ void DrawStartMarker(cv::Mat& image, cv::Point centre_fixed, const Color& color)
              cv::LINE_AA, kShift);
 }
 
+void DrawDot(cv::Mat& image, cv::Point centre_fixed, int radius_px, const Color& color) {
+  cv::circle(image, centre_fixed, static_cast<int>(radius_px * kSubpixel), ToScalar(color),
+             cv::FILLED, cv::LINE_AA, kShift);
+}
+
 void DrawSeries(cv::Mat& image, const Frame& frame, const Series& series) {
+  if (series.dot_radius_px > 0) {
+    for (const Eigen::Vector2d& p : series.points) {
+      if (p.allFinite()) DrawDot(image, frame.Fixed(p), series.dot_radius_px, series.color);
+    }
+  }
   double dash_phase = 0.0;
   const Eigen::Vector2d* previous = nullptr;
   for (const Eigen::Vector2d& p : series.points) {
@@ -204,6 +215,13 @@ void DrawLegend(cv::Mat& image, const Frame& frame, const std::vector<Series>& s
     double phase = 0.0;
     DrawSegment(image, cv::Point((r.x + 10) << kShift, y << kShift),
                 cv::Point((r.x + 50) << kShift, y << kShift), sample, &phase);
+    if (sample.dot_radius_px > 0) {
+      // Dots as small as a map's are hard to see in the legend; the sample shows them larger.
+      for (const int x : {r.x + 18, r.x + 30, r.x + 42}) {
+        DrawDot(image, cv::Point(x << kShift, y << kShift), std::max(3, sample.dot_radius_px),
+                sample.color);
+      }
+    }
     if (sample.mark_start) DrawStartMarker(image, cv::Point((r.x + 30) << kShift, y << kShift), sample.color);
     PutText(image, entries[k]->label, cv::Point(r.x + 60, y), kLabelFontScale, 0.0, 0.5);
   }

@@ -1,7 +1,8 @@
 #pragma once
 
-// Line plots written as PNG images, for a person to look at (trajectory top views, errors over
-// time). The header is free of OpenCV types; OpenCV draws the image inside.
+// Line and scatter plots written as PNG images, for a person to look at (trajectory top views,
+// map points, errors over time). The header is free of OpenCV types; OpenCV draws the image
+// inside.
 //
 // A plot has a frame with "nice" ticks (1, 2 or 5 times a power of ten) and a light grid, labels
 // on both axes, a title and a legend with one entry per labelled series. With `equal_aspect` one
@@ -24,14 +25,17 @@ struct Color {
   uint8_t b = 0;
 };
 
-enum class LineStyle { kSolid, kDashed };
+// kNone draws no line: with dot_radius_px > 0, a scatter plot.
+enum class LineStyle { kSolid, kDashed, kNone };
 
+// Series are drawn in order, so later ones lie on top (a scatter of map points goes first).
 struct Series {
   std::string label;                    // empty: not listed in the legend
   std::vector<Eigen::Vector2d> points;  // data units; non-finite points break the line
   Color color;
   int thickness_px = 2;
   LineStyle style = LineStyle::kSolid;
+  int dot_radius_px = 0;    // > 0: a filled dot of this radius at every finite point
   bool mark_start = false;  // a filled, dark-rimmed circle at the first point (and in the legend)
 };
 

@@ -30,6 +30,17 @@ cv::Rect PixelsOfColor(const cv::Mat& image, const Color& color) {
   return x1 < 0 ? cv::Rect() : cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1);
 }
 
+int CountPixelsOfColor(const cv::Mat& image, const Color& color) {
+  int count = 0;
+  for (int y = 0; y < image.rows; ++y) {
+    for (int x = 0; x < image.cols; ++x) {
+      const cv::Vec3b& p = image.at<cv::Vec3b>(y, x);
+      count += std::abs(p[0] - color.b) + std::abs(p[1] - color.g) + std::abs(p[2] - color.r) < 30;
+    }
+  }
+  return count;
+}
+
 TEST(NiceTicks, StepsOfOneTwoOrFive) {
   double step = 0.0;
   std::vector<double> ticks = NiceTicks(0.0, 1.0, 5, &step);
@@ -125,6 +136,49 @@ TEST(TrajectoryPlots, WritesBothPictures) {
   ASSERT_TRUE(WriteErrorOverTimePng(dir + "/err.png", stamps, errors, stats, "error", "error [m]", "m").ok());
   EXPECT_FALSE(cv::imread(dir + "/top.png").empty());
   EXPECT_FALSE(cv::imread(dir + "/err.png").empty());
+}
+
+// A 10 m x 5 m run over 30,000 map points (more than are drawn) and one far outlier, which is
+// clipped: otherwise the run would shrink to a few pixels.
+TEST(MapTopView, DrawsPointsAndTrajectoriesAndClipsOutliers) {
+  const std::string dir = vloc::testing::MakeTempDir("viz_map_top_view");
+  Trajectory gt;
+  for (int i = 0; i < 100; ++i) {
+    StampedPose pose;
+    pose.timestamp_s = 0.1 * i;
+    pose.world_from_cam.translation = {0.1 * i, 0.05 * i + 0.5 * std::sin(0.2 * i), 0.0};
+    gt.push_back(pose);
+  }
+  Trajectory est = gt;
+  for (StampedPose& pose : est) pose.world_from_cam.translation.y() += 0.4;
+  std::vector<Eigen::Vector3d> map_points;
+  for (int i = 0; i < 250; ++i) {
+    for (int j = 0; j < 120; ++j) map_points.emplace_back(-1.0 + 0.05 * i, -1.0 + 0.06 * j, 2.0);
+  }
+  map_points.emplace_back(1000.0, -800.0, 0.0);
+  const std::string path = dir + "/run.png";
+  ASSERT_TRUE(WriteMapTopViewPng(path, map_points, gt, {{"localized", est}}, "run").ok());
+  const cv::Mat image = cv::imread(path, cv::IMREAD_COLOR);
+  ASSERT_FALSE(image.empty());
+  EXPECT_EQ(image.cols, 1200);
+  EXPECT_EQ(image.rows, 1000);
+  // The 10 m estimate spans most of the 1,070 px wide plot area, two or more pixels thick.
+  EXPECT_GT(CountPixelsOfColor(image, EstimateColor(0)), 1500);
+  EXPECT_GT(PixelsOfColor(image, EstimateColor(0)).width, 700);
+  EXPECT_GT(CountPixelsOfColor(image, {185, 185, 185}), 1000);  // the map's grey dots
+  EXPECT_EQ(CountPixelsOfColor(image, EstimateColor(1)), 0);    // one estimate, one colour
+}
+
+TEST(MapTopView, ErrorPaths) {
+  const std::string dir = vloc::testing::MakeTempDir("viz_map_top_view_errors");
+  Trajectory gt(2);
+  gt[1].world_from_cam.translation = {1.0, 0.0, 0.0};
+  const Status unwritable = WriteMapTopViewPng(dir + "/no/such/folder/a.png", {}, gt, {}, "t");
+  EXPECT_EQ(unwritable.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(unwritable.message().find("no/such/folder/a.png"), std::string::npos);
+  EXPECT_EQ(WriteMapTopViewPng(dir + "/a.png", {}, {}, {{"est", gt}}, "t").code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_TRUE(WriteMapTopViewPng(dir + "/b.png", {}, gt, {}, "no map points, no estimate").ok());
 }
 
 }  // namespace

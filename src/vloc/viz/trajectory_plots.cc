@@ -4,6 +4,8 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <string>
+#include <utility>
 
 #include "vloc/viz/plot.h"
 
@@ -17,6 +19,18 @@ constexpr Color kErrorColor{213, 94, 0};
 constexpr Color kRmseColor{0, 158, 115};
 constexpr Color kMeanColor{204, 121, 167};
 constexpr Color kMedianColor{86, 180, 233};
+
+constexpr Color kMapPointColor{185, 185, 185};
+constexpr Color kMapGroundTruthColor{25, 25, 25};  // dark, apart from the grey points
+constexpr std::array<Color, 6> kEstimatePalette = {Color{0, 114, 178}, Color{213, 94, 0},
+                                                   Color{0, 158, 115}, Color{204, 121, 167},
+                                                   Color{230, 159, 0}, Color{86, 180, 233}};
+
+// Map points beyond the ground truth's bounding box by more than this fraction of its larger
+// extent (and kMinClipMargin_m) are not drawn; at most kMaxMapPoints of the rest are.
+constexpr double kClipMarginFraction = 0.2;
+constexpr double kMinClipMargin_m = 1.0;
+constexpr size_t kMaxMapPoints = 20000;
 
 // A time gap longer than this many median sampling intervals breaks the line (lost tracking,
 // missing ground truth), instead of bridging it with a straight segment.
@@ -70,6 +84,55 @@ Series HorizontalLine(double y, double x0, double x1, const std::string& label, 
   return series;
 }
 
+// The map points inside the clip box around `gt` (on axes a and b), evenly subsampled to at most
+// kMaxMapPoints, as grey dots. Precondition: `gt` is not empty.
+Series MapPointSeries(const std::vector<Eigen::Vector3d>& map_points, const Trajectory& gt,
+                      int axis_a, int axis_b) {
+  Eigen::Vector2d low = Eigen::Vector2d::Constant(INFINITY);
+  Eigen::Vector2d high = Eigen::Vector2d::Constant(-INFINITY);
+  for (const StampedPose& pose : gt) {
+    const Eigen::Vector3d& p = pose.world_from_cam.translation;
+    low = low.cwiseMin(Eigen::Vector2d(p(axis_a), p(axis_b)));
+    high = high.cwiseMax(Eigen::Vector2d(p(axis_a), p(axis_b)));
+  }
+  const double margin = std::max(kClipMarginFraction * (high - low).maxCoeff(), kMinClipMargin_m);
+  low.array() -= margin;
+  high.array() += margin;
+  std::vector<Eigen::Vector2d> inside;
+  inside.reserve(map_points.size());
+  for (const Eigen::Vector3d& p : map_points) {
+    const Eigen::Vector2d q(p(axis_a), p(axis_b));
+    if ((q.array() >= low.array()).all() && (q.array() <= high.array()).all()) inside.push_back(q);
+  }
+  const size_t stride = std::max<size_t>(1, (inside.size() + kMaxMapPoints - 1) / kMaxMapPoints);
+  Series series;
+  series.color = kMapPointColor;
+  series.style = LineStyle::kNone;
+  series.dot_radius_px = 1;
+  series.points.reserve(inside.size() / stride + 1);
+  for (size_t k = 0; k < inside.size(); k += stride) series.points.push_back(inside[k]);
+  series.label = "map points";
+  if (series.points.size() < map_points.size()) {
+    series.label += " (" + std::to_string(series.points.size()) + " of " +
+                    std::to_string(map_points.size()) + " drawn)";
+  }
+  return series;
+}
+
+// Equal-aspect options labelled "<axis><frame> [m]", 1000 px high.
+PlotOptions TopViewOptions(int axis_a, int axis_b, const std::string& frame,
+                           const std::string& title, int width_px) {
+  static constexpr std::array<const char*, 3> kAxisNames = {"x", "y", "z"};
+  PlotOptions options;
+  options.title = title;
+  options.x_label = kAxisNames[axis_a] + frame + " [m]";
+  options.y_label = kAxisNames[axis_b] + frame + " [m]";
+  options.equal_aspect = true;
+  options.width_px = width_px;
+  options.height_px = 1000;
+  return options;
+}
+
 std::string WithValue(const char* name, double value, const std::string& unit) {
   char text[96];
   std::snprintf(text, sizeof(text), "%s %.4g %s", name, value, unit.c_str());
@@ -100,20 +163,36 @@ std::pair<int, int> LargestExtentAxes(const Trajectory& trajectory) {
 Status WriteTrajectoryTopViewPng(const std::string& path, const Trajectory& gt,
                                  const Trajectory& est_aligned, const std::string& title) {
   const auto [axis_a, axis_b] = LargestExtentAxes(gt.empty() ? est_aligned : gt);
-  static constexpr std::array<const char*, 3> kAxisNames = {"x", "y", "z"};
-  PlotOptions options;
-  options.title = title;
-  options.x_label = std::string(kAxisNames[axis_a]) + " [m]";
-  options.y_label = std::string(kAxisNames[axis_b]) + " [m]";
-  options.equal_aspect = true;
-  options.width_px = 1100;
-  options.height_px = 1000;
-  return WriteLinePlotPng(path,
-                          {TopViewSeries(gt, axis_a, axis_b, "ground truth", kGroundTruthColor),
-                           TopViewSeries(est_aligned, axis_a, axis_b, "estimate (aligned)",
-                                         kEstimateColor)},
-                          options);
+  return WriteLinePlotPng(
+      path,
+      {TopViewSeries(gt, axis_a, axis_b, "ground truth", kGroundTruthColor),
+       TopViewSeries(est_aligned, axis_a, axis_b, "estimate (aligned)", kEstimateColor)},
+      TopViewOptions(axis_a, axis_b, "", title, 1100));
 }
+
+Status WriteMapTopViewPng(const std::string& path, const std::vector<Eigen::Vector3d>& map_points,
+                          const Trajectory& gt,
+                          const std::vector<std::pair<std::string, Trajectory>>& estimates,
+                          const std::string& title) {
+  if (gt.empty()) {
+    return InvalidArgument("map top view " + path + ": the ground truth has no poses");
+  }
+  const auto [axis_a, axis_b] = LargestExtentAxes(gt);
+  std::vector<Series> series;
+  if (!map_points.empty()) series.push_back(MapPointSeries(map_points, gt, axis_a, axis_b));
+  series.push_back(TopViewSeries(gt, axis_a, axis_b, "ground truth", kMapGroundTruthColor));
+  // Wider than the estimates drawn on top, so that an estimate on the ground truth shows as a
+  // coloured line inside a dark band instead of hiding it.
+  series.back().thickness_px = 6;
+  for (size_t i = 0; i < estimates.size(); ++i) {
+    series.push_back(
+        TopViewSeries(estimates[i].second, axis_a, axis_b, estimates[i].first, EstimateColor(i)));
+  }
+  return WriteLinePlotPng(path, series,
+                          TopViewOptions(axis_a, axis_b, " in the map frame", title, 1200));
+}
+
+Color EstimateColor(size_t index) { return kEstimatePalette[index % kEstimatePalette.size()]; }
 
 Status WriteErrorOverTimePng(const std::string& path, const std::vector<double>& timestamps_s,
                              const std::vector<double>& errors, const ErrorStatistics& stats,

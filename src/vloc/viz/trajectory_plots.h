@@ -1,19 +1,25 @@
 #pragma once
 
-// The two pictures of a trajectory evaluation (vloc eval --plot):
+// The pictures of a trajectory evaluation (vloc eval --plot, vloc eval plot):
 //   - a top view of the ground truth and the aligned estimate, on the two world axes along which
 //     the ground truth extends most (x-y for a ground vehicle, whatever it is for a hand-held
 //     camera), same scale on both axes, start points marked;
-//   - the per-pair error over time, with its RMSE, mean and median as dashed lines.
+//   - the per-pair error over time, with its RMSE, mean and median as dashed lines;
+//   - a top view of a localized run: the prior map's points, the ground truth and any number of
+//     named estimates, all in the map frame, on the ground truth's axes as above.
 // Lines break where the timestamps jump by more than 10 median sampling intervals (lost tracking),
 // rather than bridging the gap with a straight segment.
 
 #include <string>
+#include <utility>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "vloc/eval/statistics.h"
 #include "vloc/geometry/trajectory.h"
 #include "vloc/util/status.h"
+#include "vloc/viz/plot.h"
 
 namespace vloc::viz {
 
@@ -33,5 +39,24 @@ Status WriteErrorOverTimePng(const std::string& path, const std::vector<double>&
                              const std::vector<double>& errors, const ErrorStatistics& stats,
                              const std::string& title, const std::string& y_label,
                              const std::string& unit);
+
+// Top view PNG of a localized run, everything in the map frame (metres) and nothing aligned: the
+// map's points as small grey dots, `gt` and each of `estimates` (name, trajectory) as a line of
+// its own colour (EstimateColor(i)), listed in the legend. The axes are LargestExtentAxes(gt),
+// same scale on both.
+//
+// Map points farther than 20 % of the ground truth's larger extent (at least 1 m) beyond its
+// bounding box on the two axes drawn are left out, so that outliers do not shrink the picture
+// (the axis looked along does not change the scale and is not clipped); of the rest, at most
+// 20,000 are drawn, evenly subsampled, and the legend says how many. Estimates are drawn whole.
+// InvalidArgument when `gt` is empty; otherwise fails as WriteLinePlotPng does.
+Status WriteMapTopViewPng(const std::string& path, const std::vector<Eigen::Vector3d>& map_points,
+                          const Trajectory& gt,
+                          const std::vector<std::pair<std::string, Trajectory>>& estimates,
+                          const std::string& title);
+
+// Colour of the `index`-th estimate in WriteMapTopViewPng: colour-blind-safe (Okabe-Ito), cycling
+// after six.
+Color EstimateColor(size_t index);
 
 }  // namespace vloc::viz
