@@ -25,12 +25,21 @@
 //
 // --plot DIR writes DIR/<metric>_top_view.png, DIR/<metric>_translation_error.png and
 // DIR/<metric>_rotation_error.png.
+//
+//   vloc eval plot --map MAP.vmap --gt GT --est NAME=FILE [--est NAME=FILE ...] --out PNG
+//                  [--title T] [--format auto|tum|euroc|kitti]
+//
+// draws a localized run: the map's points, the ground truth and each estimate (legend: NAME), all
+// in the map frame and not aligned (viz::WriteMapTopViewPng). A missing or malformed file, an
+// --est without NAME=FILE or an unreadable map is one line naming it.
 
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <string>
 #include <system_error>
+#include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -38,6 +47,7 @@
 #include "vloc/dataset/trajectory_io.h"
 #include "vloc/eval/ate.h"
 #include "vloc/eval/rpe.h"
+#include "vloc/map/map_io.h"
 #include "vloc/util/file.h"
 #include "vloc/viz/trajectory_plots.h"
 
@@ -247,6 +257,48 @@ Status RunEval(Metric metric, const EvalFlags& flags) {
   return Status::Ok();
 }
 
+struct PlotFlags {
+  std::string map_path;
+  std::string gt_path;
+  std::vector<std::string> estimates;  // NAME=FILE
+  std::string out_path;
+  std::string title = "Localized run in the map frame (not aligned)";
+  std::string format = "auto";
+};
+
+// "NAME=FILE" split at the first '='; both parts must be non-empty.
+Result<std::pair<std::string, std::string>> ParseNamedFile(const std::string& text) {
+  const size_t equals = text.find('=');
+  if (equals == std::string::npos || equals == 0 || equals + 1 == text.size()) {
+    return InvalidArgument("--est '" + text + "': expected NAME=FILE");
+  }
+  return std::make_pair(text.substr(0, equals), text.substr(equals + 1));
+}
+
+Status RunPlot(const PlotFlags& flags) {
+  VLOC_ASSIGN_OR_RETURN(const TrajectoryFormat format, ParseTrajectoryFormatName(flags.format));
+  // Every flag is checked before the map, the largest input, is read.
+  std::vector<std::pair<std::string, std::string>> estimate_files;
+  for (const std::string& text : flags.estimates) {
+    VLOC_ASSIGN_OR_RETURN(auto named, ParseNamedFile(text));
+    estimate_files.push_back(std::move(named));
+  }
+  VLOC_ASSIGN_OR_RETURN(const Trajectory gt, ReadInput(flags.gt_path, format, "", "ground truth"));
+  std::vector<std::pair<std::string, Trajectory>> estimates;
+  for (const auto& [name, path] : estimate_files) {
+    VLOC_ASSIGN_OR_RETURN(Trajectory est, ReadInput(path, format, "", "estimate"));
+    estimates.emplace_back(name, std::move(est));
+  }
+  VLOC_ASSIGN_OR_RETURN(const PriorMap map, LoadMap(flags.map_path));
+  std::vector<Eigen::Vector3d> points;
+  points.reserve(map.points().size());
+  for (const MapPoint& point : map.points()) points.push_back(point.position_in_map);
+  VLOC_RETURN_IF_ERROR(viz::WriteMapTopViewPng(flags.out_path, points, gt, estimates, flags.title));
+  std::printf("wrote %s (%zu map points, ground truth and %zu estimates)\n", flags.out_path.c_str(),
+              points.size(), estimates.size());
+  return Status::Ok();
+}
+
 void AddCommonOptions(CLI::App* command, EvalFlags& flags, const char* default_align) {
   command->add_option("--gt", flags.gt_path, "Ground-truth trajectory file")->required();
   command->add_option("--est", flags.est_path, "Estimated trajectory file")->required();
@@ -289,6 +341,21 @@ void RegisterEvalCommands(CLI::App& root, CommandTable& table) {
                   "Relative tolerance of a metre delta with --all-pairs (default 0.1)");
   rpe->add_flag("--all-pairs", rpe_flags->all_pairs,
                 "Use every pair at the delta instead of consecutive pairs");
+
+  auto plot_flags = std::make_shared<PlotFlags>();
+  CLI::App* plot = table.Add(*eval, "plot",
+                             "Top view of a localized run: map points, ground truth and estimates "
+                             "in the map frame (PNG)",
+                             [plot_flags]() { return RunPlot(*plot_flags); });
+  plot->add_option("--map", plot_flags->map_path, "Prior map (.vmap)")->required();
+  plot->add_option("--gt", plot_flags->gt_path, "Ground-truth trajectory file")->required();
+  plot->add_option("--est", plot_flags->estimates,
+                   "Estimated trajectory as NAME=FILE, NAME in the legend (repeatable)")
+      ->required();
+  plot->add_option("--out", plot_flags->out_path, "PNG file to write")->required();
+  plot->add_option("--title", plot_flags->title, "Title of the picture");
+  plot->add_option("--format", plot_flags->format,
+                   "File format of the trajectories: auto, tum, euroc or kitti (default auto)");
 }
 
 }  // namespace vloc::apps

@@ -3,7 +3,7 @@
 # `vloc eval` end to end: runs the built binary, so it depends on it.
 vloc_add_test(NAME vloc_eval_cli_test
   SOURCES eval_cli_test.cc
-  DEPS vloc::testing vloc::util nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs)
+  DEPS vloc::testing vloc::util vloc::map nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs)
 if(TARGET vloc_eval_cli_test)
   target_compile_definitions(vloc_eval_cli_test PRIVATE VLOC_BINARY="$<TARGET_FILE:vloc>")
   add_dependencies(vloc_eval_cli_test vloc)

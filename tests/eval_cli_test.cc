@@ -16,6 +16,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <vector>
 
+#include "vloc/map/map_io.h"
+#include "vloc/map/synthetic_map.h"
 #include "vloc/testing/test_data.h"
 #include "vloc_cli.h"
 #include "vloc/util/file.h"
@@ -218,6 +220,53 @@ TEST(EvalCli, UnwritableJsonOrPlotFolder) {
   const RunResult plot = RunVloc("eval ate --gt " + gt + " --est " + gt + " --plot " + blocker);
   EXPECT_NE(plot.exit_code, 0);
   EXPECT_EQ(CountLines(plot.err), 1) << plot.err;
+}
+
+TEST(EvalCli, PlotDrawsTheMapAndEveryEstimate) {
+  const std::string dir = testing::MakeTempDir("eval_cli_plot");
+  const std::string map = dir + "/map.vmap";
+  ASSERT_TRUE(SaveMap(MakeSyntheticMap({}), map).ok());
+  const std::string gt = WriteTum(dir, "gt.txt", 30, 0.0);
+  const std::string est = WriteTum(dir, "est.txt", 20, 0.5);
+  const RunResult run =
+      RunVloc("eval plot --map " + map + " --gt " + gt + " --est 'run one=" + est +
+              "' --est two=" + gt + " --out " + dir + "/top.png --title 'a run'");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const cv::Mat image = cv::imread(dir + "/top.png", cv::IMREAD_COLOR);
+  ASSERT_FALSE(image.empty());
+  EXPECT_EQ(image.cols, 1200);
+  EXPECT_EQ(image.rows, 1000);
+}
+
+// Each bad input is one line naming the file or flag, with the input (3) or usage (2) exit code,
+// and writes no picture.
+TEST(EvalCli, PlotBadInputsAreOneLineErrors) {
+  const std::string dir = testing::MakeTempDir("eval_cli_plot_errors");
+  const std::string map = dir + "/map.vmap";
+  ASSERT_TRUE(SaveMap(MakeSyntheticMap({}), map).ok());
+  const std::string garbage = testing::WriteTextFile(dir, "garbage.vmap", "not a map\n");
+  const std::string gt = WriteTum(dir, "gt.txt", 10, 0.0);
+  const std::string out = " --out " + dir + "/top.png";
+  const auto expect_error = [](const RunResult& run, int code, const std::string& text) {
+    EXPECT_EQ(run.exit_code, code) << run.err;
+    EXPECT_EQ(CountLines(run.err), 1) << run.err;
+    EXPECT_NE(run.err.find(text), std::string::npos) << run.err;
+  };
+  const std::string with_gt = "eval plot --gt " + gt + " --est e=" + gt + out + " --map ";
+  expect_error(RunVloc(with_gt + dir + "/none.vmap"), 3, "none.vmap");
+  expect_error(RunVloc(with_gt + garbage), 3, "garbage.vmap");
+  const std::string with_map = "eval plot --map " + map + out + " --gt " + gt;
+  expect_error(RunVloc(with_map + " --est e=" + dir + "/no_est.txt"), 3, "no_est.txt");
+  expect_error(
+      RunVloc("eval plot --map " + map + out + " --est e=" + gt + " --gt " + dir + "/no_gt.txt"), 3,
+      "no_gt.txt");
+  expect_error(RunVloc(with_map + " --est " + gt), 2, "expected NAME=FILE");
+  expect_error(RunVloc(with_map + " --est e=" + gt + " --est =" + gt), 2, "'=" + gt + "'");
+  expect_error(RunVloc(with_map + " --est e="), 2, "expected NAME=FILE");
+  EXPECT_FALSE(FileExists(dir + "/top.png"));
+  expect_error(RunVloc("eval plot --map " + map + " --gt " + gt + " --est e=" + gt + " --out " +
+                       dir + "/missing/folder/top.png"),
+               2, "missing/folder/top.png");
 }
 
 // Missing and undecodable images and an impossible keypoint count: one line, naming the file
