@@ -23,6 +23,7 @@ struct Parameters {
   std::vector<PoseBlock> poses;
   std::vector<Eigen::Vector3d> points;
   PoseBlock odom_from_map{};
+  std::vector<PoseBlock> held_poses;  // map_term_moves_keyframes off: the map term's poses
 };
 
 double Threshold(const BundleOptions& options, const PixelObservation& observation) {
@@ -84,13 +85,20 @@ ceres::Solver::Summary SolvePass(const BundleProblem& input, const BundleOptions
     double* map_block = parameters->odom_from_map.data();
     problem.AddParameterBlock(map_block, kPoseSize, new Se3LeftManifold);
     if (options.refine_odom_from_map) ordering->AddElementToGroup(map_block, 1);
+    // The paper's code: the map term reaches odom_from_map alone, through held copies of the
+    // keyframe poses.
+    std::vector<PoseBlock>& held = parameters->held_poses;
+    if (!options.map_term_moves_keyframes) held = parameters->poses;
     for (size_t i = 0; i < input.map_observations.size(); ++i) {
       if (!map_inliers[i]) continue;
       const MapObservation& o = input.map_observations[i];
+      double* pose = options.map_term_moves_keyframes
+                         ? parameters->poses[static_cast<size_t>(o.keyframe)].data()
+                         : held[static_cast<size_t>(o.keyframe)].data();
       problem.AddResidualBlock(
           MapReprojectionCost::Create(input.intrinsics, o.observation, o.point_in_map),
-          loss_for(o.observation),
-          parameters->poses[static_cast<size_t>(o.keyframe)].data(), map_block);
+          loss_for(o.observation), pose, map_block);
+      if (!options.map_term_moves_keyframes) problem.SetParameterBlockConstant(pose);
     }
     if (options.refine_odom_from_map) {
       Eigen::Matrix<double, 6, 6> sqrt_information = Eigen::Matrix<double, 6, 6>::Zero();

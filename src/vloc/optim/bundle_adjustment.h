@@ -90,6 +90,9 @@ struct BundleOptions {
   double chi2_mono = 5.991;
   double chi2_stereo = 7.815;
   bool refine_odom_from_map = true;
+  // False: the map term reaches odom_from_map only (keyframe poses held in it), as the paper's
+  // code does; for comparison (DESIGN.md wants both terms to reach the keyframes).
+  bool map_term_moves_keyframes = true;
   // Standard deviations of the prior on odom_from_map around its starting estimate.
   double prior_sigma_rotation_rad = 0.05;
   double prior_sigma_translation_m = 0.25;

@@ -251,6 +251,57 @@ TEST(SolveBundle, PriorMapTermRecoversDriftTransform) {
   }
 }
 
+// The difference the hierarchical BA makes (DESIGN.md): keyframes with planted pose errors that
+// their own ORB evidence cannot see (here: none but a weak prior at the planted pose, as for
+// keyframes whose points do not reach the window), all seen by the prior map. The joint solve
+// corrects them through the map term and recovers odom_from_map; with the map term reaching
+// odom_from_map alone (the paper's code) they keep their errors.
+TEST(SolveBundle, MapEvidenceMovesTheKeyframesOnlyInTheJointSolve) {
+  std::mt19937 rng(17);
+  const World world = MakeWorld(rng, 250);
+  const PinholeIntrinsics k = test::TestIntrinsics();
+  const Rigid3d odom_from_map(ExpSO3(Eigen::Vector3d(0.0, 0.03, 0.01)),
+                              Eigen::Vector3d(-0.3, 0.05, 0.2));
+  const Rigid3d map_from_odom = odom_from_map.Inverse();
+  BundleProblem problem;
+  problem.intrinsics = k;
+  std::vector<Rigid3d> planted;
+  for (size_t i = 0; i < world.cam_from_odom.size(); ++i) {
+    const bool fixed = i == 0;
+    planted.push_back(fixed ? world.cam_from_odom[i]
+                            : test::Perturb(world.cam_from_odom[i], 0.08, 0.02, rng));
+    problem.keyframes.push_back({planted.back(), fixed});
+    if (!fixed) problem.pose_priors.push_back({static_cast<int>(i), planted.back(), 0.5, 0.5});
+  }
+  for (size_t kf = 0; kf < planted.size(); ++kf) {
+    for (size_t i = 0; i < world.points_in_odom.size(); ++i) {
+      const Eigen::Vector3d p = world.cam_from_odom[kf] * world.points_in_odom[i];
+      const PixelObservation m = test::Observe(k, p, 0.5, false, rng);
+      if (!test::InImage(m)) continue;
+      problem.map_observations.push_back(
+          {static_cast<int>(kf), map_from_odom * world.points_in_odom[i], m});
+    }
+  }
+  problem.odom_from_map = test::Perturb(odom_from_map, 0.05, 0.01, rng);
+  ASSERT_GT(MaxTranslationError(planted, world), 0.08);
+
+  BundleOptions options;
+  const BundleResult joint = SolveBundle(problem, options);
+  ASSERT_TRUE(joint.success);
+  EXPECT_LT(MaxTranslationError(joint.cam_from_odom, world), 0.01);
+  const Rigid3d joint_error = *joint.odom_from_map * odom_from_map.Inverse();
+  EXPECT_LT(joint_error.translation.norm(), 0.01);
+  EXPECT_LT(joint_error.RotationAngle(), 0.002);
+
+  options.map_term_moves_keyframes = false;
+  const BundleResult map_only = SolveBundle(problem, options);
+  ASSERT_TRUE(map_only.success);
+  for (size_t kf = 0; kf < planted.size(); ++kf) {
+    EXPECT_LT(TranslationError(map_only.cam_from_odom[kf], planted[kf]), 1e-9) << kf;
+  }
+  EXPECT_GT(MaxTranslationError(map_only.cam_from_odom, world), 0.08);
+}
+
 // Pose priors: every keyframe and point free (no fixed keyframe: the problem has a 6-DOF gauge
 // freedom). Priors at the true poses pull the perturbed poses back to them; without priors the
 // solution stays wherever the gauge drifted from the perturbed start.
