@@ -84,13 +84,50 @@ void OdometryPipeline::Publish(std::shared_ptr<const LocalMapSnapshot> snapshot)
   snapshot_ = std::move(snapshot);
 }
 
+bool OdometryPipeline::TakeAlignments() {
+  std::deque<tracking::KeyframeAlignment> alignments;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    alignments.swap(alignments_);
+  }
+  for (tracking::KeyframeAlignment& alignment : alignments) {
+    mapper_.AddAlignment(std::move(alignment));
+  }
+  return !alignments.empty();
+}
+
+void OdometryPipeline::SubmitAlignment(tracking::KeyframeAlignment alignment) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    alignments_.push_back(std::move(alignment));
+  }
+  if (options_.threaded) {
+    wake_.notify_all();
+  } else if (TakeAlignments() && options_.handoff_frames == 0) {
+    Publish(mapper_.Snapshot());
+  }
+}
+
+std::pair<std::optional<Rigid3d>, uint64_t> OdometryPipeline::LatestOdomFromMap() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (snapshot_ == nullptr) return {std::nullopt, 0};
+  return {snapshot_->odom_from_map, snapshot_->odom_from_map_generation};
+}
+
 void OdometryPipeline::MapperLoop() {
   while (true) {
     KeyframeRequest request;
     {
       std::unique_lock<std::mutex> lock(mutex_);
-      wake_.wait(lock, [this] { return stop_ || !queue_.empty(); });
-      if (queue_.empty()) return;  // stop_ and nothing left
+      wake_.wait(lock, [this] { return stop_ || !queue_.empty() || !alignments_.empty(); });
+      if (queue_.empty() && alignments_.empty()) return;  // stop_ and nothing left
+      if (queue_.empty()) {
+        // Only alignments: the mapper takes them, and a reset reaches tracking at once.
+        lock.unlock();
+        TakeAlignments();
+        if (options_.handoff_frames == 0) Publish(mapper_.Snapshot());
+        continue;
+      }
       request = std::move(queue_.front());
       queue_.pop_front();
       ++in_process_;
@@ -100,6 +137,7 @@ void OdometryPipeline::MapperLoop() {
     const bool abort =
         options_.mapper.abort_bundle_for_new_keyframe && options_.handoff_frames == 0;
     const KeyframeId id = request.id;
+    TakeAlignments();
     const tracking::MapperStats stats =
         mapper_.Process(std::move(request), abort ? &abort_bundle_ : nullptr);
     auto snapshot = mapper_.Snapshot();
@@ -151,6 +189,10 @@ Result<FrameOutcome> OdometryPipeline::Process(const Frame& frame) {
   }
   std::optional<KeyframeRequest> request;
   FrameOutcome outcome = tracker_.Track(std::move(tracking_frame), snapshot.get(), queue, &request);
+  if (snapshot != nullptr) {
+    outcome.odom_from_map = snapshot->odom_from_map;
+    outcome.odom_from_map_generation = snapshot->odom_from_map_generation;
+  }
   const double track_ms = track_watch.ElapsedMs();
   if (request.has_value()) {
     ++keyframes_inserted_;
@@ -175,6 +217,7 @@ Result<FrameOutcome> OdometryPipeline::Process(const Frame& frame) {
   // Inline mapping runs after the frame's timing: it stands for the other core.
   if (request.has_value() && !options_.threaded) {
     const KeyframeId id = request->id;
+    TakeAlignments();
     const tracking::MapperStats stats = mapper_.Process(std::move(*request));
     mapper_local_ba_ms_.push_back(stats.local_ba_ms);
     mapper_total_ms_.push_back(stats.total_ms);

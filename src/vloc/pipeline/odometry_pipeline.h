@@ -88,12 +88,24 @@ class OdometryPipeline {
   // Tracks one frame. Fails only on frames that do not fit the calibration.
   Result<tracking::FrameOutcome> Process(const Frame& frame);
 
+  // Prior-map associations of a keyframe (the localizer's aligner, from any thread): they join
+  // the local mapper's next local BA (inline: at once). Never blocks on the mapper's work.
+  void SubmitAlignment(tracking::KeyframeAlignment alignment);
+
+  // The newest snapshot's drift transform (empty before the first alignment), and its
+  // generation (LocalMapSnapshot::odom_from_map_generation).
+  std::pair<std::optional<Rigid3d>, uint64_t> LatestOdomFromMap();
+
+  const tracking::TrackingCamera& camera() const { return builder_.camera(); }
+
   // Waits for the mapper to finish its queue, stops it and assembles the result. Call once.
   OdometryResult Finish();
 
  private:
   OdometryPipeline(const OdometryOptions& options, tracking::FrameBuilder builder);
   void MapperLoop();
+  // Mapper thread (or inline): hands the waiting alignments to the mapper. True when any.
+  bool TakeAlignments();
   void Publish(std::shared_ptr<const tracking::LocalMapSnapshot> snapshot);
   // handoff_frames > 0: before tracking frame `index`, takes the snapshots of the keyframes due
   // by then (waiting for the mapper when it has not finished one).
@@ -111,6 +123,7 @@ class OdometryPipeline {
   std::mutex mutex_;  // guards the fields below
   std::condition_variable wake_;
   std::deque<tracking::KeyframeRequest> queue_;
+  std::deque<tracking::KeyframeAlignment> alignments_;
   int in_process_ = 0;
   bool stop_ = false;
   std::atomic<bool> abort_bundle_{false};  // a keyframe waits: the running local BA stops early

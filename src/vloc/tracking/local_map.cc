@@ -211,7 +211,7 @@ int LocalMapSnapshot::IndexOf(PointId id) const {
   return it == index.end() ? -1 : it->second;
 }
 
-std::shared_ptr<const LocalMapSnapshot> MakeSnapshot(const LocalMap& map, uint64_t map_epoch,
+std::shared_ptr<LocalMapSnapshot> MakeSnapshot(const LocalMap& map, uint64_t map_epoch,
                                                      KeyframeId newest_keyframe) {
   auto snapshot = std::make_shared<LocalMapSnapshot>();
   snapshot->map_epoch = map_epoch;

@@ -12,6 +12,7 @@
 
 #include <map>
 #include <memory>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -119,11 +120,17 @@ struct LocalMapSnapshot {
   std::vector<std::pair<KeyframeId, Rigid3d>> keyframe_poses;  // cam_from_odom, by id
   // Index of a point id in `points`, -1 when absent.
   std::map<PointId, int> index;
+  // The localizer's drift transform (DESIGN.md: the paper's T_map), as the local mapper holds it
+  // after its last local BA; empty before the first prior-map association (odometry alone).
+  // `odom_from_map_generation` counts the times it was set anew (cold start, relocalization),
+  // not the BA's refinements.
+  std::optional<Rigid3d> odom_from_map;
+  uint64_t odom_from_map_generation = 0;
 
   int IndexOf(PointId id) const;
 };
 
-std::shared_ptr<const LocalMapSnapshot> MakeSnapshot(const LocalMap& map, uint64_t map_epoch,
+std::shared_ptr<LocalMapSnapshot> MakeSnapshot(const LocalMap& map, uint64_t map_epoch,
                                                      KeyframeId newest_keyframe);
 
 }  // namespace vloc::tracking

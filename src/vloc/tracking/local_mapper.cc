@@ -41,7 +41,33 @@ LocalMapper::LocalMapper(const LocalMapperOptions& options, const TrackingCamera
 }
 
 std::shared_ptr<const LocalMapSnapshot> LocalMapper::Snapshot() const {
-  return MakeSnapshot(map_, map_epoch_, newest_);
+  std::shared_ptr<LocalMapSnapshot> snapshot = MakeSnapshot(map_, map_epoch_, newest_);
+  snapshot->odom_from_map = odom_from_map_;
+  snapshot->odom_from_map_generation = odom_from_map_generation_;
+  return snapshot;
+}
+
+int LocalMapper::AddAlignment(KeyframeAlignment alignment) {
+  if (alignment.reset_odom_from_map) {
+    odom_from_map_ = *alignment.reset_odom_from_map;
+    ++odom_from_map_generation_;
+    prior_map_observations_.clear();
+  }
+  if (map_.keyframe(alignment.keyframe) == nullptr ||
+      !odom_from_map_ || alignment.observations.empty()) {
+    return 0;
+  }
+  const int n = static_cast<int>(alignment.observations.size());
+  prior_map_observations_[alignment.keyframe] = std::move(alignment.observations);
+  return n;
+}
+
+int LocalMapper::NumPriorMapObservations() const {
+  int n = 0;
+  for (const auto& [id, observations] : prior_map_observations_) {
+    n += static_cast<int>(observations.size());
+  }
+  return n;
 }
 
 std::vector<KeyframePose> LocalMapper::AllKeyframePoses() const {
@@ -60,6 +86,7 @@ void LocalMapper::Retire(KeyframeId id, bool culled) {
   if (kf == nullptr) return;
   retired_[id] = KeyframePose{id, kf->timestamp_s, kf->cam_from_odom, culled};
   map_.RemoveKeyframe(id);
+  prior_map_observations_.erase(id);
 }
 
 MapperStats LocalMapper::Process(KeyframeRequest request,
@@ -417,6 +444,31 @@ void LocalMapper::RunLocalBundle(KeyframeId id, const std::atomic<bool>* abort,
   for (const auto& kf : problem.keyframes) any_fixed = any_fixed || kf.fixed;
   // No fixed keyframe (a young map): the oldest of the window pins the gauge.
   if (!any_fixed) problem.keyframes[kf_index.begin()->second].fixed = true;
+  // The hierarchical term (DESIGN.md's formula): the prior-map associations of the free
+  // keyframes. A fixed keyframe's associations stay out: they hold odom_from_map at the drift
+  // of an older part of the trajectory (on the test world at night the output's error then
+  // grew with the distance from the first alignment, 0.6 m after 5 s), while the fixed
+  // keyframes already pin the odom frame through their points.
+  std::vector<std::pair<KeyframeId, int>> map_observation_keys;  // (keyframe, index in its list)
+  if (odom_from_map_) {
+    for (const auto& [kid, index] : kf_index) {
+      if (problem.keyframes[index].fixed) continue;
+      auto it = prior_map_observations_.find(kid);
+      if (it == prior_map_observations_.end()) continue;
+      for (size_t o = 0; o < it->second.size(); ++o) {
+        const PriorMapObservation& pm = it->second[o];
+        optim::MapObservation m;
+        m.keyframe = index;
+        m.point_in_map = pm.point_in_map;
+        m.observation.pixel = pm.pixel;
+        m.observation.sigma_px = pm.sigma_px;
+        problem.map_observations.push_back(m);
+        map_observation_keys.emplace_back(kid, static_cast<int>(o));
+      }
+    }
+    if (!problem.map_observations.empty()) problem.odom_from_map = *odom_from_map_;
+  }
+  stats->prior_map_observations = static_cast<int>(problem.map_observations.size());
   optim::BundleOptions bundle_options = options_.bundle;
   bundle_options.abort = abort;
   const optim::BundleResult result = optim::SolveBundle(problem, bundle_options);
@@ -443,6 +495,16 @@ void LocalMapper::RunLocalBundle(KeyframeId id, const std::atomic<bool>* abort,
       }
     }
     for (const PointId pid : point_ids) map_.UpdatePointStats(pid, level_scales_);
+    if (result.odom_from_map) odom_from_map_ = *result.odom_from_map;
+    // Outlier prior-map observations leave their keyframe's list (erased from the back so that
+    // the indices stay valid).
+    for (size_t o = map_observation_keys.size(); o-- > 0;) {
+      if (result.map_observation_inliers[o]) continue;
+      std::vector<PriorMapObservation>& list =
+          prior_map_observations_[map_observation_keys[o].first];
+      list.erase(list.begin() + map_observation_keys[o].second);
+      ++stats->prior_map_outliers;
+    }
   }
   stats->local_ba_ms = watch.ElapsedMs();
 }
@@ -453,6 +515,7 @@ int LocalMapper::CullKeyframes(KeyframeId id) {
   // window's): a redundant keyframe is often not among the ones sharing most points.
   for (const auto& [kid, n] : map_.Covisible(id, 1, map_.keyframes().size())) {
     if (kid == oldest_of_map_ || kid == id) continue;
+    if (prior_map_observations_.count(kid) > 0) continue;  // holds the prior-map evidence
     const MapKeyframe* kf = map_.keyframe(kid);
     if (kf == nullptr) continue;
     int points = 0;

@@ -18,6 +18,11 @@
 //      points are fixed, and the oldest keyframe of a map is always fixed (it pins the odom
 //      frame), as is a window keyframe sharing fewer than min_shared_points of its points with
 //      the others; outlier observations are removed;
+//      With prior-map associations (the localizer's aligner, AddAlignment) the BA is the
+//      hierarchical one of the paper (Sec. III-E, DESIGN.md's formula): the window's keyframes
+//      that hold associations add reprojection terms of the prior map's points through
+//      cam_j_from_odom * odom_from_map * point_in_map, and odom_from_map is optimised with them
+//      under a weak prior on its previous value; the keyframe poses move with that evidence;
 //   6. culling of redundant keyframes among all covisible ones of the new keyframe (90 % of
 //      their close points seen by >= 3 other keyframes at the same or a finer scale), and of
 //      keyframes beyond the window size (oldest first).
@@ -26,6 +31,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "vloc/optim/bundle_adjustment.h"
@@ -45,6 +51,23 @@ struct KeyframeRequest {
   // frame.point_ids. False (a test driving the mapper alone): the mapper chooses (step 2).
   bool tracker_chose_new_points = false;
   std::vector<int> new_point_keypoints;
+};
+
+// One 2D-3D association of a keyframe with the prior map: a learned keypoint of the keyframe
+// (pixel of the tracking camera) and the prior-map point it was matched to.
+struct PriorMapObservation {
+  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();
+  Eigen::Vector3d point_in_map = Eigen::Vector3d::Zero();
+  double sigma_px = 1.0;
+};
+
+// What the aligner hands the mapper for one keyframe.
+struct KeyframeAlignment {
+  KeyframeId keyframe;  // keyframe ids are unique across tracking losses
+  std::vector<PriorMapObservation> observations;
+  // Set: odom_from_map starts anew at this value (cold start, relocalization) and the earlier
+  // prior-map observations are dropped. Empty: the observations join the current estimate.
+  std::optional<Rigid3d> reset_odom_from_map;
 };
 
 struct LocalMapperOptions {
@@ -76,6 +99,8 @@ struct MapperStats {
   int bundle_outliers = 0;
   double local_ba_ms = 0.0;
   bool bundle_aborted = false;
+  int prior_map_observations = 0;  // in the local BA
+  int prior_map_outliers = 0;      // of those, removed as outliers
   double total_ms = 0.0;
 };
 
@@ -95,6 +120,14 @@ class LocalMapper {
   // `abort_bundle` (may be null): set by another thread when a newer keyframe waits; the local BA
   // then stops early (the mapper keeps up instead of refining a window that is already old).
   MapperStats Process(KeyframeRequest request, const std::atomic<bool>* abort_bundle = nullptr);
+
+  // Attaches prior-map associations to a keyframe of the map for the following local BAs (and
+  // keeps that keyframe from being culled as redundant). A reset takes effect even when the
+  // keyframe has left the map meanwhile; the observations then do not. Returns the number of
+  // observations attached.
+  int AddAlignment(KeyframeAlignment alignment);
+  const std::optional<Rigid3d>& odom_from_map() const { return odom_from_map_; }
+  int NumPriorMapObservations() const;
 
   const LocalMap& map() const { return map_; }
   const TrackingCamera& camera() const { return camera_; }
@@ -127,6 +160,9 @@ class LocalMapper {
   std::map<KeyframeId, KeyframePose> retired_;
   std::map<PointId, PointId> replaced_;  // merged points: dropped id -> kept id
   int64_t keyframes_processed_ = 0;
+  std::optional<Rigid3d> odom_from_map_;
+  uint64_t odom_from_map_generation_ = 0;
+  std::map<KeyframeId, std::vector<PriorMapObservation>> prior_map_observations_;
 };
 
 }  // namespace vloc::tracking

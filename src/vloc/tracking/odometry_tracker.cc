@@ -177,6 +177,18 @@ FrameOutcome OdometryTracker::Track(TrackingFrame frame, const LocalMapSnapshot*
     }
   }
   PrunePending(snapshot);
+  if (snapshot != nullptr && last_.has_value() && !lost_ && last_reference_.valid()) {
+    for (const auto& [id, pose] : snapshot->keyframe_poses) {
+      if (id != last_reference_) continue;
+      const Rigid3d corrected = last_cam_from_reference_ * pose;
+      // The motion of the odom frame under the last frame: odom_new_from_odom_old.
+      const Rigid3d moved = corrected.Inverse() * last_->cam_from_odom;
+      for (TrackedPoint& p : last_points_) p.point_in_odom = moved * p.point_in_odom;
+      last_->cam_from_odom = corrected;
+      last_good_cam_from_odom_ = corrected;
+      break;
+    }
+  }
   LocalMapView map;
   map.snapshot = snapshot;
   map.pending = pending_.points.empty() ? nullptr : &pending_;
@@ -262,6 +274,8 @@ FrameOutcome OdometryTracker::Track(TrackingFrame frame, const LocalMapSnapshot*
   outcome.cam_from_reference = frame.cam_from_odom * reference_cam_from_odom_.Inverse();
   if (outcome.state != FrameState::kLost && outcome.state != FrameState::kNotInitialized) {
     last_ = std::move(frame);
+    last_reference_ = reference_;
+    last_cam_from_reference_ = outcome.cam_from_reference;
   }
   return outcome;
 }

@@ -66,6 +66,10 @@ struct FrameOutcome {
   bool is_keyframe = false;
   TrackStats track;
   KeyframeDecisionInput keyframe_input;  // what the keyframe decision saw (tracked frames)
+  // The localizer's drift transform of the local-map snapshot the frame was tracked against
+  // (LocalMapSnapshot::odom_from_map), set by the pipeline; empty without a prior map.
+  std::optional<Rigid3d> odom_from_map;
+  uint64_t odom_from_map_generation = 0;
 };
 
 class OdometryTracker {
@@ -113,6 +117,11 @@ class OdometryTracker {
   int64_t next_point_id_ = 0;
   KeyframeId reference_;
   Rigid3d reference_cam_from_odom_;
+  // The last frame's reference keyframe and pose relative to it: when the mapper refines that
+  // keyframe (its local BA, the prior-map term), the last frame and its points follow it before
+  // the next frame is predicted from them (ORB-SLAM's UpdateLastFrame).
+  KeyframeId last_reference_;
+  Rigid3d last_cam_from_reference_;
   int reference_points_ = 0;
   int frames_since_keyframe_ = 0;
   int losses_ = 0;
