@@ -1,0 +1,145 @@
+// The localizer pipeline's threading: an Aligner held on its first keyframe does not hold up
+// tracking (every frame is tracked and placed while it waits, and the bounded queue drops the
+// keyframes it could not take); and its inline mode.
+
+#include "vloc/pipeline/localizer_pipeline.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <condition_variable>
+#include <mutex>
+
+#include "vloc/map/synthetic_map.h"
+#include "vloc/tracking/synthetic_scene.h"
+
+namespace vloc::pipeline {
+namespace {
+
+// An extractor of the synthetic map's kind that finds nothing: every alignment fails, so the
+// output is the odometry placed by the initial pose.
+FeatureSet NoFeatures() {
+  FeatureSet features;
+  features.descriptors = cv::Mat(0, 64, CV_32F);
+  features.descriptor_type = DescriptorType::kFloat;
+  features.model = "xfeat";
+  return features;
+}
+
+double Rmse(const Trajectory& trajectory, const std::vector<Rigid3d>& world_from_cam) {
+  double sum_sq = 0;
+  for (size_t k = 0; k < trajectory.size(); ++k) {
+    sum_sq += (trajectory[k].world_from_cam.translation - world_from_cam[k].translation)
+                  .squaredNorm();
+  }
+  return std::sqrt(sum_sq / static_cast<double>(trajectory.size()));
+}
+
+class LocalizerPipelineTest : public ::testing::Test {
+ protected:
+  LocalizerPipelineTest()
+      : scene_(tracking::testing::SyntheticCamera{}),
+        map_(MakeSyntheticMap(SyntheticMapOptions{})),
+        index_(map_) {}
+
+  LocalizerOptions Options(bool threaded) const {
+    LocalizerOptions options;
+    options.odometry = OdometryOptions::ForSensor(SensorType::kRgbd);
+    options.odometry.frame.orb.num_features = 800;
+    options.threaded = threaded;
+    options.selection.min_interval_s = 0.0;  // every keyframe to the aligner
+    return options;
+  }
+
+  tracking::testing::SyntheticScene scene_;
+  PriorMap map_;
+  MapIndex index_;
+  const std::vector<Rigid3d> poses_ = tracking::testing::SmoothTrajectory(30);
+};
+
+TEST_F(LocalizerPipelineTest, AHeldAlignerNeverHoldsUpTracking) {
+  std::mutex mutex;
+  std::condition_variable released_cv;
+  bool released = false;
+  std::atomic<int> entered{0};
+  LocalizerOptions options = Options(/*threaded=*/true);
+  options.aligner_hook = [&] {
+    ++entered;
+    std::unique_lock<std::mutex> lock(mutex);
+    released_cv.wait(lock, [&] { return released; });
+  };
+  std::atomic<int> extracted{0};
+  auto pipeline = LocalizerPipeline::Create(
+      options, scene_.Calibration(SensorType::kRgbd), SensorType::kRgbd, map_, index_,
+      [&](const cv::Mat&) -> Result<FeatureSet> {
+        ++extracted;
+        return NoFeatures();
+      },
+      poses_.front());
+  ASSERT_TRUE(pipeline.ok()) << pipeline.status().ToString();
+  for (size_t k = 0; k < poses_.size(); ++k) {
+    const Frame frame = scene_.MakeFrame(k, 0.1 * static_cast<double>(k), poses_[k], SensorType::kRgbd);
+    ASSERT_TRUE((*pipeline)->Process(frame).ok());
+  }
+  // Every frame was tracked while the aligner sat on its first item.
+  EXPECT_EQ((*pipeline)->alignments_done(), 0);
+  EXPECT_EQ(extracted.load(), 0);
+  EXPECT_LE(entered.load(), 1);
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    released = true;
+  }
+  released_cv.notify_all();
+  Result<LocalizerResult> result = (*pipeline)->Finish();
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  ASSERT_EQ(result->frames.size(), poses_.size());
+  EXPECT_GE(result->sent_to_aligner, 3) << "keyframes must reach the aligner for the test to bite";
+  EXPECT_GT(result->dropped, 0) << "the bounded queue drops what the held aligner cannot take";
+  EXPECT_LE(result->alignments.size(), 2U);  // the held item and the one queued behind it
+  for (const AlignmentOutcome& a : result->alignments) EXPECT_EQ(a.status, AlignmentStatus::kFailed);
+  // Placed by the initial pose, the output is the odometry in the map's frame.
+  ASSERT_EQ(result->trajectory.size(), poses_.size());
+  EXPECT_LT(Rmse(result->trajectory, poses_), 0.01);
+}
+
+TEST_F(LocalizerPipelineTest, InlineAlignerSeesEverySelectedKeyframe) {
+  int extracted = 0;
+  auto pipeline = LocalizerPipeline::Create(
+      Options(/*threaded=*/false), scene_.Calibration(SensorType::kRgbd), SensorType::kRgbd, map_,
+      index_,
+      [&](const cv::Mat&) -> Result<FeatureSet> {
+        ++extracted;
+        return NoFeatures();
+      },
+      poses_.front());
+  ASSERT_TRUE(pipeline.ok()) << pipeline.status().ToString();
+  for (size_t k = 0; k < poses_.size(); ++k) {
+    const Frame frame = scene_.MakeFrame(k, 0.1 * static_cast<double>(k), poses_[k], SensorType::kRgbd);
+    ASSERT_TRUE((*pipeline)->Process(frame).ok());
+  }
+  Result<LocalizerResult> result = (*pipeline)->Finish();
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_EQ(result->dropped, 0);
+  EXPECT_EQ(static_cast<int>(result->alignments.size()), result->sent_to_aligner);
+  EXPECT_EQ(extracted, result->sent_to_aligner);
+  EXPECT_EQ(result->sent_to_aligner, result->odometry.keyframes_inserted);
+}
+
+TEST_F(LocalizerPipelineTest, AnExtractorErrorEndsTheRunWithIt) {
+  auto pipeline = LocalizerPipeline::Create(
+      Options(/*threaded=*/true), scene_.Calibration(SensorType::kRgbd), SensorType::kRgbd, map_,
+      index_, [](const cv::Mat&) -> Result<FeatureSet> { return DataLoss("model exploded"); },
+      poses_.front());
+  ASSERT_TRUE(pipeline.ok());
+  for (size_t k = 0; k < 5; ++k) {
+    const Frame frame = scene_.MakeFrame(k, 0.1 * static_cast<double>(k), poses_[k], SensorType::kRgbd);
+    ASSERT_TRUE((*pipeline)->Process(frame).ok());
+  }
+  Result<LocalizerResult> result = (*pipeline)->Finish();
+  ASSERT_FALSE(result.ok());
+  EXPECT_NE(result.status().message().find("model exploded"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace vloc::pipeline
