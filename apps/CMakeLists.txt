@@ -13,7 +13,8 @@ add_executable(vloc
   odometry_command.cc
   map_command.cc
   map_retrieval_command.cc
-  localize_image_command.cc)
+  localize_image_command.cc
+  localize_command.cc)
 target_link_libraries(vloc PRIVATE
   vloc::util vloc::geometry vloc::camera vloc::dataset vloc::eval vloc::viz vloc::features vloc::matching vloc::synth vloc::pipeline vloc::map vloc::mapping vloc::localization
   CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json glog::glog)

@@ -41,6 +41,8 @@ void RegisterOdometryCommands(CLI::App& root, CommandTable& table);
 void RegisterMapCommands(CLI::App& root, CommandTable& table);
 // `vloc localize-image` (localize_image_command.cc).
 void RegisterLocalizeImageCommand(CLI::App& root, CommandTable& table);
+// `vloc localize` (localize_command.cc).
+void RegisterLocalizeCommand(CLI::App& root, CommandTable& table);
 // `vloc map eval-retrieval` (map_retrieval_command.cc), added to the map group.
 void RegisterMapRetrievalCommand(CLI::App& map_group, CommandTable& table);
 

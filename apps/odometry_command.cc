@@ -25,6 +25,7 @@
 #include <nlohmann/json.hpp>
 
 #include "command_table.h"
+#include "latency_json.h"
 #include "vloc/dataset/open_sequence.h"
 #include "vloc/dataset/trajectory_io.h"
 #include "vloc/pipeline/odometry_config.h"
@@ -49,17 +50,6 @@ struct OdometryFlags {
   bool single_thread = false;
   bool realtime = false;
 };
-
-nlohmann::ordered_json LatencyJson(const std::vector<double>& samples) {
-  const LatencySummary s = Summarize(samples);
-  nlohmann::ordered_json j;
-  j["median"] = s.median;
-  j["p99"] = s.p99;
-  j["mean"] = s.mean;
-  j["max"] = s.max;
-  j["count"] = s.count;
-  return j;
-}
 
 Status RunOdometry(const OdometryFlags& flags) {
   VLOC_ASSIGN_OR_RETURN(const SequenceFormat format, ParseSequenceFormatName(flags.format));

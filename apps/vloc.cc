@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
   vloc::apps::RegisterOdometryCommands(root, table);
   vloc::apps::RegisterMapCommands(root, table);
   vloc::apps::RegisterLocalizeImageCommand(root, table);
+  vloc::apps::RegisterLocalizeCommand(root, table);
 
   try {
     root.parse(argc, argv);

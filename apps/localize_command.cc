@@ -1,0 +1,435 @@
+// vloc localize: the hierarchical localizer over a stereo or RGB-D recording, in a prior map
+// (pipeline/localizer_pipeline.h; DESIGN.md, "Data flow" and "Evaluating a localizer").
+//
+//   vloc localize --map MAP --sequence DIR --out traj.txt [--mode M] [--stats FILE] [--log FILE]
+//                 [--config FILE] [--realtime] [--initial-pose first-groundtruth|FILE]
+//
+// Modes, all on the same parts:
+//   hierarchical (default)  ORB tracking every frame, local mapper with the prior-map term,
+//                           aligner on selected keyframes; finds itself in the map.
+//   handcrafted             the same with an ORB prior map (the paper's baseline).
+//   learned                 one-image localization of every frame it can process, no ORB.
+//   odometry                ORB odometry alone placed by --initial-pose: pure drift.
+// --out: map_from_cam of every localized frame (TUM), in the map's frame.
+// --stats: JSON with mode, frames, localized_frames, fps, relocalizations, keyframes_aligned,
+// associations_rejected, tracking_ms and aligner_ms {median, p99, ...}, and more.
+// --log: CSV, one row per frame ("frame") and per alignment ("alignment").
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "command_table.h"
+#include "latency_json.h"
+#include "extractor_by_name.h"
+#include "vloc/dataset/open_sequence.h"
+#include "vloc/dataset/trajectory_io.h"
+#include "vloc/map/map_index.h"
+#include "vloc/map/map_io.h"
+#include "vloc/pipeline/localizer_pipeline.h"
+#include "vloc/pipeline/odometry_config.h"
+#include "vloc/util/file.h"
+#include "vloc/util/progress.h"
+#include "vloc/util/timer.h"
+
+namespace vloc::apps {
+namespace {
+
+struct LocalizeFlags {
+  std::string map_path;
+  std::string sequence_dir;
+  std::string out_path;
+  std::string mode = "hierarchical";
+  std::string stats_path;
+  std::string log_path;
+  std::string config_path;
+  std::string initial_pose;
+  long long max_frames = -1;
+  bool realtime = false;
+  bool single_thread = false;
+  ExtractorFlags features;
+  pipeline::AlignmentSelection selection;
+  ImageLocalizationOptions localization;
+  double gate_chi2 = pipeline::AlignerOptions().gate_chi2;
+};
+
+// The first frame's map_from_cam given by --initial-pose.
+Result<std::optional<Rigid3d>> InitialPose(const LocalizeFlags& flags, const Sequence& sequence) {
+  if (flags.initial_pose.empty()) return std::optional<Rigid3d>();
+  if (flags.initial_pose == "first-groundtruth") {
+    const std::optional<Rigid3d> pose = sequence.ReferencePoseAt(0, 0.02);
+    if (!pose) {
+      return InvalidArgument(flags.sequence_dir +
+                             ": --initial-pose first-groundtruth, but the first frame has no "
+                             "ground-truth pose");
+    }
+    return pose;
+  }
+  VLOC_ASSIGN_OR_RETURN(const Trajectory trajectory, ReadTrajectory(flags.initial_pose));
+  if (trajectory.empty()) return InvalidArgument(flags.initial_pose + ": no pose in the file");
+  return std::optional<Rigid3d>(trajectory.front().world_from_cam);
+}
+
+struct Run {
+  Trajectory trajectory;
+  int frames = 0;
+  double wall_s = 0.0;
+  std::vector<double> tracking_ms;
+  std::vector<pipeline::AlignmentOutcome> alignments;
+  int relocalizations = 0;
+  int rejected = 0;
+  int sent = 0;
+  int dropped = 0;
+  int late_frames = 0;   // --realtime: frames that started over a frame period late
+  int skipped_frames = 0;  // learned --realtime: frames skipped to keep up
+  std::string log;
+};
+
+// Sleeps until frame i's time when feeding in real time; true when the frame starts late by more
+// than `period_s`.
+class Clock {
+ public:
+  explicit Clock(bool realtime) : realtime_(realtime) {}
+  bool WaitFor(double timestamp_s, double period_s) {
+    if (!started_) {
+      started_ = true;
+      first_s_ = timestamp_s;
+      start_ = std::chrono::steady_clock::now();
+    }
+    if (!realtime_) return false;
+    const auto due = start_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                  std::chrono::duration<double>(timestamp_s - first_s_));
+    const auto now = std::chrono::steady_clock::now();
+    if (now < due) {
+      std::this_thread::sleep_until(due);
+      return false;
+    }
+    return std::chrono::duration<double>(now - due).count() > period_s;
+  }
+  bool Behind(double timestamp_s) const {
+    return realtime_ && started_ &&
+           std::chrono::steady_clock::now() >
+               start_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                            std::chrono::duration<double>(timestamp_s - first_s_));
+  }
+
+ private:
+  bool realtime_;
+  bool started_ = false;
+  double first_s_ = 0.0;
+  std::chrono::steady_clock::time_point start_;
+};
+
+constexpr const char* kLogHeader =
+    "kind,index,timestamp_s,state,tracking_inliers,sent_to_aligner,global,keypoints,map_inliers,"
+    "visible_points,chi2,correction_m,correction_deg,time_ms,reason\n";
+
+std::string AlignmentRow(const pipeline::AlignmentOutcome& a) {
+  char line[512];
+  std::string reason = a.reason;
+  for (char& c : reason) {
+    if (c == ',' || c == '\n') c = ';';
+  }
+  std::snprintf(line, sizeof(line), "alignment,%zu,%.6f,%s,,,%d,%d,%d,%d,%.2f,%.3f,%.2f,%.1f,%s\n",
+                a.frame_index, a.timestamp_s, pipeline::AlignmentStatusName(a.status),
+                a.global ? 1 : 0, a.keypoints, a.inliers, a.visible_points, a.chi2,
+                a.correction_m, a.correction_deg, a.extraction_ms + a.localization_ms,
+                reason.c_str());
+  return line;
+}
+
+double FramePeriod(const Sequence& sequence) {
+  if (sequence.size() < 2) return 0.1;
+  const double span = sequence.frame_record(sequence.size() - 1).timestamp_s -
+                      sequence.frame_record(0).timestamp_s;
+  return span > 0 ? span / static_cast<double>(sequence.size() - 1) : 0.1;
+}
+
+Result<Run> RunTracked(const LocalizeFlags& flags, const Sequence& sequence, size_t count,
+                       const PriorMap* map, const MapIndex* index, ExtractorFunction extract,
+                       const std::optional<Rigid3d>& initial) {
+  pipeline::OdometryOptions odometry = pipeline::OdometryOptions::ForSensor(sequence.sensor());
+  if (!flags.config_path.empty()) {
+    VLOC_RETURN_IF_ERROR(pipeline::LoadOdometryConfig(flags.config_path, &odometry));
+  }
+  if (flags.single_thread) odometry.threaded = false;
+  Run run;
+  run.log = kLogHeader;
+  const double period = FramePeriod(sequence);
+  Clock clock(flags.realtime);
+  if (flags.mode == "odometry") {
+    VLOC_ASSIGN_OR_RETURN(
+        std::unique_ptr<pipeline::OdometryPipeline> pipe,
+        pipeline::OdometryPipeline::Create(odometry, sequence.calibration(), sequence.sensor()));
+    ProgressBar progress("odometry", static_cast<long long>(count));
+    for (size_t i = 0; i < count; ++i) {
+      VLOC_ASSIGN_OR_RETURN(const Frame frame, sequence.LoadFrame(i));
+      if (clock.WaitFor(frame.timestamp_s, period)) ++run.late_frames;
+      VLOC_ASSIGN_OR_RETURN(const tracking::FrameOutcome outcome, pipe->Process(frame));
+      char line[200];
+      std::snprintf(line, sizeof(line), "frame,%zu,%.6f,%s,%d,0,,,,,,,,,\n", outcome.index,
+                    outcome.timestamp_s, tracking::FrameStateName(outcome.state),
+                    outcome.track.num_inliers);
+      run.log += line;
+      progress.Update(static_cast<long long>(i + 1));
+    }
+    progress.Finish();
+    const pipeline::OdometryResult result = pipe->Finish();
+    // odom is the first tracked frame's camera; the initial pose places it in the map.
+    for (const StampedPose& p : result.trajectory) {
+      run.trajectory.push_back({p.timestamp_s, *initial * p.world_from_cam});
+    }
+    run.tracking_ms = result.timings.frame_ms;
+    run.wall_s = result.wall_s;
+    run.frames = static_cast<int>(count);
+    return run;
+  }
+
+  pipeline::LocalizerOptions options;
+  options.odometry = odometry;
+  options.aligner.localization = flags.localization;
+  options.aligner.gate_chi2 = flags.gate_chi2;
+  options.selection = flags.selection;
+  options.threaded = !flags.single_thread;
+  VLOC_ASSIGN_OR_RETURN(std::unique_ptr<pipeline::LocalizerPipeline> pipe,
+                        pipeline::LocalizerPipeline::Create(options, sequence.calibration(),
+                                                            sequence.sensor(), *map, *index,
+                                                            std::move(extract), initial));
+  {
+    ProgressBar progress("localize", static_cast<long long>(count));
+    for (size_t i = 0; i < count; ++i) {
+      VLOC_ASSIGN_OR_RETURN(const Frame frame, sequence.LoadFrame(i));
+      if (clock.WaitFor(frame.timestamp_s, period)) ++run.late_frames;
+      VLOC_ASSIGN_OR_RETURN(const pipeline::LocalizerFrame f, pipe->Process(frame));
+      char line[200];
+      std::snprintf(line, sizeof(line), "frame,%zu,%.6f,%s,,%d,,,,,,,,%.2f,\n", f.index,
+                    f.timestamp_s, tracking::FrameStateName(f.state), f.sent_to_aligner ? 1 : 0,
+                    f.tracking_ms);
+      run.log += line;
+      progress.Update(static_cast<long long>(i + 1));
+    }
+    progress.Finish();
+  }
+  VLOC_ASSIGN_OR_RETURN(pipeline::LocalizerResult result, pipe->Finish());
+  for (const pipeline::AlignmentOutcome& a : result.alignments) run.log += AlignmentRow(a);
+  run.trajectory = std::move(result.trajectory);
+  run.frames = static_cast<int>(count);
+  run.wall_s = result.wall_s;
+  run.tracking_ms = result.odometry.timings.frame_ms;
+  run.alignments = std::move(result.alignments);
+  run.relocalizations = result.relocalizations;
+  run.rejected = result.rejected;
+  run.sent = result.sent_to_aligner;
+  run.dropped = result.dropped;
+  return run;
+}
+
+Result<Run> RunLearned(const LocalizeFlags& flags, const Sequence& sequence, size_t count,
+                       const PriorMap& map, const MapIndex& index, ExtractorFunction extract) {
+  const SequenceCalibration& calibration = sequence.calibration();
+  pipeline::LearnedLocalizer localizer(map, index, calibration.camera, std::move(extract),
+                                       flags.localization);
+  Run run;
+  run.log = kLogHeader;
+  const double period = FramePeriod(sequence);
+  Clock clock(flags.realtime);
+  Stopwatch wall;
+  ProgressBar progress("learned", static_cast<long long>(count));
+  for (size_t i = 0; i < count; ++i) {
+    const double timestamp_s = sequence.frame_record(i).timestamp_s;
+    // In real time a frame that is already past when the last one finished is skipped.
+    if (i + 1 < count && clock.Behind(sequence.frame_record(i + 1).timestamp_s)) {
+      ++run.skipped_frames;
+      continue;
+    }
+    clock.WaitFor(timestamp_s, period);
+    VLOC_ASSIGN_OR_RETURN(const Frame frame, sequence.LoadFrame(i));
+    pipeline::AlignmentOutcome outcome;
+    Stopwatch watch;
+    VLOC_ASSIGN_OR_RETURN(const std::optional<Rigid3d> map_from_cam,
+                          localizer.Process(frame, &outcome));
+    run.tracking_ms.push_back(watch.ElapsedMs());
+    if (map_from_cam) run.trajectory.push_back({frame.timestamp_s, *map_from_cam});
+    run.log += AlignmentRow(outcome);
+    run.alignments.push_back(outcome);
+    progress.Update(static_cast<long long>(i + 1));
+  }
+  progress.Finish();
+  run.frames = static_cast<int>(count);
+  run.wall_s = wall.ElapsedMs() / 1000.0;
+  return run;
+}
+
+Status RunLocalize(LocalizeFlags flags) {
+  const std::string& mode = flags.mode;
+  if (mode != "hierarchical" && mode != "handcrafted" && mode != "learned" && mode != "odometry") {
+    return InvalidArgument("--mode must be hierarchical, handcrafted, learned or odometry, not '" +
+                           mode + "'");
+  }
+  if (mode == "odometry" && flags.initial_pose.empty()) {
+    return InvalidArgument("--mode odometry needs --initial-pose (odometry cannot find the map)");
+  }
+  if (mode != "odometry" && flags.map_path.empty()) {
+    return InvalidArgument("--mode " + mode + " needs --map");
+  }
+  VLOC_RETURN_IF_ERROR(CheckWritable(flags.out_path));
+  if (!flags.stats_path.empty()) VLOC_RETURN_IF_ERROR(CheckWritable(flags.stats_path));
+  if (!flags.log_path.empty()) VLOC_RETURN_IF_ERROR(CheckWritable(flags.log_path));
+  VLOC_ASSIGN_OR_RETURN(const Sequence sequence, OpenSequence(flags.sequence_dir));
+  if (mode != "learned" && sequence.sensor() == SensorType::kMono) {
+    return InvalidArgument(flags.sequence_dir + ": --mode " + mode +
+                           " needs a stereo or RGB-D sequence (mono: --mode learned)");
+  }
+  VLOC_ASSIGN_OR_RETURN(const std::optional<Rigid3d> initial, InitialPose(flags, sequence));
+  size_t count = sequence.size();
+  if (flags.max_frames >= 0 && static_cast<size_t>(flags.max_frames) < count) {
+    count = static_cast<size_t>(flags.max_frames);
+  }
+
+  PriorMap map;
+  std::unique_ptr<MapIndex> index;
+  ExtractorFunction extract;
+  if (mode != "odometry") {
+    VLOC_ASSIGN_OR_RETURN(map, LoadMap(flags.map_path));
+    if (map.points().empty() || map.keyframes().empty()) {
+      return InvalidArgument(flags.map_path + ": the map is empty");
+    }
+    const std::string& model = map.metadata().feature_model;
+    if (mode == "handcrafted" && model != "orb") {
+      return InvalidArgument(flags.map_path + " holds " + model +
+                             " features; --mode handcrafted needs an ORB map (vloc map build "
+                             "--features orb)");
+    }
+    if (flags.features.name.empty()) flags.features.name = model;
+    if (flags.features.name != model) {
+      return InvalidArgument(flags.map_path + " holds " + model + " features, not " +
+                             flags.features.name + " (--features)");
+    }
+    VLOC_RETURN_IF_ERROR(flags.localization.Validate());
+    index = std::make_unique<MapIndex>(map);
+    VLOC_ASSIGN_OR_RETURN(extract, MakeExtractorByName(flags.features));
+  }
+
+  Result<Run> run = mode == "learned"
+                        ? RunLearned(flags, sequence, count, map, *index, extract)
+                        : RunTracked(flags, sequence, count, index ? &map : nullptr, index.get(),
+                                     extract, initial);
+  if (!run.ok()) return run.status();
+  VLOC_RETURN_IF_ERROR(WriteTrajectory(flags.out_path, run->trajectory, TrajectoryFormat::kTum));
+
+  std::vector<double> aligner_ms;
+  int aligned = 0, accepted = 0, failed = 0, global = 0;
+  for (const pipeline::AlignmentOutcome& a : run->alignments) {
+    aligner_ms.push_back(a.extraction_ms + a.localization_ms);
+    if (a.keyframe.valid()) ++aligned;
+    if (a.status == pipeline::AlignmentStatus::kAccepted ||
+        a.status == pipeline::AlignmentStatus::kReset) {
+      ++accepted;
+    }
+    if (a.status == pipeline::AlignmentStatus::kFailed) ++failed;
+    if (a.global) ++global;
+  }
+  const LatencySummary tracking = Summarize(run->tracking_ms);
+  const LatencySummary aligner = Summarize(aligner_ms);
+  const double fps = run->wall_s > 0 ? run->frames / run->wall_s : 0.0;
+  const double first_localized_s =
+      run->trajectory.empty() ? -1.0
+                              : run->trajectory.front().timestamp_s - sequence.frame_record(0).timestamp_s;
+  std::printf("%-22s %s\n", "mode", mode.c_str());
+  std::printf("%-22s %zu of %d (first after %.1f s)\n", "localized frames", run->trajectory.size(),
+              run->frames, first_localized_s);
+  std::printf("%-22s %.1f\n", "frames per second", fps);
+  std::printf("%-22s %.1f median, %.1f p99\n",
+              mode == "learned" ? "frame ms" : "tracking ms", tracking.median, tracking.p99);
+  if (mode != "odometry") {
+    std::printf("%-22s %zu (%d keyframes, %d global), %d accepted, %d rejected, %d failed\n",
+                "alignments", run->alignments.size(), aligned, global, accepted, run->rejected,
+                failed);
+    std::printf("%-22s %.1f median, %.1f p99\n", "aligner ms", aligner.median, aligner.p99);
+  }
+  if (mode == "hierarchical" || mode == "handcrafted") {
+    std::printf("%-22s %d\n", "relocalizations", run->relocalizations);
+  }
+  if (flags.realtime) {
+    std::printf("%-22s %d late, %d skipped\n", "real time", run->late_frames, run->skipped_frames);
+  }
+  if (!flags.log_path.empty()) VLOC_RETURN_IF_ERROR(WriteFileAtomically(flags.log_path, run->log));
+  if (!flags.stats_path.empty()) {
+    nlohmann::ordered_json j;
+    j["mode"] = mode;
+    j["sequence"] = sequence.info().name;
+    j["map"] = flags.map_path;
+    j["features"] = flags.features.name;
+    j["frames"] = run->frames;
+    j["localized_frames"] = run->trajectory.size();
+    j["first_localized_s"] = first_localized_s;
+    j["fps"] = fps;
+    j["relocalizations"] = run->relocalizations;
+    j["keyframes_aligned"] = aligned;
+    j["alignments"] = run->alignments.size();
+    j["alignments_accepted"] = accepted;
+    j["alignments_failed"] = failed;
+    j["alignments_global"] = global;
+    j["associations_rejected"] = run->rejected;
+    j["aligner_items_sent"] = run->sent;
+    j["aligner_items_dropped"] = run->dropped;
+    j["aligner_rate_hz"] = run->wall_s > 0 ? run->alignments.size() / run->wall_s : 0.0;
+    j["realtime"] = flags.realtime;
+    j["late_frames"] = run->late_frames;
+    j["skipped_frames"] = run->skipped_frames;
+    j["tracking_ms"] = LatencyJson(run->tracking_ms);
+    j["aligner_ms"] = LatencyJson(aligner_ms);
+    VLOC_RETURN_IF_ERROR(WriteFileAtomically(flags.stats_path, j.dump(2) + "\n"));
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+void RegisterLocalizeCommand(CLI::App& root, CommandTable& table) {
+  auto flags = std::make_shared<LocalizeFlags>();
+  CLI::App* c = table.Add(root, "localize",
+                          "Localize a stereo or RGB-D recording in a prior map: ORB tracking every "
+                          "frame, learned features on a few keyframes (the paper's hierarchical "
+                          "localizer), or a baseline",
+                          [flags]() { return RunLocalize(*flags); });
+  c->add_option("--map", flags->map_path, "Prior map (.vmap; not needed for --mode odometry)");
+  c->add_option("--sequence", flags->sequence_dir, "Sequence folder")->required();
+  c->add_option("--out", flags->out_path, "map_from_cam of every localized frame (TUM)")->required();
+  c->add_option("--mode", flags->mode,
+                "hierarchical (default), handcrafted (ORB map), learned (one-image localization "
+                "every frame), odometry (drift, needs --initial-pose)");
+  c->add_option("--stats", flags->stats_path, "Statistics and latencies (JSON)");
+  c->add_option("--log", flags->log_path,
+                "CSV, one row per frame and per alignment: kind, index, timestamp_s, state, "
+                "tracking_inliers, sent_to_aligner, global, keypoints, map_inliers, visible_points, "
+                "chi2, correction_m, correction_deg, time_ms, reason");
+  c->add_option("--config", flags->config_path,
+                "YAML odometry options over the sensor's defaults (as vloc odometry --config)");
+  c->add_flag("--realtime", flags->realtime,
+              "Feed frames at their timestamps' pace; report the frames that started late");
+  c->add_option("--initial-pose", flags->initial_pose,
+                "first-groundtruth, or a TUM file whose first pose is the first frame's "
+                "map_from_cam (baselines; hierarchical finds itself without)");
+  c->add_option("--max-frames", flags->max_frames, "Process at most N frames");
+  c->add_flag("--single-thread", flags->single_thread,
+              "Mapper and aligner inline (deterministic, slower)");
+  c->add_option("--align-interval", flags->selection.min_interval_s,
+                "Aligner: a keyframe at least this often, seconds")
+      ->capture_default_str();
+  c->add_option("--align-distance", flags->selection.min_distance_m,
+                "Aligner: a keyframe at least every this many metres driven")
+      ->capture_default_str();
+  c->add_option("--gate-chi2", flags->gate_chi2,
+                "Aligner: chi-square bound of an association against odom_from_map (6 DOF)")
+      ->capture_default_str();
+  AddExtractorOptions(c, &flags->features,
+                      "Learned features of the aligner (default: the map's; must equal it)");
+}
+
+}  // namespace vloc::apps
