@@ -7,6 +7,9 @@
 #      against the ground truth, with plots;
 #   4. builds a prior map of learned features from the day session and reports its size, then
 #      localizes night frames in it without any prediction, against an ORB map of the same frames;
+#   4c. localizes the whole night drive in the map (vloc localize: ORB tracking every frame,
+#      XFeat on a few keyframes, the joint BA), from a cold start, against the handcrafted ORB map,
+#      learned features on every frame and bare odometry, scored and drawn over the map;
 #   5. matches a real night/morning pair with ORB and with XFeat, drawn side by side.
 # Steps whose inputs are absent (the shared data or models) are skipped with a message.
 set -euo pipefail
@@ -54,6 +57,24 @@ if [[ -f "$models/xfeat.onnx" ]]; then
   "$vloc" -q map build --sequence "$out/world/day" --features orb --out "$out/day_orb.vmap"
   "$vloc" localize-image --map "$out/day_orb.vmap" --sequence "$out/world/night" --step 5 \
     --json "$out/night_in_day_orb.json"
+  step "4c. The night drive localized in the day map: hierarchical (cold start), handcrafted, learned, odometry"
+  night="$out/world/night"
+  "$vloc" localize --map "$out/day_xfeat.vmap" --model-dir "$models" --sequence "$night" \
+    --out "$out/night_hierarchical.txt" --stats "$out/night_hierarchical.json" --log "$out/night_hierarchical.csv"
+  "$vloc" -q localize --mode handcrafted --map "$out/day_orb.vmap" --initial-pose first-groundtruth \
+    --sequence "$night" --out "$out/night_handcrafted.txt" --stats "$out/night_handcrafted.json"
+  "$vloc" -q localize --mode learned --map "$out/day_xfeat.vmap" --model-dir "$models" \
+    --sequence "$night" --out "$out/night_learned.txt" --stats "$out/night_learned.json"
+  "$vloc" -q localize --mode odometry --initial-pose first-groundtruth --sequence "$night" \
+    --out "$out/night_odometry.txt" --stats "$out/night_odometry.json"
+  for mode in hierarchical handcrafted learned odometry; do
+    printf '%-13s ' "$mode"
+    "$vloc" eval ate --gt "$night/groundtruth.txt" --est "$out/night_$mode.txt" --align none | tail -1
+  done
+  "$vloc" eval plot --map "$out/day_xfeat.vmap" --gt "$night/groundtruth.txt" \
+    --est "hierarchical=$out/night_hierarchical.txt" --est "handcrafted=$out/night_handcrafted.txt" \
+    --est "learned=$out/night_learned.txt" --est "odometry=$out/night_odometry.txt" \
+    --out "$out/night_localized.png" --title "night drive in the day map"
 else
   echo "skipped: no xfeat.onnx in $models (set VLOC_MODEL_DIR)"
 fi
