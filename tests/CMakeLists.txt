@@ -17,3 +17,13 @@ if(TARGET vloc_localize_image_cli_test)
   target_compile_definitions(vloc_localize_image_cli_test PRIVATE VLOC_BINARY="$<TARGET_FILE:vloc>")
   add_dependencies(vloc_localize_image_cli_test vloc)
 endif()
+
+# `vloc localize` end to end: its input errors, the odometry baseline's outputs, and a night
+# localized in a day map (hierarchical and learned) within measured ATE bounds.
+vloc_add_test(NAME vloc_localize_cli_test
+  SOURCES localize_cli_test.cc
+  DEPS vloc::testing vloc::dataset vloc::map nlohmann_json::nlohmann_json opencv_core)
+if(TARGET vloc_localize_cli_test)
+  target_compile_definitions(vloc_localize_cli_test PRIVATE VLOC_BINARY="$<TARGET_FILE:vloc>")
+  add_dependencies(vloc_localize_cli_test vloc)
+endif()
