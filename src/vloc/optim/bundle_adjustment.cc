@@ -104,8 +104,17 @@ ceres::Solver::Summary SolvePass(const BundleProblem& input, const BundleOptions
       Eigen::Matrix<double, 6, 6> sqrt_information = Eigen::Matrix<double, 6, 6>::Zero();
       sqrt_information.diagonal().head<3>().setConstant(1.0 / options.prior_sigma_translation_m);
       sqrt_information.diagonal().tail<3>().setConstant(1.0 / options.prior_sigma_rotation_rad);
-      problem.AddResidualBlock(PosePriorCost::Create(*input.odom_from_map, sqrt_information),
-                               nullptr, map_block);
+      // Log(A * T * T0^-1 * A^-1) = Ad(A) * Log(T * T0^-1): the prior's whitening at the anchor A
+      // is that at the odom origin times the adjoint [R, skew(t) R; 0, R] of A.
+      const Rigid3d& anchor = input.prior_anchor_from_odom;
+      const Eigen::Matrix3d r = anchor.rotation.toRotationMatrix();
+      Eigen::Matrix<double, 6, 6> adjoint = Eigen::Matrix<double, 6, 6>::Zero();
+      adjoint.topLeftCorner<3, 3>() = r;
+      adjoint.topRightCorner<3, 3>() = Skew(anchor.translation) * r;
+      adjoint.bottomRightCorner<3, 3>() = r;
+      problem.AddResidualBlock(
+          PosePriorCost::Create(*input.odom_from_map, sqrt_information * adjoint), nullptr,
+          map_block);
     } else {
       problem.SetParameterBlockConstant(map_block);
     }

@@ -74,6 +74,12 @@ struct BundleProblem {
   // Required when map_observations is not empty: the starting estimate, also the centre of the
   // weak prior that keeps one bad association from making the trajectory jump.
   std::optional<Rigid3d> odom_from_map;
+  // The frame in which the prior on odom_from_map is isotropic (BundleOptions::prior_sigma_*):
+  // its change is measured as the change of anchor_from_odom * odom_from_map, e.g. of the newest
+  // keyframe's camera in the map. At the odom origin (identity) a turn of odom_from_map about
+  // the window, 200 m away, would cost the prior the translation the turn makes there; on the
+  // test world's 600 m drive that held odom_from_map off by degrees.
+  Rigid3d prior_anchor_from_odom;
 };
 
 // Linear solver of the Gauss-Newton steps. The Schur complement is over the poses: with the tens

@@ -302,6 +302,53 @@ TEST(SolveBundle, MapEvidenceMovesTheKeyframesOnlyInTheJointSolve) {
   EXPECT_GT(MaxTranslationError(map_only.cam_from_odom, world), 0.08);
 }
 
+// The prior on odom_from_map is isotropic where the window is (prior_anchor_from_odom), not at
+// the odom origin: 200 m from the origin, a 3 degree turn of odom_from_map about the window costs
+// the prior the turn alone; at the origin it would also cost the 10 m it moves things there.
+TEST(SolveBundle, OdomFromMapPriorIsMeasuredAtTheAnchor) {
+  std::mt19937 rng(23);
+  const World near = MakeWorld(rng, 200);
+  const Rigid3d far_from_near(Eigen::Quaterniond::Identity(), Eigen::Vector3d(200, 0, 0));
+  const PinholeIntrinsics k = test::TestIntrinsics();
+  BundleProblem problem;
+  problem.intrinsics = k;
+  std::vector<Rigid3d> cam_from_odom;
+  for (const Rigid3d& pose : near.cam_from_odom) {
+    cam_from_odom.push_back(pose * far_from_near.Inverse());
+    problem.keyframes.push_back({cam_from_odom.back(), true});
+  }
+  const Rigid3d start(Eigen::Quaterniond::Identity(), Eigen::Vector3d(1, 2, 0));
+  // The truth: `start` turned by 3 degrees about the last keyframe's camera.
+  const Rigid3d& anchor = cam_from_odom.back();
+  const Rigid3d turn(ExpSO3(Eigen::Vector3d(0, 3 * M_PI / 180, 0)), Eigen::Vector3d::Zero());
+  const Rigid3d odom_from_map = anchor.Inverse() * turn * anchor * start;
+  for (size_t kf = 0; kf < cam_from_odom.size(); ++kf) {
+    for (const Eigen::Vector3d& p_near : near.points_in_odom) {
+      const Eigen::Vector3d point_in_odom = far_from_near * p_near;
+      const Eigen::Vector3d in_cam = cam_from_odom[kf] * point_in_odom;
+      const PixelObservation m = test::Observe(k, in_cam, 0.5, false, rng);
+      if (!test::InImage(m) || in_cam.z() < 0.5) continue;
+      problem.map_observations.push_back(
+          {static_cast<int>(kf), odom_from_map.Inverse() * point_in_odom, m});
+    }
+  }
+  problem.odom_from_map = start;
+  BundleOptions options;
+  options.prior_sigma_translation_m = 0.05;  // tight, so that where it is measured matters
+  options.prior_sigma_rotation_rad = 0.1;
+  auto error_at_window = [&](const BundleResult& result) {
+    return ((anchor * *result.odom_from_map) * (anchor * odom_from_map).Inverse()).Log().norm();
+  };
+  problem.prior_anchor_from_odom = anchor;
+  const BundleResult at_anchor = SolveBundle(problem, options);
+  ASSERT_TRUE(at_anchor.success);
+  EXPECT_LT(error_at_window(at_anchor), 0.01);
+  problem.prior_anchor_from_odom = Rigid3d();
+  const BundleResult at_origin = SolveBundle(problem, options);
+  ASSERT_TRUE(at_origin.success);
+  EXPECT_GT(error_at_window(at_origin), 0.05);
+}
+
 // Pose priors: every keyframe and point free (no fixed keyframe: the problem has a 6-DOF gauge
 // freedom). Priors at the true poses pull the perturbed poses back to them; without priors the
 // solution stays wherever the gauge drifted from the perturbed start.

@@ -466,7 +466,10 @@ void LocalMapper::RunLocalBundle(KeyframeId id, const std::atomic<bool>* abort,
         map_observation_keys.emplace_back(kid, static_cast<int>(o));
       }
     }
-    if (!problem.map_observations.empty()) problem.odom_from_map = *odom_from_map_;
+    if (!problem.map_observations.empty()) {
+      problem.odom_from_map = *odom_from_map_;
+      problem.prior_anchor_from_odom = map_.keyframe(id)->cam_from_odom;  // the newest keyframe
+    }
   }
   stats->prior_map_observations = static_cast<int>(problem.map_observations.size());
   optim::BundleOptions bundle_options = options_.bundle;
