@@ -50,6 +50,7 @@ struct LocalizeFlags {
   std::string config_path;
   std::string initial_pose;
   long long max_frames = -1;
+  long long first_frame = 0;
   bool realtime = false;
   bool single_thread = false;
   ExtractorFlags features;
@@ -58,21 +59,27 @@ struct LocalizeFlags {
   double gate_chi2 = pipeline::AlignerOptions().gate_chi2;
 };
 
-// The first frame's map_from_cam given by --initial-pose.
-Result<std::optional<Rigid3d>> InitialPose(const LocalizeFlags& flags, const Sequence& sequence) {
-  if (flags.initial_pose.empty()) return std::optional<Rigid3d>();
+// The poses --initial-pose gives (map_from_cam): the sequence's ground truth, or a TUM file.
+// The one nearest the first tracked frame places the run in the map.
+Result<std::optional<Trajectory>> InitialPoses(const LocalizeFlags& flags,
+                                               const Sequence& sequence) {
+  if (flags.initial_pose.empty()) return std::optional<Trajectory>();
   if (flags.initial_pose == "first-groundtruth") {
-    const std::optional<Rigid3d> pose = sequence.ReferencePoseAt(0, 0.02);
-    if (!pose) {
-      return InvalidArgument(flags.sequence_dir +
-                             ": --initial-pose first-groundtruth, but the first frame has no "
-                             "ground-truth pose");
+    Trajectory truth;
+    for (size_t i = static_cast<size_t>(flags.first_frame); i < sequence.size(); ++i) {
+      const std::optional<Rigid3d> pose = sequence.ReferencePoseAt(i, 0.02);
+      if (pose) truth.push_back({sequence.timestamp_s(i), *pose});
     }
-    return pose;
+    if (truth.empty()) {
+      return InvalidArgument(flags.sequence_dir +
+                             ": --initial-pose first-groundtruth, but the sequence has no "
+                             "ground-truth poses");
+    }
+    return std::optional<Trajectory>(std::move(truth));
   }
-  VLOC_ASSIGN_OR_RETURN(const Trajectory trajectory, ReadTrajectory(flags.initial_pose));
+  VLOC_ASSIGN_OR_RETURN(Trajectory trajectory, ReadTrajectory(flags.initial_pose));
   if (trajectory.empty()) return InvalidArgument(flags.initial_pose + ": no pose in the file");
-  return std::optional<Rigid3d>(trajectory.front().world_from_cam);
+  return std::optional<Trajectory>(std::move(trajectory));
 }
 
 struct Run {
@@ -150,9 +157,9 @@ double FramePeriod(const Sequence& sequence) {
   return span > 0 ? span / static_cast<double>(sequence.size() - 1) : 0.1;
 }
 
-Result<Run> RunTracked(const LocalizeFlags& flags, const Sequence& sequence, size_t count,
+Result<Run> RunTracked(const LocalizeFlags& flags, const Sequence& sequence, size_t first, size_t end,
                        const PriorMap* map, const MapIndex* index, ExtractorFunction extract,
-                       const std::optional<Rigid3d>& initial) {
+                       const std::optional<Trajectory>& initial) {
   pipeline::OdometryOptions odometry = pipeline::OdometryOptions::ForSensor(sequence.sensor());
   if (!flags.config_path.empty()) {
     VLOC_RETURN_IF_ERROR(pipeline::LoadOdometryConfig(flags.config_path, &odometry));
@@ -166,8 +173,8 @@ Result<Run> RunTracked(const LocalizeFlags& flags, const Sequence& sequence, siz
     VLOC_ASSIGN_OR_RETURN(
         std::unique_ptr<pipeline::OdometryPipeline> pipe,
         pipeline::OdometryPipeline::Create(odometry, sequence.calibration(), sequence.sensor()));
-    ProgressBar progress("odometry", static_cast<long long>(count));
-    for (size_t i = 0; i < count; ++i) {
+    ProgressBar progress("odometry", static_cast<long long>(end - first));
+    for (size_t i = first; i < end; ++i) {
       VLOC_ASSIGN_OR_RETURN(const Frame frame, sequence.LoadFrame(i));
       if (clock.WaitFor(frame.timestamp_s, period)) ++run.late_frames;
       VLOC_ASSIGN_OR_RETURN(const tracking::FrameOutcome outcome, pipe->Process(frame));
@@ -176,17 +183,34 @@ Result<Run> RunTracked(const LocalizeFlags& flags, const Sequence& sequence, siz
                     outcome.timestamp_s, tracking::FrameStateName(outcome.state),
                     outcome.track.num_inliers);
       run.log += line;
-      progress.Update(static_cast<long long>(i + 1));
+      progress.Update(static_cast<long long>(i + 1 - first));
     }
     progress.Finish();
     const pipeline::OdometryResult result = pipe->Finish();
-    // odom is the first tracked frame's camera; the initial pose places it in the map.
-    for (const StampedPose& p : result.trajectory) {
-      run.trajectory.push_back({p.timestamp_s, *initial * p.world_from_cam});
+    // odom is the first tracked frame's camera; the initial pose at that frame places it in the
+    // map. Frames before it were not tracked and are not localized.
+    size_t start = 0;
+    while (start < result.outcomes.size() &&
+           result.outcomes[start].state == tracking::FrameState::kNotInitialized) {
+      ++start;
+    }
+    if (start < result.outcomes.size()) {
+      const tracking::FrameOutcome& first_tracked = result.outcomes[start];
+      const std::optional<Rigid3d> map_from_cam =
+          pipeline::NearestPose(*initial, first_tracked.timestamp_s, 0.05);
+      if (!map_from_cam) {
+        return InvalidArgument(flags.initial_pose + ": no pose within 0.05 s of the first tracked "
+                               "frame (t = " + std::to_string(first_tracked.timestamp_s) + " s)");
+      }
+      const Rigid3d map_from_odom = *map_from_cam * result.trajectory[start].world_from_cam.Inverse();
+      for (size_t i = start; i < result.trajectory.size(); ++i) {
+        const StampedPose& p = result.trajectory[i];
+        run.trajectory.push_back({p.timestamp_s, map_from_odom * p.world_from_cam});
+      }
     }
     run.tracking_ms = result.timings.frame_ms;
     run.wall_s = result.wall_s;
-    run.frames = static_cast<int>(count);
+    run.frames = static_cast<int>(end - first);
     return run;
   }
 
@@ -201,8 +225,8 @@ Result<Run> RunTracked(const LocalizeFlags& flags, const Sequence& sequence, siz
                                                             sequence.sensor(), *map, *index,
                                                             std::move(extract), initial));
   {
-    ProgressBar progress("localize", static_cast<long long>(count));
-    for (size_t i = 0; i < count; ++i) {
+    ProgressBar progress("localize", static_cast<long long>(end - first));
+    for (size_t i = first; i < end; ++i) {
       VLOC_ASSIGN_OR_RETURN(const Frame frame, sequence.LoadFrame(i));
       if (clock.WaitFor(frame.timestamp_s, period)) ++run.late_frames;
       VLOC_ASSIGN_OR_RETURN(const pipeline::LocalizerFrame f, pipe->Process(frame));
@@ -211,14 +235,14 @@ Result<Run> RunTracked(const LocalizeFlags& flags, const Sequence& sequence, siz
                     f.timestamp_s, tracking::FrameStateName(f.state), f.sent_to_aligner ? 1 : 0,
                     f.tracking_ms);
       run.log += line;
-      progress.Update(static_cast<long long>(i + 1));
+      progress.Update(static_cast<long long>(i + 1 - first));
     }
     progress.Finish();
   }
   VLOC_ASSIGN_OR_RETURN(pipeline::LocalizerResult result, pipe->Finish());
   for (const pipeline::AlignmentOutcome& a : result.alignments) run.log += AlignmentRow(a);
   run.trajectory = std::move(result.trajectory);
-  run.frames = static_cast<int>(count);
+  run.frames = static_cast<int>(end - first);
   run.wall_s = result.wall_s;
   run.tracking_ms = result.odometry.timings.frame_ms;
   run.alignments = std::move(result.alignments);
@@ -229,7 +253,7 @@ Result<Run> RunTracked(const LocalizeFlags& flags, const Sequence& sequence, siz
   return run;
 }
 
-Result<Run> RunLearned(const LocalizeFlags& flags, const Sequence& sequence, size_t count,
+Result<Run> RunLearned(const LocalizeFlags& flags, const Sequence& sequence, size_t first, size_t end,
                        const PriorMap& map, const MapIndex& index, ExtractorFunction extract) {
   const SequenceCalibration& calibration = sequence.calibration();
   pipeline::LearnedLocalizer localizer(map, index, calibration.camera, std::move(extract),
@@ -239,11 +263,11 @@ Result<Run> RunLearned(const LocalizeFlags& flags, const Sequence& sequence, siz
   const double period = FramePeriod(sequence);
   Clock clock(flags.realtime);
   Stopwatch wall;
-  ProgressBar progress("learned", static_cast<long long>(count));
-  for (size_t i = 0; i < count; ++i) {
+  ProgressBar progress("learned", static_cast<long long>(end - first));
+  for (size_t i = first; i < end; ++i) {
     const double timestamp_s = sequence.frame_record(i).timestamp_s;
     // In real time a frame that is already past when the last one finished is skipped.
-    if (i + 1 < count && clock.Behind(sequence.frame_record(i + 1).timestamp_s)) {
+    if (i + 1 < end && clock.Behind(sequence.frame_record(i + 1).timestamp_s)) {
       ++run.skipped_frames;
       continue;
     }
@@ -257,10 +281,10 @@ Result<Run> RunLearned(const LocalizeFlags& flags, const Sequence& sequence, siz
     if (map_from_cam) run.trajectory.push_back({frame.timestamp_s, *map_from_cam});
     run.log += AlignmentRow(outcome);
     run.alignments.push_back(outcome);
-    progress.Update(static_cast<long long>(i + 1));
+    progress.Update(static_cast<long long>(i + 1 - first));
   }
   progress.Finish();
-  run.frames = static_cast<int>(count);
+  run.frames = static_cast<int>(end - first);
   run.wall_s = wall.ElapsedMs() / 1000.0;
   return run;
 }
@@ -285,12 +309,17 @@ Status RunLocalize(LocalizeFlags flags) {
     return InvalidArgument(flags.sequence_dir + ": --mode " + mode +
                            " needs a stereo or RGB-D sequence (mono: --mode learned)");
   }
-  VLOC_ASSIGN_OR_RETURN(const std::optional<Rigid3d> initial, InitialPose(flags, sequence));
-  size_t count = sequence.size();
-  if (flags.max_frames >= 0 && static_cast<size_t>(flags.max_frames) < count) {
-    count = static_cast<size_t>(flags.max_frames);
+  if (flags.first_frame < 0 || static_cast<size_t>(flags.first_frame) >= sequence.size()) {
+    return InvalidArgument("--first-frame " + std::to_string(flags.first_frame) + " is outside " +
+                           flags.sequence_dir + "'s " + std::to_string(sequence.size()) + " frames");
+  }
+  const size_t first = static_cast<size_t>(flags.first_frame);
+  size_t end = sequence.size();
+  if (flags.max_frames >= 0 && first + static_cast<size_t>(flags.max_frames) < end) {
+    end = first + static_cast<size_t>(flags.max_frames);
   }
 
+  VLOC_ASSIGN_OR_RETURN(const std::optional<Trajectory> initial, InitialPoses(flags, sequence));
   PriorMap map;
   std::unique_ptr<MapIndex> index;
   ExtractorFunction extract;
@@ -316,8 +345,8 @@ Status RunLocalize(LocalizeFlags flags) {
   }
 
   Result<Run> run = mode == "learned"
-                        ? RunLearned(flags, sequence, count, map, *index, extract)
-                        : RunTracked(flags, sequence, count, index ? &map : nullptr, index.get(),
+                        ? RunLearned(flags, sequence, first, end, map, *index, extract)
+                        : RunTracked(flags, sequence, first, end, index ? &map : nullptr, index.get(),
                                      extract, initial);
   if (!run.ok()) return run.status();
   VLOC_RETURN_IF_ERROR(WriteTrajectory(flags.out_path, run->trajectory, TrajectoryFormat::kTum));
@@ -339,7 +368,7 @@ Status RunLocalize(LocalizeFlags flags) {
   const double fps = run->wall_s > 0 ? run->frames / run->wall_s : 0.0;
   const double first_localized_s =
       run->trajectory.empty() ? -1.0
-                              : run->trajectory.front().timestamp_s - sequence.frame_record(0).timestamp_s;
+                              : run->trajectory.front().timestamp_s - sequence.frame_record(first).timestamp_s;
   std::printf("%-22s %s\n", "mode", mode.c_str());
   std::printf("%-22s %zu of %d (first after %.1f s)\n", "localized frames", run->trajectory.size(),
               run->frames, first_localized_s);
@@ -414,8 +443,11 @@ void RegisterLocalizeCommand(CLI::App& root, CommandTable& table) {
   c->add_flag("--realtime", flags->realtime,
               "Feed frames at their timestamps' pace; report the frames that started late");
   c->add_option("--initial-pose", flags->initial_pose,
-                "first-groundtruth, or a TUM file whose first pose is the first frame's "
-                "map_from_cam (baselines; hierarchical finds itself without)");
+                "first-groundtruth (the sequence's), or a TUM file of map_from_cam poses: the one "
+                "at the first tracked frame places the run (baselines; hierarchical finds itself "
+                "without)");
+  c->add_option("--first-frame", flags->first_frame,
+                "Start at this frame (0-based; a cold start anywhere in the recording)");
   c->add_option("--max-frames", flags->max_frames, "Process at most N frames");
   c->add_flag("--single-thread", flags->single_thread,
               "Mapper and aligner inline (deterministic, slower)");

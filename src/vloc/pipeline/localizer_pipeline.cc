@@ -1,5 +1,7 @@
 #include "vloc/pipeline/localizer_pipeline.h"
 
+#include <cmath>
+#include <string>
 #include <utility>
 
 #include "vloc/map/global_descriptor.h"
@@ -41,29 +43,24 @@ bool Tracked(FrameState state) {
 Result<std::unique_ptr<LocalizerPipeline>> LocalizerPipeline::Create(
     const LocalizerOptions& options, const SequenceCalibration& calibration, SensorType sensor,
     const PriorMap& map, const MapIndex& index, FeatureExtractor extract,
-    std::optional<Rigid3d> initial_map_from_cam) {
+    std::optional<Trajectory> initial_poses) {
   VLOC_RETURN_IF_ERROR(options.Validate());
   VLOC_ASSIGN_OR_RETURN(std::unique_ptr<OdometryPipeline> odometry,
                         OdometryPipeline::Create(options.odometry, calibration, sensor));
   auto aligner = std::make_unique<Aligner>(map, index, PinholeCamera(odometry->camera()),
                                            std::move(extract), options.aligner);
   return std::unique_ptr<LocalizerPipeline>(new LocalizerPipeline(
-      options, std::move(odometry), std::move(aligner), initial_map_from_cam));
+      options, std::move(odometry), std::move(aligner), std::move(initial_poses)));
 }
 
 LocalizerPipeline::LocalizerPipeline(const LocalizerOptions& options,
                                      std::unique_ptr<OdometryPipeline> odometry,
                                      std::unique_ptr<Aligner> aligner,
-                                     std::optional<Rigid3d> initial)
+                                     std::optional<Trajectory> initial)
     : options_(options),
       odometry_(std::move(odometry)),
       aligner_(std::move(aligner)),
-      initial_map_from_cam_(initial) {
-  if (initial_map_from_cam_) {
-    // odom is the camera of the first frame that starts tracking: odom_from_map = cam0_from_map.
-    odometry_->SubmitAlignment(aligner_->Seed(initial_map_from_cam_->Inverse(), 0.0, Rigid3d()));
-    localized_ = true;
-  }
+      initial_poses_(std::move(initial)) {
   if (options_.threaded) thread_ = std::thread([this] { AlignerLoop(); });
 }
 
@@ -133,6 +130,24 @@ Result<LocalizerFrame> LocalizerPipeline::Process(const Frame& frame) {
   record.state = outcome.state;
   record.cam_from_odom = outcome.cam_from_odom;
   record.odom_from_map = outcome.odom_from_map;
+  if (initial_poses_ && !seeded_odom_from_map_ && Tracked(record.state)) {
+    // The first tracked frame: the given pose places it, and the odom frame, in the map. The
+    // aligner thread has not started work (nothing is queued before the first tracked frame).
+    const std::optional<Rigid3d> map_from_cam =
+        NearestPose(*initial_poses_, record.timestamp_s, 0.05);
+    if (!map_from_cam) {
+      return InvalidArgument("initial pose: none within 0.05 s of the first tracked frame (t = " +
+                             std::to_string(record.timestamp_s) + " s)");
+    }
+    seeded_odom_from_map_ = record.cam_from_odom.Inverse() * map_from_cam->Inverse();
+    odometry_->SubmitAlignment(
+        aligner_->Seed(*seeded_odom_from_map_, record.timestamp_s, record.cam_from_odom));
+    std::lock_guard<std::mutex> lock(mutex_);
+    localized_ = true;
+  }
+  if (!record.odom_from_map && outcome.odom_from_map_generation == 0) {
+    record.odom_from_map = seeded_odom_from_map_;
+  }
   record.tracking_ms = watch.ElapsedMs();
   if (Select(record, outcome)) {
     AlignerInput input;
@@ -203,6 +218,21 @@ Result<LocalizerResult> LocalizerPipeline::Finish() {
   result.frames = std::move(frames_);
   result.alignments = std::move(alignments_);
   return result;
+}
+
+std::optional<Rigid3d> NearestPose(const Trajectory& trajectory, double timestamp_s,
+                                   double max_difference_s) {
+  const StampedPose* best = nullptr;
+  for (const StampedPose& p : trajectory) {
+    if (best == nullptr ||
+        std::abs(p.timestamp_s - timestamp_s) < std::abs(best->timestamp_s - timestamp_s)) {
+      best = &p;
+    }
+  }
+  if (best == nullptr || std::abs(best->timestamp_s - timestamp_s) > max_difference_s) {
+    return std::nullopt;
+  }
+  return best->world_from_cam;
 }
 
 LearnedLocalizer::LearnedLocalizer(const PriorMap& map, const MapIndex& index,

@@ -84,12 +84,13 @@ struct LocalizerResult {
 
 class LocalizerPipeline {
  public:
-  // `map` and `index` must outlive the pipeline. `initial_map_from_cam`: the first frame's pose
-  // in the map (baselines placed by hand); empty: the localizer finds itself.
+  // `map` and `index` must outlive the pipeline. `initial_poses` (baselines placed by hand):
+  // map_from_cam poses, of which the one nearest the first tracked frame (within 0.05 s) places
+  // that frame, and with it the odom frame, in the map; empty: the localizer finds itself.
   static Result<std::unique_ptr<LocalizerPipeline>> Create(
       const LocalizerOptions& options, const SequenceCalibration& calibration, SensorType sensor,
       const PriorMap& map, const MapIndex& index, FeatureExtractor extract,
-      std::optional<Rigid3d> initial_map_from_cam = std::nullopt);
+      std::optional<Trajectory> initial_poses = std::nullopt);
   ~LocalizerPipeline();
   LocalizerPipeline(const LocalizerPipeline&) = delete;
   LocalizerPipeline& operator=(const LocalizerPipeline&) = delete;
@@ -107,7 +108,7 @@ class LocalizerPipeline {
 
  private:
   LocalizerPipeline(const LocalizerOptions& options, std::unique_ptr<OdometryPipeline> odometry,
-                    std::unique_ptr<Aligner> aligner, std::optional<Rigid3d> initial);
+                    std::unique_ptr<Aligner> aligner, std::optional<Trajectory> initial);
   void AlignerLoop();
   // Aligns one item and hands the associations to the mapper (either thread).
   Status AlignOne(AlignerInput input);
@@ -116,8 +117,8 @@ class LocalizerPipeline {
   LocalizerOptions options_;
   std::unique_ptr<OdometryPipeline> odometry_;
   std::unique_ptr<Aligner> aligner_;  // touched only by the aligner thread (or inline)
-  std::optional<Rigid3d> initial_map_from_cam_;
-  bool seeded_ = false;
+  std::optional<Trajectory> initial_poses_;
+  std::optional<Rigid3d> seeded_odom_from_map_;  // until the mapper's snapshots carry it
   std::vector<LocalizerFrame> frames_;
   double last_sent_s_ = -1e18;
   Eigen::Vector3d last_sent_centre_ = Eigen::Vector3d::Zero();
@@ -133,6 +134,10 @@ class LocalizerPipeline {
   Status aligner_status_;
   std::thread thread_;
 };
+
+// The pose of `trajectory` nearest `timestamp_s`, if within `max_difference_s`.
+std::optional<Rigid3d> NearestPose(const Trajectory& trajectory, double timestamp_s,
+                                   double max_difference_s);
 
 // The learned-every-frame baseline (`--mode learned`, hloc-like): no odometry.
 class LearnedLocalizer {

@@ -52,6 +52,12 @@ class LocalizerPipelineTest : public ::testing::Test {
     return options;
   }
 
+  Trajectory Truth() const {
+    Trajectory truth;
+    for (size_t k = 0; k < poses_.size(); ++k) truth.push_back({0.1 * static_cast<double>(k), poses_[k]});
+    return truth;
+  }
+
   tracking::testing::SyntheticScene scene_;
   PriorMap map_;
   MapIndex index_;
@@ -76,7 +82,7 @@ TEST_F(LocalizerPipelineTest, AHeldAlignerNeverHoldsUpTracking) {
         ++extracted;
         return NoFeatures();
       },
-      poses_.front());
+      Truth());
   ASSERT_TRUE(pipeline.ok()) << pipeline.status().ToString();
   for (size_t k = 0; k < poses_.size(); ++k) {
     const Frame frame = scene_.MakeFrame(k, 0.1 * static_cast<double>(k), poses_[k], SensorType::kRgbd);
@@ -112,7 +118,7 @@ TEST_F(LocalizerPipelineTest, InlineAlignerSeesEverySelectedKeyframe) {
         ++extracted;
         return NoFeatures();
       },
-      poses_.front());
+      Truth());
   ASSERT_TRUE(pipeline.ok()) << pipeline.status().ToString();
   for (size_t k = 0; k < poses_.size(); ++k) {
     const Frame frame = scene_.MakeFrame(k, 0.1 * static_cast<double>(k), poses_[k], SensorType::kRgbd);
@@ -126,11 +132,37 @@ TEST_F(LocalizerPipelineTest, InlineAlignerSeesEverySelectedKeyframe) {
   EXPECT_EQ(result->sent_to_aligner, result->odometry.keyframes_inserted);
 }
 
+// The first two frames are black: tracking starts at frame 2, and the initial poses place that
+// frame (the odom origin), not frame 0; the untracked frames are not localized.
+TEST_F(LocalizerPipelineTest, InitialPosePlacesTheFirstTrackedFrame) {
+  auto pipeline = LocalizerPipeline::Create(
+      Options(/*threaded=*/false), scene_.Calibration(SensorType::kRgbd), SensorType::kRgbd, map_,
+      index_, [](const cv::Mat&) -> Result<FeatureSet> { return NoFeatures(); }, Truth());
+  ASSERT_TRUE(pipeline.ok()) << pipeline.status().ToString();
+  for (size_t k = 0; k < poses_.size(); ++k) {
+    Frame frame = scene_.MakeFrame(k, 0.1 * static_cast<double>(k), poses_[k], SensorType::kRgbd);
+    if (k < 2) {
+      frame.left.setTo(0);
+      frame.depth.setTo(0);
+    }
+    ASSERT_TRUE((*pipeline)->Process(frame).ok());
+  }
+  Result<LocalizerResult> result = (*pipeline)->Finish();
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  ASSERT_EQ(result->trajectory.size(), poses_.size() - 2);
+  EXPECT_NEAR(result->trajectory.front().timestamp_s, 0.2, 1e-9);
+  double sum_sq = 0;
+  for (size_t k = 0; k < result->trajectory.size(); ++k) {
+    sum_sq += (result->trajectory[k].world_from_cam.translation - poses_[k + 2].translation).squaredNorm();
+  }
+  EXPECT_LT(std::sqrt(sum_sq / static_cast<double>(result->trajectory.size())), 0.01);
+}
+
 TEST_F(LocalizerPipelineTest, AnExtractorErrorEndsTheRunWithIt) {
   auto pipeline = LocalizerPipeline::Create(
       Options(/*threaded=*/true), scene_.Calibration(SensorType::kRgbd), SensorType::kRgbd, map_,
       index_, [](const cv::Mat&) -> Result<FeatureSet> { return DataLoss("model exploded"); },
-      poses_.front());
+      Truth());
   ASSERT_TRUE(pipeline.ok());
   for (size_t k = 0; k < 5; ++k) {
     const Frame frame = scene_.MakeFrame(k, 0.1 * static_cast<double>(k), poses_[k], SensorType::kRgbd);
