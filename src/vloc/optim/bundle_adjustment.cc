@@ -140,6 +140,31 @@ ceres::Solver::Summary SolvePass(const BundleProblem& input, const BundleOptions
   return summary;
 }
 
+// odom_from_map alone on the map observations, keyframes held, robust, without a prior: the
+// start of the joint solve (BundleOptions::odom_from_map_first_iterations).
+void SolveOdomFromMapOnly(const BundleProblem& input, const BundleOptions& options,
+                          const std::vector<PoseBlock>& poses, PoseBlock* odom_from_map) {
+  ceres::Problem::Options problem_options;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  ceres::HuberLoss loss(std::sqrt(options.chi2_mono));
+  std::vector<PoseBlock> held = poses;
+  problem.AddParameterBlock(odom_from_map->data(), kPoseSize, new Se3LeftManifold);
+  for (const MapObservation& o : input.map_observations) {
+    double* pose = held[static_cast<size_t>(o.keyframe)].data();
+    problem.AddResidualBlock(
+        MapReprojectionCost::Create(input.intrinsics, o.observation, o.point_in_map), &loss, pose,
+        odom_from_map->data());
+    problem.SetParameterBlockConstant(pose);
+  }
+  ceres::Solver::Options solver_options;
+  solver_options.linear_solver_type = ceres::DENSE_QR;
+  solver_options.max_num_iterations = options.odom_from_map_first_iterations;
+  solver_options.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver_options, &problem, &summary);
+}
+
 }  // namespace
 
 Status BundleOptions::Validate() const {
@@ -202,6 +227,10 @@ BundleResult SolveBundle(const BundleProblem& input, const BundleOptions& option
     result.map_observation_inliers.push_back(point_in_cam.z() > 1e-9 ? 1 : 0);
   }
 
+  if (!input.map_observations.empty() && options.refine_odom_from_map &&
+      options.odom_from_map_first_iterations > 0) {
+    SolveOdomFromMapOnly(input, options, parameters.poses, &parameters.odom_from_map);
+  }
   if (!input.observations.empty() || !input.map_observations.empty()) {
     bool converged_or_usable = true;
     if (options.robust_iterations > 0) {

@@ -96,6 +96,13 @@ struct BundleOptions {
   double chi2_mono = 5.991;
   double chi2_stereo = 7.815;
   bool refine_odom_from_map = true;
+  // Before the joint solve, odom_from_map alone is fitted to the map observations with the
+  // keyframes held, for this many iterations (0: not). A discrepancy of a few degrees (the
+  // odometry turning wrong at a corner) otherwise leaves the map observations beyond the
+  // chi-square bound after the robust pass; they are dropped as outliers and the correction is
+  // lost (the test world's 600 m drive: a 2 degree error of odom_from_map persisted for 5 s
+  // against 330-inlier alignments every 0.5 s).
+  int odom_from_map_first_iterations = 10;
   // False: the map term reaches odom_from_map only (keyframe poses held in it), as the paper's
   // code does; for comparison (DESIGN.md wants both terms to reach the keyframes).
   bool map_term_moves_keyframes = true;

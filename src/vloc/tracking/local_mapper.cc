@@ -52,11 +52,16 @@ int LocalMapper::AddAlignment(KeyframeAlignment alignment) {
     odom_from_map_ = *alignment.reset_odom_from_map;
     ++odom_from_map_generation_;
     prior_map_observations_.clear();
+    alignment.reset_odom_from_map.reset();
   }
-  if (map_.keyframe(alignment.keyframe) == nullptr ||
-      !odom_from_map_ || alignment.observations.empty()) {
+  if (!odom_from_map_ || alignment.observations.empty() || !alignment.keyframe.valid()) return 0;
+  if (newest_ < alignment.keyframe) {
+    // The aligner was faster than this mapper: the keyframe is still in its queue. Its
+    // observations join it when it is inserted.
+    waiting_alignments_[alignment.keyframe] = std::move(alignment.observations);
     return 0;
   }
+  if (map_.keyframe(alignment.keyframe) == nullptr) return 0;  // culled or gone with a new map
   const int n = static_cast<int>(alignment.observations.size());
   prior_map_observations_[alignment.keyframe] = std::move(alignment.observations);
   return n;
@@ -119,6 +124,10 @@ MapperStats LocalMapper::Process(KeyframeRequest request,
   const KeyframeId id = kf.id;
   map_.AddKeyframe(std::move(kf));
   newest_ = id;
+  if (auto waiting = waiting_alignments_.find(id); waiting != waiting_alignments_.end()) {
+    if (odom_from_map_) prior_map_observations_[id] = std::move(waiting->second);
+  }
+  waiting_alignments_.erase(waiting_alignments_.begin(), waiting_alignments_.upper_bound(id));
   if (!oldest_of_map_.valid()) oldest_of_map_ = id;
   std::vector<char> is_new(frame.point_ids.size(), 0);
   for (const int i : request.new_point_keypoints) {
@@ -445,14 +454,22 @@ void LocalMapper::RunLocalBundle(KeyframeId id, const std::atomic<bool>* abort,
   // No fixed keyframe (a young map): the oldest of the window pins the gauge.
   if (!any_fixed) problem.keyframes[kf_index.begin()->second].fixed = true;
   // The hierarchical term (DESIGN.md's formula): the prior-map associations of the free
-  // keyframes. A fixed keyframe's associations stay out: they hold odom_from_map at the drift
-  // of an older part of the trajectory (on the test world at night the output's error then
-  // grew with the distance from the first alignment, 0.6 m after 5 s), while the fixed
-  // keyframes already pin the odom frame through their points.
+  // keyframes, and those of the newest aligned keyframe wherever it is (joining as a fixed
+  // keyframe when it is outside the window). Older fixed keyframes' associations stay out: they
+  // hold odom_from_map at the drift of an older part of the trajectory (on the test world at
+  // night the output's error then grew with the distance from the first alignment, 0.6 m after
+  // 5 s). Without the newest one, a keyframe aligned after it had left the window (the aligner
+  // is a few frames behind; at a corner the window turns over fast) never reached
+  // odom_from_map: on the 600 m drive corrections of 0.5 m stood for 8 s.
   std::vector<std::pair<KeyframeId, int>> map_observation_keys;  // (keyframe, index in its list)
-  if (odom_from_map_) {
+  if (odom_from_map_ && !prior_map_observations_.empty()) {
+    const KeyframeId newest_aligned = prior_map_observations_.rbegin()->first;
+    if (kf_index.count(newest_aligned) == 0) {
+      kf_index[newest_aligned] = static_cast<int>(problem.keyframes.size());
+      problem.keyframes.push_back({map_.keyframe(newest_aligned)->cam_from_odom, true});
+    }
     for (const auto& [kid, index] : kf_index) {
-      if (problem.keyframes[index].fixed) continue;
+      if (problem.keyframes[index].fixed && kid != newest_aligned) continue;
       auto it = prior_map_observations_.find(kid);
       if (it == prior_map_observations_.end()) continue;
       for (size_t o = 0; o < it->second.size(); ++o) {

@@ -122,9 +122,10 @@ class LocalMapper {
   MapperStats Process(KeyframeRequest request, const std::atomic<bool>* abort_bundle = nullptr);
 
   // Attaches prior-map associations to a keyframe of the map for the following local BAs (and
-  // keeps that keyframe from being culled as redundant). A reset takes effect even when the
+  // keeps that keyframe from being culled as redundant); to a keyframe not inserted yet (the
+  // aligner overtook the mapper's queue) when it is inserted. A reset takes effect even when the
   // keyframe has left the map meanwhile; the observations then do not. Returns the number of
-  // observations attached.
+  // observations attached now.
   int AddAlignment(KeyframeAlignment alignment);
   const std::optional<Rigid3d>& odom_from_map() const { return odom_from_map_; }
   int NumPriorMapObservations() const;
@@ -163,6 +164,8 @@ class LocalMapper {
   std::optional<Rigid3d> odom_from_map_;
   uint64_t odom_from_map_generation_ = 0;
   std::map<KeyframeId, std::vector<PriorMapObservation>> prior_map_observations_;
+  // Alignments of keyframes still in this mapper's queue, by keyframe.
+  std::map<KeyframeId, std::vector<PriorMapObservation>> waiting_alignments_;
 };
 
 }  // namespace vloc::tracking
