@@ -118,7 +118,10 @@ Status CheckWritable(const std::string& path) {
   std::filesystem::path folder = std::filesystem::path(path).parent_path();
   if (folder.empty()) folder = ".";
   if (!IsDirectory(folder.string())) {
-    return InvalidArgument(path + ": cannot be written, folder " + folder.string() + " does not exist");
+    std::error_code error;
+    const bool exists = std::filesystem::exists(folder, error);
+    return InvalidArgument(path + ": cannot be written, " + folder.string() +
+                           (exists ? " is a file, not a folder" : ": the folder does not exist"));
   }
   if (access(folder.c_str(), W_OK) != 0) {
     return InvalidArgument(path + ": cannot be written, folder " + folder.string() + " is not writable");

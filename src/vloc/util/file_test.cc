@@ -18,6 +18,21 @@ TEST(ReadTextLines, SkipsBlankAndCommentLinesKeepingNumbers) {
   EXPECT_EQ((*lines)[1].number, 4);
 }
 
+TEST(CheckWritable, SaysWhyAPathCannotBeWritten) {
+  const std::string dir = testing::MakeTempDir("file_writable");
+  EXPECT_TRUE(CheckWritable(dir + "/out.txt").ok());
+  const Status folder = CheckWritable(dir);
+  EXPECT_NE(folder.message().find("is a folder"), std::string::npos) << folder.ToString();
+  const Status missing = CheckWritable(dir + "/none/out.txt");
+  EXPECT_NE(missing.message().find("/none: the folder does not exist"), std::string::npos)
+      << missing.ToString();
+  testing::WriteTextFile(dir, "plain", "x");
+  const Status under_file = CheckWritable(dir + "/plain/out.txt");
+  EXPECT_EQ(under_file.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(under_file.message().find("/plain is a file, not a folder"), std::string::npos)
+      << under_file.ToString();
+}
+
 TEST(ReadTextLines, MissingFileNamesThePath) {
   const auto lines = ReadTextLines("/nonexistent/vloc/file.txt");
   ASSERT_FALSE(lines.ok());
