@@ -15,6 +15,7 @@
 // associations_rejected, tracking_ms and aligner_ms {median, p99, ...}, and more.
 // --log: CSV, one row per frame ("frame") and per alignment ("alignment").
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -65,20 +66,19 @@ Result<std::optional<Trajectory>> InitialPoses(const LocalizeFlags& flags,
                                                const Sequence& sequence) {
   if (flags.initial_pose.empty()) return std::optional<Trajectory>();
   if (flags.initial_pose == "first-groundtruth") {
-    Trajectory truth;
-    for (size_t i = static_cast<size_t>(flags.first_frame); i < sequence.size(); ++i) {
-      const std::optional<Rigid3d> pose = sequence.ReferencePoseAt(i, 0.02);
-      if (pose) truth.push_back({sequence.timestamp_s(i), *pose});
-    }
-    if (truth.empty()) {
+    if (sequence.reference_poses().empty()) {
       return InvalidArgument(flags.sequence_dir +
                              ": --initial-pose first-groundtruth, but the sequence has no "
                              "ground-truth poses");
     }
-    return std::optional<Trajectory>(std::move(truth));
+    return std::optional<Trajectory>(sequence.reference_poses());
   }
   VLOC_ASSIGN_OR_RETURN(Trajectory trajectory, ReadTrajectory(flags.initial_pose));
   if (trajectory.empty()) return InvalidArgument(flags.initial_pose + ": no pose in the file");
+  std::stable_sort(trajectory.begin(), trajectory.end(),
+                   [](const StampedPose& a, const StampedPose& b) {
+                     return a.timestamp_s < b.timestamp_s;
+                   });  // NearestPose looks it up by time
   return std::optional<Trajectory>(std::move(trajectory));
 }
 
@@ -197,7 +197,7 @@ Result<Run> RunTracked(const LocalizeFlags& flags, const Sequence& sequence, siz
     if (start < result.outcomes.size()) {
       const tracking::FrameOutcome& first_tracked = result.outcomes[start];
       const std::optional<Rigid3d> map_from_cam =
-          pipeline::NearestPose(*initial, first_tracked.timestamp_s, 0.05);
+          NearestPose(*initial, first_tracked.timestamp_s, 0.05);
       if (!map_from_cam) {
         return InvalidArgument(flags.initial_pose + ": no pose within 0.05 s of the first tracked "
                                "frame (t = " + std::to_string(first_tracked.timestamp_s) + " s)");

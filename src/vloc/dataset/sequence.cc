@@ -162,21 +162,7 @@ double Sequence::median_fps() const {
 }
 
 std::optional<Rigid3d> Sequence::ReferencePoseAt(size_t index, double max_time_difference_s) const {
-  if (reference_poses_.empty()) return std::nullopt;
-  const double t = timestamp_s(index);
-  const auto after = std::lower_bound(
-      reference_poses_.begin(), reference_poses_.end(), t,
-      [](const StampedPose& pose, double time) { return pose.timestamp_s < time; });
-  const StampedPose* best = nullptr;
-  if (after != reference_poses_.end()) best = &*after;
-  if (after != reference_poses_.begin()) {
-    const StampedPose* before = &*(after - 1);
-    if (best == nullptr || t - before->timestamp_s <= best->timestamp_s - t) best = before;
-  }
-  if (best == nullptr || std::abs(best->timestamp_s - t) > max_time_difference_s) {
-    return std::nullopt;
-  }
-  return best->world_from_cam;
+  return NearestPose(reference_poses_, timestamp_s(index), max_time_difference_s);
 }
 
 size_t Sequence::NumFramesWithReferencePose(double max_time_difference_s) const {

@@ -1,5 +1,5 @@
 vloc_add_library(geometry
-  SOURCES rigid3d.cc sim3d.cc triangulation.cc umeyama.cc
+  SOURCES rigid3d.cc sim3d.cc trajectory.cc triangulation.cc umeyama.cc
   PUBLIC_DEPS vloc::util Eigen3::Eigen)
 
 vloc_add_test(NAME vloc_geometry_test

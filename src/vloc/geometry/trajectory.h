@@ -4,6 +4,7 @@
 // convention of the TUM, EuRoC and KITTI files; "world" is whatever frame the source uses
 // (the motion-capture frame, the map, or the first camera of an odometry run).
 
+#include <optional>
 #include <vector>
 
 #include "vloc/geometry/rigid3d.h"
@@ -16,5 +17,10 @@ struct StampedPose {
 };
 
 using Trajectory = std::vector<StampedPose>;
+
+// The pose of `by_time` (ordered by timestamp) nearest `timestamp_s` (the earlier of two equally
+// near), if within `max_difference_s`.
+std::optional<Rigid3d> NearestPose(const Trajectory& by_time, double timestamp_s,
+                                   double max_difference_s);
 
 }  // namespace vloc

@@ -220,21 +220,6 @@ Result<LocalizerResult> LocalizerPipeline::Finish() {
   return result;
 }
 
-std::optional<Rigid3d> NearestPose(const Trajectory& trajectory, double timestamp_s,
-                                   double max_difference_s) {
-  const StampedPose* best = nullptr;
-  for (const StampedPose& p : trajectory) {
-    if (best == nullptr ||
-        std::abs(p.timestamp_s - timestamp_s) < std::abs(best->timestamp_s - timestamp_s)) {
-      best = &p;
-    }
-  }
-  if (best == nullptr || std::abs(best->timestamp_s - timestamp_s) > max_difference_s) {
-    return std::nullopt;
-  }
-  return best->world_from_cam;
-}
-
 LearnedLocalizer::LearnedLocalizer(const PriorMap& map, const MapIndex& index,
                                    const Camera& camera, FeatureExtractor extract,
                                    const ImageLocalizationOptions& options)

@@ -85,7 +85,7 @@ struct LocalizerResult {
 class LocalizerPipeline {
  public:
   // `map` and `index` must outlive the pipeline. `initial_poses` (baselines placed by hand):
-  // map_from_cam poses, of which the one nearest the first tracked frame (within 0.05 s) places
+  // map_from_cam poses ordered by time, of which the one nearest the first tracked frame (within 0.05 s) places
   // that frame, and with it the odom frame, in the map; empty: the localizer finds itself.
   static Result<std::unique_ptr<LocalizerPipeline>> Create(
       const LocalizerOptions& options, const SequenceCalibration& calibration, SensorType sensor,
@@ -134,10 +134,6 @@ class LocalizerPipeline {
   Status aligner_status_;
   std::thread thread_;
 };
-
-// The pose of `trajectory` nearest `timestamp_s`, if within `max_difference_s`.
-std::optional<Rigid3d> NearestPose(const Trajectory& trajectory, double timestamp_s,
-                                   double max_difference_s);
 
 // The learned-every-frame baseline (`--mode learned`, hloc-like): no odometry.
 class LearnedLocalizer {
