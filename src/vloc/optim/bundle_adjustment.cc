@@ -23,7 +23,6 @@ struct Parameters {
   std::vector<PoseBlock> poses;
   std::vector<Eigen::Vector3d> points;
   PoseBlock odom_from_map{};
-  std::vector<PoseBlock> held_poses;  // map_term_moves_keyframes off: the map term's poses
 };
 
 double Threshold(const BundleOptions& options, const PixelObservation& observation) {
@@ -81,13 +80,13 @@ ceres::Solver::Summary SolvePass(const BundleProblem& input, const BundleOptions
     problem.AddResidualBlock(PosePriorCost::Create(prior.cam_from_odom, sqrt_information), nullptr,
                              parameters->poses[static_cast<size_t>(prior.keyframe)].data());
   }
+  // The paper's code: the map term reaches odom_from_map alone, through held copies of the
+  // keyframe poses (they live as long as the problem).
+  std::vector<PoseBlock> held;
   if (with_map) {
     double* map_block = parameters->odom_from_map.data();
     problem.AddParameterBlock(map_block, kPoseSize, new Se3LeftManifold);
     if (options.refine_odom_from_map) ordering->AddElementToGroup(map_block, 1);
-    // The paper's code: the map term reaches odom_from_map alone, through held copies of the
-    // keyframe poses.
-    std::vector<PoseBlock>& held = parameters->held_poses;
     if (!options.map_term_moves_keyframes) held = parameters->poses;
     for (size_t i = 0; i < input.map_observations.size(); ++i) {
       if (!map_inliers[i]) continue;

@@ -67,14 +67,6 @@ int LocalMapper::AddAlignment(KeyframeAlignment alignment) {
   return n;
 }
 
-int LocalMapper::NumPriorMapObservations() const {
-  int n = 0;
-  for (const auto& [id, observations] : prior_map_observations_) {
-    n += static_cast<int>(observations.size());
-  }
-  return n;
-}
-
 std::vector<KeyframePose> LocalMapper::AllKeyframePoses() const {
   std::map<KeyframeId, KeyframePose> all = retired_;
   for (const auto& [id, kf] : map_.keyframes()) {

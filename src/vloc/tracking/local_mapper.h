@@ -128,7 +128,6 @@ class LocalMapper {
   // observations attached now.
   int AddAlignment(KeyframeAlignment alignment);
   const std::optional<Rigid3d>& odom_from_map() const { return odom_from_map_; }
-  int NumPriorMapObservations() const;
 
   const LocalMap& map() const { return map_; }
   const TrackingCamera& camera() const { return camera_; }
