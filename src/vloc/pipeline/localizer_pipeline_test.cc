@@ -9,6 +9,7 @@
 #include <atomic>
 #include <cmath>
 #include <condition_variable>
+#include <memory>
 #include <mutex>
 
 #include "vloc/map/synthetic_map.h"
@@ -27,10 +28,12 @@ FeatureSet NoFeatures() {
   return features;
 }
 
-double Rmse(const Trajectory& trajectory, const std::vector<Rigid3d>& world_from_cam) {
+// Position RMSE of `trajectory` against world_from_cam[first], world_from_cam[first + 1], ...
+double Rmse(const Trajectory& trajectory, const std::vector<Rigid3d>& world_from_cam,
+            size_t first = 0) {
   double sum_sq = 0;
   for (size_t k = 0; k < trajectory.size(); ++k) {
-    sum_sq += (trajectory[k].world_from_cam.translation - world_from_cam[k].translation)
+    sum_sq += (trajectory[k].world_from_cam.translation - world_from_cam[first + k].translation)
                   .squaredNorm();
   }
   return std::sqrt(sum_sq / static_cast<double>(trajectory.size()));
@@ -58,6 +61,27 @@ class LocalizerPipelineTest : public ::testing::Test {
     return truth;
   }
 
+  std::unique_ptr<LocalizerPipeline> Create(const LocalizerOptions& options,
+                                            FeatureExtractor extract) const {
+    auto pipeline = LocalizerPipeline::Create(options, scene_.Calibration(SensorType::kRgbd),
+                                              SensorType::kRgbd, map_, index_,
+                                              std::move(extract), Truth());
+    EXPECT_TRUE(pipeline.ok()) << pipeline.status().ToString();
+    return pipeline.ok() ? std::move(*pipeline) : nullptr;
+  }
+  // Feeds the first `count` frames of the scene, the first `black` of them black.
+  void Feed(LocalizerPipeline* pipeline, size_t count, size_t black = 0) const {
+    for (size_t k = 0; k < count; ++k) {
+      Frame frame =
+          scene_.MakeFrame(k, 0.1 * static_cast<double>(k), poses_[k], SensorType::kRgbd);
+      if (k < black) {
+        frame.left.setTo(0);
+        frame.depth.setTo(0);
+      }
+      ASSERT_TRUE(pipeline->Process(frame).ok()) << "frame " << k;
+    }
+  }
+
   tracking::testing::SyntheticScene scene_;
   PriorMap map_;
   MapIndex index_;
@@ -76,20 +100,15 @@ TEST_F(LocalizerPipelineTest, AHeldAlignerNeverHoldsUpTracking) {
     released_cv.wait(lock, [&] { return released; });
   };
   std::atomic<int> extracted{0};
-  auto pipeline = LocalizerPipeline::Create(
-      options, scene_.Calibration(SensorType::kRgbd), SensorType::kRgbd, map_, index_,
-      [&](const cv::Mat&) -> Result<FeatureSet> {
+  const std::unique_ptr<LocalizerPipeline> pipeline =
+      Create(options, [&](const cv::Mat&) -> Result<FeatureSet> {
         ++extracted;
         return NoFeatures();
-      },
-      Truth());
-  ASSERT_TRUE(pipeline.ok()) << pipeline.status().ToString();
-  for (size_t k = 0; k < poses_.size(); ++k) {
-    const Frame frame = scene_.MakeFrame(k, 0.1 * static_cast<double>(k), poses_[k], SensorType::kRgbd);
-    ASSERT_TRUE((*pipeline)->Process(frame).ok());
-  }
+      });
+  ASSERT_NE(pipeline, nullptr);
+  Feed(pipeline.get(), poses_.size());
   // Every frame was tracked while the aligner sat on its first item.
-  EXPECT_EQ((*pipeline)->alignments_done(), 0);
+  EXPECT_EQ(pipeline->alignments_done(), 0);
   EXPECT_EQ(extracted.load(), 0);
   EXPECT_LE(entered.load(), 1);
   {
@@ -97,7 +116,7 @@ TEST_F(LocalizerPipelineTest, AHeldAlignerNeverHoldsUpTracking) {
     released = true;
   }
   released_cv.notify_all();
-  Result<LocalizerResult> result = (*pipeline)->Finish();
+  Result<LocalizerResult> result = pipeline->Finish();
   ASSERT_TRUE(result.ok()) << result.status().ToString();
   ASSERT_EQ(result->frames.size(), poses_.size());
   EXPECT_GE(result->sent_to_aligner, 3) << "keyframes must reach the aligner for the test to bite";
@@ -111,20 +130,14 @@ TEST_F(LocalizerPipelineTest, AHeldAlignerNeverHoldsUpTracking) {
 
 TEST_F(LocalizerPipelineTest, InlineAlignerSeesEverySelectedKeyframe) {
   int extracted = 0;
-  auto pipeline = LocalizerPipeline::Create(
-      Options(/*threaded=*/false), scene_.Calibration(SensorType::kRgbd), SensorType::kRgbd, map_,
-      index_,
-      [&](const cv::Mat&) -> Result<FeatureSet> {
+  const std::unique_ptr<LocalizerPipeline> pipeline =
+      Create(Options(/*threaded=*/false), [&](const cv::Mat&) -> Result<FeatureSet> {
         ++extracted;
         return NoFeatures();
-      },
-      Truth());
-  ASSERT_TRUE(pipeline.ok()) << pipeline.status().ToString();
-  for (size_t k = 0; k < poses_.size(); ++k) {
-    const Frame frame = scene_.MakeFrame(k, 0.1 * static_cast<double>(k), poses_[k], SensorType::kRgbd);
-    ASSERT_TRUE((*pipeline)->Process(frame).ok());
-  }
-  Result<LocalizerResult> result = (*pipeline)->Finish();
+      });
+  ASSERT_NE(pipeline, nullptr);
+  Feed(pipeline.get(), poses_.size());
+  Result<LocalizerResult> result = pipeline->Finish();
   ASSERT_TRUE(result.ok()) << result.status().ToString();
   EXPECT_EQ(result->dropped, 0);
   EXPECT_EQ(static_cast<int>(result->alignments.size()), result->sent_to_aligner);
@@ -135,40 +148,24 @@ TEST_F(LocalizerPipelineTest, InlineAlignerSeesEverySelectedKeyframe) {
 // The first two frames are black: tracking starts at frame 2, and the initial poses place that
 // frame (the odom origin), not frame 0; the untracked frames are not localized.
 TEST_F(LocalizerPipelineTest, InitialPosePlacesTheFirstTrackedFrame) {
-  auto pipeline = LocalizerPipeline::Create(
-      Options(/*threaded=*/false), scene_.Calibration(SensorType::kRgbd), SensorType::kRgbd, map_,
-      index_, [](const cv::Mat&) -> Result<FeatureSet> { return NoFeatures(); }, Truth());
-  ASSERT_TRUE(pipeline.ok()) << pipeline.status().ToString();
-  for (size_t k = 0; k < poses_.size(); ++k) {
-    Frame frame = scene_.MakeFrame(k, 0.1 * static_cast<double>(k), poses_[k], SensorType::kRgbd);
-    if (k < 2) {
-      frame.left.setTo(0);
-      frame.depth.setTo(0);
-    }
-    ASSERT_TRUE((*pipeline)->Process(frame).ok());
-  }
-  Result<LocalizerResult> result = (*pipeline)->Finish();
+  const std::unique_ptr<LocalizerPipeline> pipeline = Create(
+      Options(/*threaded=*/false), [](const cv::Mat&) -> Result<FeatureSet> { return NoFeatures(); });
+  ASSERT_NE(pipeline, nullptr);
+  Feed(pipeline.get(), poses_.size(), /*black=*/2);
+  Result<LocalizerResult> result = pipeline->Finish();
   ASSERT_TRUE(result.ok()) << result.status().ToString();
   ASSERT_EQ(result->trajectory.size(), poses_.size() - 2);
   EXPECT_NEAR(result->trajectory.front().timestamp_s, 0.2, 1e-9);
-  double sum_sq = 0;
-  for (size_t k = 0; k < result->trajectory.size(); ++k) {
-    sum_sq += (result->trajectory[k].world_from_cam.translation - poses_[k + 2].translation).squaredNorm();
-  }
-  EXPECT_LT(std::sqrt(sum_sq / static_cast<double>(result->trajectory.size())), 0.01);
+  EXPECT_LT(Rmse(result->trajectory, poses_, /*first=*/2), 0.01);
 }
 
 TEST_F(LocalizerPipelineTest, AnExtractorErrorEndsTheRunWithIt) {
-  auto pipeline = LocalizerPipeline::Create(
-      Options(/*threaded=*/true), scene_.Calibration(SensorType::kRgbd), SensorType::kRgbd, map_,
-      index_, [](const cv::Mat&) -> Result<FeatureSet> { return DataLoss("model exploded"); },
-      Truth());
-  ASSERT_TRUE(pipeline.ok());
-  for (size_t k = 0; k < 5; ++k) {
-    const Frame frame = scene_.MakeFrame(k, 0.1 * static_cast<double>(k), poses_[k], SensorType::kRgbd);
-    ASSERT_TRUE((*pipeline)->Process(frame).ok());
-  }
-  Result<LocalizerResult> result = (*pipeline)->Finish();
+  const std::unique_ptr<LocalizerPipeline> pipeline =
+      Create(Options(/*threaded=*/true),
+             [](const cv::Mat&) -> Result<FeatureSet> { return DataLoss("model exploded"); });
+  ASSERT_NE(pipeline, nullptr);
+  Feed(pipeline.get(), 5);
+  Result<LocalizerResult> result = pipeline->Finish();
   ASSERT_FALSE(result.ok());
   EXPECT_NE(result.status().message().find("model exploded"), std::string::npos);
 }
