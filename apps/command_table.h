@@ -8,6 +8,7 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "vloc/util/status.h"
 
@@ -24,8 +25,12 @@ class CommandTable {
   bool has_selection() const { return static_cast<bool>(selected_); }
   Status RunSelected() const { return selected_(); }
 
+  // Every command added, in the order of registration (the tests walk them all).
+  const std::vector<CLI::App*>& commands() const { return commands_; }
+
  private:
   Action selected_;
+  std::vector<CLI::App*> commands_;
 };
 
 // One registration function per command file.

@@ -163,6 +163,32 @@ TEST(EvalCli, TooFewPairsForAlignment) {
   EXPECT_EQ(RunVloc("eval ate --align none --gt " + gt + " --est " + gt).exit_code, 0);
 }
 
+// The exit codes of a command line that does not parse, through the process as a script sees
+// them (the in-process test, apps/command_line_test.cc, walks every command).
+TEST(EvalCli, CommandLineErrorsExitOneOrTwoWithOneLine) {
+  struct Case {
+    std::string args;
+    int exit_code;
+    std::string says;
+  };
+  for (const Case& c : std::vector<Case>{
+           {"eval ate", 1, "vloc eval ate: --gt is required"},
+           {"eval ate --gt a --est b --bogus", 1, "unknown option or argument '--bogus'"},
+           {"odometry --bogus", 1, "vloc odometry: unknown option or argument '--bogus'"},
+           {"bogus", 1, "vloc: unknown command 'bogus'"},
+           {"eval", 1, "vloc eval: a command is required"},
+           {"eval ate --gt a --est b --max-diff abc", 2, "--max-diff"},
+           {"odometry --sequence s --out t --max-frames many", 2, "--max-frames"}}) {
+    const RunResult run = RunVloc(c.args);
+    EXPECT_EQ(run.exit_code, c.exit_code) << c.args << ": " << run.err;
+    EXPECT_EQ(CountLines(run.err), 1) << c.args << ": " << run.err;
+    EXPECT_NE(run.err.find(c.says), std::string::npos) << c.args << ": " << run.err;
+  }
+  const RunResult help = RunVloc("eval ate --help");
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.out.find("--max-diff"), std::string::npos);
+}
+
 TEST(EvalCli, BadOptionValues) {
   const std::string dir = testing::MakeTempDir("eval_cli_options");
   const std::string gt = WriteTum(dir, "gt.txt", 10, 0.0);
