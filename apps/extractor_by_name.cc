@@ -5,6 +5,7 @@
 #include <memory>
 #include <utility>
 
+#include "flag_parsing.h"
 #include "vloc/dataset/image_file.h"
 #include "vloc/features/model_registry.h"
 #include "vloc/features/orb_extractor.h"
@@ -48,7 +49,7 @@ void AddExtractorOptions(CLI::App* command, ExtractorFlags* flags, const std::st
   command->add_option("--max-keypoints", flags->max_keypoints, "Keypoints per image")
       ->capture_default_str();
   command->add_option("--model-dir", flags->model_dir,
-                      "Model folder (default: $VLOC_MODEL_DIR, else ../shared/models)");
+                      ModelDirHelp());
   command->add_option("--backend", flags->backend, "Learned models: ort or opencv")
       ->capture_default_str();
   command->add_option("--threads", flags->threads, "Inference threads")->capture_default_str();

@@ -318,7 +318,7 @@ void RegisterFeaturesBenchCommand(CLI::App& features_group, CommandTable& table)
       ->capture_default_str();
   cmd->add_option("--image", flags->image_path, "Input image (resized to --size)");
   cmd->add_option("--model-dir", flags->model_dir,
-                  "Model folder (default: $VLOC_MODEL_DIR, else ../shared/models)");
+                  ModelDirHelp());
   cmd->add_option("--json", flags->json_path, "Write the results as JSON");
   cmd->add_flag("--all", flags->all, "Every model and backend at 512x512 and 640x480");
 }

@@ -1,6 +1,7 @@
 #include "flag_parsing.h"
 
 #include "vloc/util/file.h"
+#include "vloc/util/resources.h"
 
 namespace vloc::apps {
 
@@ -26,6 +27,14 @@ Result<std::vector<double>> ParseNumberList(const std::string& text, size_t coun
   }
   if (values.size() != count) return InvalidArgument(context + ": expected " + form + ", got " + text);
   return values;
+}
+
+std::string ModelDirHelp() {
+  const std::string built_in = BuiltInModelDir();
+  return "Model folder (default: $VLOC_MODEL_DIR, else " +
+         (built_in.empty() ? std::string("none: this build found no ../shared/models")
+                           : "the build's " + built_in) +
+         ")";
 }
 
 }  // namespace vloc::apps

@@ -24,4 +24,7 @@ Result<ImageSize> ParseImageSize(const std::string& text, int min_px, int max_px
 Result<std::vector<double>> ParseNumberList(const std::string& text, size_t count,
                                             const std::string& context, const std::string& form);
 
+// The help of a --model-dir flag: the order of the lookup and the folder this build falls back to.
+std::string ModelDirHelp();
+
 }  // namespace vloc::apps

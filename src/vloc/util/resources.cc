@@ -27,4 +27,8 @@ std::string ResolveDataDir(const std::string& explicit_dir) {
   return Resolve(explicit_dir, "VLOC_DATA_DIR", VLOC_DEFAULT_DATA_DIR);
 }
 
+std::string BuiltInModelDir() { return VLOC_DEFAULT_MODEL_DIR; }
+
+std::string BuiltInDataDir() { return VLOC_DEFAULT_DATA_DIR; }
+
 }  // namespace vloc

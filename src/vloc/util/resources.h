@@ -12,4 +12,9 @@ namespace vloc {
 std::string ResolveModelDir(const std::string& explicit_dir = "");
 std::string ResolveDataDir(const std::string& explicit_dir = "");
 
+// The defaults the build was configured with (CMake's VLOC_MODEL_DIR / VLOC_DATA_DIR, else
+// ../shared/{models,data} beside the source tree if it existed then); empty when none was.
+std::string BuiltInModelDir();
+std::string BuiltInDataDir();
+
 }  // namespace vloc
