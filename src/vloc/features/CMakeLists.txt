@@ -5,14 +5,15 @@
 set(vloc_features_sources
   inference_backend.cc
   opencv_backend.cc
-  mock_backend.cc
   model_adapter.cc
   keypoint_selection.cc
   descriptor_sampling.cc
   learned_extractor.cc
   model_registry.cc
   orb_extractor.cc)
+# mock_backend.cc is a test double: it is compiled into the tests, not the library.
 set(vloc_features_tests
+  mock_backend.cc
   model_adapter_test.cc
   keypoint_selection_test.cc
   descriptor_sampling_test.cc

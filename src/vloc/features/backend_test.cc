@@ -129,14 +129,16 @@ TEST(BackendTest, TinyD2NetThroughTheExtractor) {
     EXPECT_EQ((*extractor)->descriptor_map().dim, 16);
     results.push_back(std::move(*features));
   }
-  if (results.size() == 2) {
-    ASSERT_EQ(results[0].size(), results[1].size());
-    int common = 0;
-    double worst_cosine = 0.0;
-    CompareFeatureSets(results[0], results[1], &common, &worst_cosine);
-    EXPECT_GE(common, static_cast<int>(0.95 * results[0].size()));
-    EXPECT_GT(worst_cosine, 0.9999);
+  if (results.size() < 2) {
+    GTEST_SKIP() << "this build has one inference backend (no ONNX Runtime): the agreement of "
+                    "ONNX Runtime and OpenCV DNN is not checked";
   }
+  ASSERT_EQ(results[0].size(), results[1].size());
+  int common = 0;
+  double worst_cosine = 0.0;
+  CompareFeatureSets(results[0], results[1], &common, &worst_cosine);
+  EXPECT_GE(common, static_cast<int>(0.95 * results[0].size()));
+  EXPECT_GT(worst_cosine, 0.9999);
 }
 
 TEST(BackendTest, MissingAndInvalidModelFilesGiveClearStatus) {

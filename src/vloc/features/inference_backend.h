@@ -1,7 +1,7 @@
 #pragma once
 
 // One interface over the engines that run the learned feature networks: ONNX Runtime (default,
-// when the build found it) and OpenCV DNN (fallback), plus a mock for unit tests (mock_backend.h).
+// when the build found it) and OpenCV DNN (fallback), plus a mock that the unit tests compile in (mock_backend.h).
 // A backend loads one model once. Run is the fast path for the feature networks: one NCHW float32
 // input, float32 outputs bound to buffers the backend owns and reuses across calls with the same
 // input shape. RunNamed serves models with several named inputs and outputs whose shapes change
