@@ -7,7 +7,7 @@
 #   scripts/localization_split.sh SEQUENCE_DIR OUT_DIR [FEATURES] [MAP_CONFIG]
 #
 # FEATURES: the map's feature (default xfeat); MAP_CONFIG: a `vloc map build --config` file
-# (default: configs/map_rgbd.yaml for RGB-D recordings, none otherwise). STEP: $VLOC_SPLIT_STEP
+# (default none: map build's defaults for the recording's sensor). STEP: $VLOC_SPLIT_STEP
 # (default 5). The prediction's error: $VLOC_SPLIT_PERTURB (metres,degrees; default 1,5 as for a
 # vehicle, 0.1,5 for RGB-D recordings, which are handheld at room scale). The build is $VLOC_BUILD_DIR (default build/). Writes OUT_DIR/{map_half,
 # query_day,query_night}/ (vloc sequences), map.vmap and one JSON per query set and mode, and
@@ -31,7 +31,6 @@ info=$("$vloc" dataset info --sequence "$sequence")
 frames=$(awk '/^frames:/ {print $2}' <<<"$info")
 sensor=$(awk '/^sensor:/ {print $2}' <<<"$info")
 [[ -n "$frames" && "$frames" -ge 4 ]] || { echo "$sequence: too few frames ($frames)" >&2; exit 1; }
-if [[ -z "$config" && "$sensor" == rgbd ]]; then config=$repo/configs/map_rgbd.yaml; fi
 if [[ -z "$perturb" ]]; then
   if [[ "$sensor" == rgbd ]]; then perturb=0.1,5; else perturb=1,5; fi
 fi

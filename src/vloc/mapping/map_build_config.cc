@@ -1,137 +1,119 @@
 #include "vloc/mapping/map_build_config.h"
 
 namespace vloc {
+namespace {
+
+// Every key of `vloc map build --config`, for reading and for writing (util/config.h).
+template <typename Fields, typename Options>
+void MapBuildFields(Fields& fields, Options& options) {
+  fields.Field("keyframes.distance_m", &options.keyframe_distance_m);
+  fields.Field("keyframes.angle_deg", &options.keyframe_angle_deg);
+  fields.Field("keyframes.max_count", &options.max_keyframes);
+  fields.Field("keyframes.max_pose_time_difference_s", &options.max_pose_time_difference_s);
+
+  fields.Choice("stereo.method", &options.stereo_method,
+                {{"patch", StereoMethod::kPatch}, {"descriptor", StereoMethod::kDescriptor}});
+  auto& patch = options.patch_stereo;
+  fields.Field("stereo.patch.half_window", &patch.half_window);
+  fields.Field("stereo.patch.min_disparity_px", &patch.min_disparity_px);
+  fields.Field("stereo.patch.min_depth_m", &patch.min_depth_m);
+  fields.Field("stereo.patch.min_score", &patch.min_score);
+  fields.Field("stereo.patch.uniqueness_margin", &patch.uniqueness_margin);
+  fields.Field("stereo.patch.min_stddev", &patch.min_stddev);
+  fields.Field("stereo.patch.refine", &patch.refine);
+  auto& stereo = options.stereo;
+  fields.Field("stereo.row_tolerance_px", &stereo.row_tolerance_px);
+  fields.Field("stereo.min_disparity_px", &stereo.min_disparity_px);
+  fields.Field("stereo.min_depth_m", &stereo.min_depth_m);
+  fields.Field("stereo.ratio", &stereo.ratio);
+  fields.Field("stereo.max_float_distance", &stereo.max_float_distance);
+  fields.Field("stereo.max_binary_distance", &stereo.max_binary_distance);
+
+  auto& build = options.build;
+  fields.Choice("build.triangulator", &build.triangulator,
+                {{"colmap", MapTriangulator::kColmap}, {"builtin", MapTriangulator::kBuiltin}});
+  fields.Field("build.association_window", &build.association_window);
+  fields.Field("build.overlap_distance_m", &build.overlap_distance_m);
+  fields.Field("build.overlap_angle_deg", &build.overlap_angle_deg);
+  fields.Field("build.max_overlap_pairs", &build.max_overlap_pairs);
+  fields.Field("build.projection_radius_px", &build.projection_radius_px);
+  fields.Field("build.ratio", &build.ratio);
+  fields.Field("build.max_float_distance", &build.max_float_distance);
+  fields.Field("build.max_binary_distance", &build.max_binary_distance);
+  fields.Field("build.epipolar_max_px", &build.epipolar_max_px);
+  fields.Field("build.epipolar_matching_with_depth", &build.epipolar_matching_with_depth);
+  fields.Field("build.min_views", &build.min_views);
+  fields.Field("build.min_redundancy_with_depth", &build.min_redundancy_with_depth);
+  fields.Field("build.min_parallax_deg", &build.min_parallax_deg);
+  fields.Field("build.max_reprojection_error_px", &build.max_reprojection_error_px);
+  fields.Field("build.pixel_sigma_px", &build.pixel_sigma_px);
+  fields.Field("build.virtual_baseline_m", &build.virtual_baseline_m);
+  fields.Field("build.max_depth_m", &build.max_depth_m);
+  fields.Field("build.max_position_sigma_m", &build.max_position_sigma_m);
+  fields.Field("build.max_depth_disagreement", &build.max_depth_disagreement);
+  fields.Field("build.max_point_distance_m", &build.max_point_distance_m);
+  fields.Field("build.refine_points", &build.refine_points);
+  fields.Field("build.refine_poses", &build.refine_poses);
+  fields.Field("build.pose_prior_sigma_rotation_rad", &build.pose_prior_sigma_rotation_rad);
+  fields.Field("build.pose_prior_sigma_translation_m", &build.pose_prior_sigma_translation_m);
+  fields.Field("build.subpixel_refinement", &build.subpixel_refinement);
+  fields.Field("build.subpixel_scale", &build.subpixel_scale);
+  fields.Field("build.subpixel.half_window", &build.subpixel.half_window);
+  fields.Field("build.subpixel.search_px", &build.subpixel.search_px);
+  fields.Field("build.subpixel.iterations", &build.subpixel.iterations);
+  fields.Field("build.subpixel.min_score", &build.subpixel.min_score);
+  fields.Field("build.subpixel.min_stddev", &build.subpixel.min_stddev);
+
+  auto& colmap = build.colmap;
+  fields.Field("build.colmap.executable", &colmap.executable);
+  fields.Field("build.colmap.min_num_matches", &colmap.min_num_matches);
+  fields.Field("build.colmap.tri_min_angle_deg", &colmap.tri_min_angle_deg);
+  fields.Field("build.colmap.tri_create_max_angle_error_deg", &colmap.tri_create_max_angle_error_deg);
+  fields.Field("build.colmap.tri_continue_max_angle_error_deg",
+               &colmap.tri_continue_max_angle_error_deg);
+  fields.Field("build.colmap.tri_merge_max_reproj_error_px", &colmap.tri_merge_max_reproj_error_px);
+  fields.Field("build.colmap.tri_complete_max_reproj_error_px",
+               &colmap.tri_complete_max_reproj_error_px);
+  fields.Field("build.colmap.filter_max_reproj_error_px", &colmap.filter_max_reproj_error_px);
+  fields.Field("build.colmap.filter_min_tri_angle_deg", &colmap.filter_min_tri_angle_deg);
+  fields.Field("build.colmap.tri_ignore_two_view_tracks", &colmap.tri_ignore_two_view_tracks);
+  fields.Field("build.colmap.num_threads", &colmap.num_threads);
+  fields.Field("build.colmap.refine_tracks", &colmap.refine_tracks);
+  fields.Field("build.colmap.use_depth", &colmap.use_depth);
+  fields.Field("build.colmap.max_position_sigma_m", &colmap.max_position_sigma_m);
+  fields.Field("build.colmap.max_reprojection_error_px", &colmap.max_reprojection_error_px);
+  fields.Field("build.colmap.subpixel_min_score", &colmap.subpixel_min_score);
+  fields.Field("build.colmap.subpixel_min_stddev", &colmap.subpixel_min_stddev);
+
+  auto& global = build.global_descriptor;
+  fields.Choice("build.global_descriptor.method", &global.method,
+                {{"vlad", GlobalDescriptorMethod::kVlad}, {"mean", GlobalDescriptorMethod::kMean}});
+  fields.Field("build.global_descriptor.clusters", &global.clusters);
+  fields.Field("build.global_descriptor.max_vlad_dims", &global.max_vlad_dims);
+  fields.Field("build.global_descriptor.assignments", &global.assignments);
+  fields.Field("build.global_descriptor.normalize_residuals", &global.normalize_residuals);
+  fields.Field("build.global_descriptor.power", &global.power);
+  fields.Field("build.global_descriptor.output_dims", &global.output_dims);
+  fields.Field("build.global_descriptor.whitening_shrinkage", &global.whitening_shrinkage);
+  fields.Field("build.global_descriptor.kmeans_iterations", &global.kmeans_iterations);
+  fields.Field("build.global_descriptor.max_training_descriptors", &global.max_training_descriptors);
+  fields.Field("build.global_descriptor.seed", &global.seed);
+}
+
+}  // namespace
 
 Status ReadSequenceMapOptions(ConfigFile& config, SequenceMapOptions* options) {
-  ConfigSection keyframes = config.Section("keyframes");
-  keyframes.Read("distance_m", &options->keyframe_distance_m);
-  keyframes.Read("angle_deg", &options->keyframe_angle_deg);
-  int max_count = static_cast<int>(options->max_keyframes);
-  if (keyframes.Read("max_count", &max_count)) options->max_keyframes = max_count > 0 ? max_count : 0;
-  keyframes.Read("max_pose_time_difference_s", &options->max_pose_time_difference_s);
-
-  ConfigSection s = config.Section("stereo");
-  std::string method = options->stereo_method == StereoMethod::kPatch ? "patch" : "descriptor";
-  if (s.Read("method", &method)) {
-    if (method == "patch") {
-      options->stereo_method = StereoMethod::kPatch;
-    } else if (method == "descriptor") {
-      options->stereo_method = StereoMethod::kDescriptor;
-    } else {
-      return InvalidArgument("map build config: stereo.method must be patch or descriptor, not '" +
-                             method + "'");
-    }
-  }
-  PatchStereoOptions& patch = options->patch_stereo;
-  ConfigSection p = s.Section("patch");
-  p.Read("half_window", &patch.half_window);
-  p.Read("min_disparity_px", &patch.min_disparity_px);
-  p.Read("min_depth_m", &patch.min_depth_m);
-  p.Read("min_score", &patch.min_score);
-  p.Read("uniqueness_margin", &patch.uniqueness_margin);
-  p.Read("min_stddev", &patch.min_stddev);
-  p.Read("refine", &patch.refine);
-  StereoDepthOptions& stereo = options->stereo;
-  s.Read("row_tolerance_px", &stereo.row_tolerance_px);
-  s.Read("min_disparity_px", &stereo.min_disparity_px);
-  s.Read("min_depth_m", &stereo.min_depth_m);
-  s.Read("ratio", &stereo.ratio);
-  s.Read("max_float_distance", &stereo.max_float_distance);
-  s.Read("max_binary_distance", &stereo.max_binary_distance);
-
-  MapBuildOptions& build = options->build;
-  ConfigSection b = config.Section("build");
-  std::string triangulator = build.triangulator == MapTriangulator::kColmap ? "colmap" : "builtin";
-  if (b.Read("triangulator", &triangulator)) {
-    if (triangulator == "colmap") {
-      build.triangulator = MapTriangulator::kColmap;
-    } else if (triangulator == "builtin") {
-      build.triangulator = MapTriangulator::kBuiltin;
-    } else {
-      return InvalidArgument("map build config: build.triangulator must be colmap or builtin, not '" +
-                             triangulator + "'");
-    }
-  }
-  b.Read("association_window", &build.association_window);
-  b.Read("overlap_distance_m", &build.overlap_distance_m);
-  b.Read("overlap_angle_deg", &build.overlap_angle_deg);
-  b.Read("max_overlap_pairs", &build.max_overlap_pairs);
-  b.Read("projection_radius_px", &build.projection_radius_px);
-  b.Read("ratio", &build.ratio);
-  b.Read("max_float_distance", &build.max_float_distance);
-  b.Read("max_binary_distance", &build.max_binary_distance);
-  b.Read("epipolar_max_px", &build.epipolar_max_px);
-  b.Read("epipolar_matching_with_depth", &build.epipolar_matching_with_depth);
-  b.Read("min_views", &build.min_views);
-  b.Read("min_redundancy_with_depth", &build.min_redundancy_with_depth);
-  b.Read("min_parallax_deg", &build.min_parallax_deg);
-  b.Read("max_reprojection_error_px", &build.max_reprojection_error_px);
-  b.Read("pixel_sigma_px", &build.pixel_sigma_px);
-  b.Read("virtual_baseline_m", &build.virtual_baseline_m);
-  b.Read("max_depth_m", &build.max_depth_m);
-  b.Read("max_position_sigma_m", &build.max_position_sigma_m);
-  b.Read("max_depth_disagreement", &build.max_depth_disagreement);
-  b.Read("max_point_distance_m", &build.max_point_distance_m);
-  b.Read("refine_points", &build.refine_points);
-  b.Read("refine_poses", &build.refine_poses);
-  b.Read("pose_prior_sigma_rotation_rad", &build.pose_prior_sigma_rotation_rad);
-  b.Read("pose_prior_sigma_translation_m", &build.pose_prior_sigma_translation_m);
-  b.Read("subpixel_refinement", &build.subpixel_refinement);
-  b.Read("subpixel_scale", &build.subpixel_scale);
-  ConfigSection sp = b.Section("subpixel");
-  sp.Read("half_window", &build.subpixel.half_window);
-  sp.Read("search_px", &build.subpixel.search_px);
-  sp.Read("iterations", &build.subpixel.iterations);
-  sp.Read("min_score", &build.subpixel.min_score);
-  sp.Read("min_stddev", &build.subpixel.min_stddev);
-  ColmapTriangulatorOptions& colmap = build.colmap;
-  ConfigSection c = b.Section("colmap");
-  c.Read("executable", &colmap.executable);
-  c.Read("min_num_matches", &colmap.min_num_matches);
-  c.Read("tri_min_angle_deg", &colmap.tri_min_angle_deg);
-  c.Read("tri_create_max_angle_error_deg", &colmap.tri_create_max_angle_error_deg);
-  c.Read("tri_continue_max_angle_error_deg", &colmap.tri_continue_max_angle_error_deg);
-  c.Read("tri_merge_max_reproj_error_px", &colmap.tri_merge_max_reproj_error_px);
-  c.Read("tri_complete_max_reproj_error_px", &colmap.tri_complete_max_reproj_error_px);
-  c.Read("filter_max_reproj_error_px", &colmap.filter_max_reproj_error_px);
-  c.Read("filter_min_tri_angle_deg", &colmap.filter_min_tri_angle_deg);
-  c.Read("tri_ignore_two_view_tracks", &colmap.tri_ignore_two_view_tracks);
-  c.Read("num_threads", &colmap.num_threads);
-  c.Read("refine_tracks", &colmap.refine_tracks);
-  c.Read("use_depth", &colmap.use_depth);
-  c.Read("max_position_sigma_m", &colmap.max_position_sigma_m);
-  c.Read("max_reprojection_error_px", &colmap.max_reprojection_error_px);
-  c.Read("subpixel_min_score", &colmap.subpixel_min_score);
-  c.Read("subpixel_min_stddev", &colmap.subpixel_min_stddev);
-
-  GlobalDescriptorOptions& global = build.global_descriptor;
-  ConfigSection g = b.Section("global_descriptor");
-  std::string global_method = GlobalDescriptorMethodName(global.method);
-  if (g.Read("method", &global_method)) {
-    if (global_method == "vlad") {
-      global.method = GlobalDescriptorMethod::kVlad;
-    } else if (global_method == "mean") {
-      global.method = GlobalDescriptorMethod::kMean;
-    } else {
-      return InvalidArgument("map build config: global_descriptor.method must be vlad or mean, not '" +
-                             global_method + "'");
-    }
-  }
-  g.Read("clusters", &global.clusters);
-  g.Read("max_vlad_dims", &global.max_vlad_dims);
-  g.Read("assignments", &global.assignments);
-  g.Read("normalize_residuals", &global.normalize_residuals);
-  g.Read("power", &global.power);
-  g.Read("output_dims", &global.output_dims);
-  g.Read("whitening_shrinkage", &global.whitening_shrinkage);
-  g.Read("kmeans_iterations", &global.kmeans_iterations);
-  g.Read("max_training_descriptors", &global.max_training_descriptors);
-  int global_seed = static_cast<int>(global.seed);
-  if (g.Read("seed", &global_seed)) global.seed = static_cast<unsigned>(global_seed);
-
+  ConfigFieldReader reader(config);
+  MapBuildFields(reader, *options);
   VLOC_RETURN_IF_ERROR(config.Finish());
-  VLOC_RETURN_IF_ERROR(global.Validate().WithContext("map build config"));
+  VLOC_RETURN_IF_ERROR(options->build.global_descriptor.Validate().WithContext("map build config"));
   return options->Validate();
+}
+
+ConfigFieldWriter WriteSequenceMapOptions(const SequenceMapOptions& options) {
+  ConfigFieldWriter writer;
+  MapBuildFields(writer, options);
+  return writer;
 }
 
 }  // namespace vloc

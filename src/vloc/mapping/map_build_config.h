@@ -1,7 +1,8 @@
 #pragma once
 
 // Reading `vloc map build --config FILE` into SequenceMapOptions (util/config.h does the YAML).
-// Keys (all optional; absent keys keep the defaults of sequence_mapper.h / map_builder.h /
+// Keys (all optional; absent keys keep the defaults of the recording's sensor,
+// SequenceMapOptions::ForSensor, whose fields are declared in sequence_mapper.h / map_builder.h /
 // keyframe_depth.h):
 //
 //   keyframes: {distance_m, angle_deg, max_count, max_pose_time_difference_s}
@@ -38,8 +39,13 @@
 
 namespace vloc {
 
-// Reads the keys above from the top level of `config` into *options, then checks that every key
-// of the file was read (ConfigFile::Finish) and that the options are valid.
+// Reads the keys above from the top level of `config` into *options (start from
+// SequenceMapOptions::ForSensor), then checks that every key of the file was read
+// (ConfigFile::Finish) and that the options are valid.
 Status ReadSequenceMapOptions(ConfigFile& config, SequenceMapOptions* options);
+
+// Every key above with its value in `options` (`Yaml()` reads back as the same options); the
+// colmap work folder is a flag (--keep-work), not a key.
+ConfigFieldWriter WriteSequenceMapOptions(const SequenceMapOptions& options);
 
 }  // namespace vloc

@@ -65,34 +65,66 @@ TEST(MapBuildConfigTest, UnknownKeysBadValuesAndInvalidOptionsAreOneLineErrors) 
   }
 }
 
-// The shipped configs parse, use only known keys and state the defaults they claim to.
-TEST(MapBuildConfigTest, ShippedConfigsAreTheDefaults) {
+// Each shipped config is its sensor's defaults, every key of them: read over the defaults it
+// changes nothing, and it lists every key the options have.
+TEST(MapBuildConfigTest, ShippedConfigsAreEveryKeyOfTheirSensorsDefaults) {
   const char* source = std::getenv("VLOC_SOURCE_DIR");
   if (source == nullptr) GTEST_SKIP() << "VLOC_SOURCE_DIR not set (ctest sets it)";
-  for (const char* name : {"map_stereo.yaml", "map_rgbd.yaml"}) {
+  const std::pair<const char*, SensorType> files[] = {{"map_stereo.yaml", SensorType::kStereo},
+                                                      {"map_rgbd.yaml", SensorType::kRgbd}};
+  for (const auto& [name, sensor] : files) {
     auto config = ConfigFile::Load(std::string(source) + "/configs/" + name);
     ASSERT_TRUE(config.ok()) << config.status().ToString();
-    SequenceMapOptions options;
+    const SequenceMapOptions defaults = SequenceMapOptions::ForSensor(sensor);
+    SequenceMapOptions options = defaults;
     ASSERT_TRUE(ReadSequenceMapOptions(*config, &options).ok()) << name;
-    const SequenceMapOptions defaults;
-    EXPECT_EQ(options.build.min_views, defaults.build.min_views) << name;
-    EXPECT_EQ(options.build.min_redundancy_with_depth, defaults.build.min_redundancy_with_depth) << name;
-    EXPECT_DOUBLE_EQ(options.build.max_position_sigma_m, defaults.build.max_position_sigma_m) << name;
-    EXPECT_DOUBLE_EQ(options.keyframe_distance_m, defaults.keyframe_distance_m) << name;
-    EXPECT_EQ(options.build.subpixel_refinement, defaults.build.subpixel_refinement) << name;
-    EXPECT_EQ(options.build.subpixel_scale, defaults.build.subpixel_scale) << name;
-    EXPECT_EQ(options.build.subpixel.search_px, defaults.build.subpixel.search_px) << name;
-    EXPECT_FLOAT_EQ(options.build.subpixel.min_score, defaults.build.subpixel.min_score) << name;
-    EXPECT_EQ(options.patch_stereo.refine, defaults.patch_stereo.refine) << name;
-    const bool stereo = std::string(name) == "map_stereo.yaml";
-    // RGB-D matches along epipolar lines with depth too and refines the poses (see the file).
-    EXPECT_EQ(options.build.epipolar_matching_with_depth, !stereo) << name;
-    EXPECT_DOUBLE_EQ(options.build.max_point_distance_m, defaults.build.max_point_distance_m) << name;
-    EXPECT_DOUBLE_EQ(options.build.max_depth_disagreement, defaults.build.max_depth_disagreement) << name;
-    EXPECT_EQ(options.build.refine_poses, !stereo) << name;
-    EXPECT_DOUBLE_EQ(options.build.pose_prior_sigma_translation_m, defaults.build.pose_prior_sigma_translation_m)
-        << name;
+    const auto expected = WriteSequenceMapOptions(defaults).entries();
+    const auto read = WriteSequenceMapOptions(options).entries();
+    ASSERT_EQ(read.size(), expected.size());
+    for (size_t i = 0; i < expected.size(); ++i) {
+      EXPECT_EQ(read[i].second, expected[i].second) << name << ": " << expected[i].first;
+      EXPECT_TRUE(config->Has(expected[i].first)) << name << " does not list " << expected[i].first;
+    }
+    EXPECT_EQ(config->Keys().size(), expected.size()) << name;
   }
+}
+
+// What the writer prints reads back as the same options, over other defaults.
+TEST(MapBuildConfigTest, WrittenOptionsReadBackTheSame) {
+  SequenceMapOptions rgbd = SequenceMapOptions::ForSensor(SensorType::kRgbd);
+  rgbd.build.pose_prior_sigma_rotation_rad = 1.0e-9;  // the exponent form
+  rgbd.build.global_descriptor.seed = 4000000000u;
+  rgbd.build.colmap.executable = "/opt/colmap 3.8/bin/colmap";
+  rgbd.max_keyframes = 12;
+  rgbd.stereo_method = StereoMethod::kDescriptor;
+  const ConfigFieldWriter written = WriteSequenceMapOptions(rgbd);
+  auto config = ConfigFile::Parse(written.Yaml("# header\n"), "written.yaml");
+  ASSERT_TRUE(config.ok()) << config.status().ToString();
+  SequenceMapOptions read = SequenceMapOptions::ForSensor(SensorType::kStereo);
+  ASSERT_TRUE(ReadSequenceMapOptions(*config, &read).ok());
+  EXPECT_EQ(WriteSequenceMapOptions(read).entries(), written.entries());
+  EXPECT_DOUBLE_EQ(read.build.pose_prior_sigma_rotation_rad, 1.0e-9);
+  EXPECT_EQ(read.build.colmap.executable, "/opt/colmap 3.8/bin/colmap");
+  EXPECT_EQ(read.build.global_descriptor.seed, 4000000000u);
+  EXPECT_EQ(read.stereo_method, StereoMethod::kDescriptor);
+}
+
+// RGB-D recordings get their own defaults (the measurements are in configs/map_rgbd.yaml).
+TEST(MapBuildConfigTest, RgbdDefaultsDifferFromStereoWhereMeasured) {
+  const SequenceMapOptions stereo = SequenceMapOptions::ForSensor(SensorType::kStereo);
+  const SequenceMapOptions rgbd = SequenceMapOptions::ForSensor(SensorType::kRgbd);
+  EXPECT_EQ(stereo.build.triangulator, MapTriangulator::kColmap);
+  EXPECT_EQ(rgbd.build.triangulator, MapTriangulator::kBuiltin);
+  EXPECT_FALSE(stereo.build.refine_poses);
+  EXPECT_TRUE(rgbd.build.refine_poses);
+  EXPECT_GT(rgbd.build.max_reprojection_error_px, stereo.build.max_reprojection_error_px);
+  const auto a = WriteSequenceMapOptions(stereo).entries();
+  const auto b = WriteSequenceMapOptions(rgbd).entries();
+  ASSERT_EQ(a.size(), b.size());
+  int different = 0;
+  for (size_t i = 0; i < a.size(); ++i) different += a[i].second != b[i].second;
+  EXPECT_EQ(different, 10);
+  EXPECT_EQ(WriteSequenceMapOptions(SequenceMapOptions::ForSensor(SensorType::kMono)).entries(), a);
 }
 
 TEST(MapBuildConfigTest, GlobalDescriptorKeys) {
@@ -133,28 +165,6 @@ TEST(MapBuildConfigTest, GlobalDescriptorKeys) {
     EXPECT_FALSE(status.ok()) << text;
     EXPECT_NE(status.message().find("global_descriptor"), std::string::npos) << status.message();
     EXPECT_EQ(status.message().find('\n'), std::string::npos);
-  }
-  // The shipped configs state the defaults.
-  const char* source = std::getenv("VLOC_SOURCE_DIR");
-  if (source == nullptr) GTEST_SKIP() << "VLOC_SOURCE_DIR not set (ctest sets it)";
-  for (const char* name : {"map_stereo.yaml", "map_rgbd.yaml"}) {
-    auto shipped = ConfigFile::Load(std::string(source) + "/configs/" + name);
-    ASSERT_TRUE(shipped.ok()) << shipped.status().ToString();
-    SequenceMapOptions o;
-    ASSERT_TRUE(ReadSequenceMapOptions(*shipped, &o).ok()) << name;
-    const GlobalDescriptorOptions defaults;
-    const GlobalDescriptorOptions& read = o.build.global_descriptor;
-    EXPECT_EQ(read.method, defaults.method) << name;
-    EXPECT_EQ(read.clusters, defaults.clusters) << name;
-    EXPECT_EQ(read.max_vlad_dims, defaults.max_vlad_dims) << name;
-    EXPECT_EQ(read.assignments, defaults.assignments) << name;
-    EXPECT_EQ(read.normalize_residuals, defaults.normalize_residuals) << name;
-    EXPECT_DOUBLE_EQ(read.power, defaults.power) << name;
-    EXPECT_EQ(read.output_dims, defaults.output_dims) << name;
-    EXPECT_DOUBLE_EQ(read.whitening_shrinkage, defaults.whitening_shrinkage) << name;
-    EXPECT_EQ(read.kmeans_iterations, defaults.kmeans_iterations) << name;
-    EXPECT_EQ(read.max_training_descriptors, defaults.max_training_descriptors) << name;
-    EXPECT_EQ(read.seed, defaults.seed) << name;
   }
 }
 

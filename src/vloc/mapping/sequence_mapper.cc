@@ -33,6 +33,30 @@ std::optional<Rigid3d> PoseAt(const Trajectory& poses, double t, double toleranc
 
 }  // namespace
 
+SequenceMapOptions SequenceMapOptions::ForSensor(SensorType sensor) {
+  SequenceMapOptions options;
+  if (sensor != SensorType::kRgbd) return options;
+  // TUM RGB-D (fr1_rpy, 148 keyframes; configs/map_rgbd.yaml has the measurements): motion
+  // capture at 100 Hz against 30 Hz frames and the Kinect's rolling shutter leave 2-3 px between
+  // exact poses and keypoints, so the pixel thresholds are looser; with good depth images the
+  // built-in association by projection keeps more and better points than COLMAP (105 against
+  // 98 keypoints per keyframe with a point, 1.66 against 1.75 cm median depth error), without the
+  // overlap pairs that pair every keyframe of a camera turning on the spot; refined poses and
+  // epipolar matches with depth add good points there.
+  MapBuildOptions& build = options.build;
+  build.triangulator = MapTriangulator::kBuiltin;
+  build.overlap_distance_m = 0.0;
+  build.colmap.use_depth = true;
+  build.colmap.max_reprojection_error_px = 3.0;
+  build.projection_radius_px = 20.0;
+  build.epipolar_max_px = 4.0;
+  build.epipolar_matching_with_depth = true;
+  build.max_reprojection_error_px = 4.0;
+  build.pixel_sigma_px = 2.0;
+  build.refine_poses = true;
+  return options;
+}
+
 Status SequenceMapOptions::Validate() const {
   if (!(keyframe_distance_m >= 0)) return InvalidArgument("map build: keyframe distance must be >= 0");
   if (!(keyframe_angle_deg >= 0)) return InvalidArgument("map build: keyframe angle must be >= 0");

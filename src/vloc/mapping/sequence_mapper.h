@@ -42,6 +42,11 @@ struct SequenceMapOptions {
   PatchStereoOptions patch_stereo;  // kPatch
   MapBuildOptions build;
   Status Validate() const;
+
+  // The defaults for a recording of `sensor` (configs/map_{stereo,rgbd}.yaml write them out): the
+  // declarations above for stereo (and mono), looser pixel thresholds and the built-in
+  // triangulator on the depth images for RGB-D.
+  static SequenceMapOptions ForSensor(SensorType sensor);
 };
 
 struct SequenceMapStats {

@@ -4,8 +4,10 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -232,6 +234,118 @@ bool ConfigSection::Read(const std::string& key, std::vector<double>* values) {
   }
   *values = std::move(parsed);
   return true;
+}
+
+bool ConfigSection::Read(const std::string& key, size_t* value) {
+  const std::string* text = Scalar(key);
+  if (text == nullptr) return false;
+  double parsed = 0.0;
+  if (!ParseNumber(*text, &parsed) || parsed != std::floor(parsed) || parsed < 0.0 ||
+      parsed > 9.0e15) {
+    Fail(Key(key), "expected a non-negative integer, got '" + *text + "'");
+    return false;
+  }
+  *value = static_cast<size_t>(parsed);
+  return true;
+}
+
+bool ConfigSection::Read(const std::string& key, unsigned* value) {
+  size_t parsed = *value;
+  if (!Read(key, &parsed)) return false;
+  if (parsed > std::numeric_limits<unsigned>::max()) {
+    Fail(Key(key), "expected an integer below 2^32, got " + std::to_string(parsed));
+    return false;
+  }
+  *value = static_cast<unsigned>(parsed);
+  return true;
+}
+
+bool ConfigSection::ReadChoice(const std::string& key, const std::vector<std::string>& names,
+                               size_t* index) {
+  const std::string* text = Scalar(key);
+  if (text == nullptr) return false;
+  for (size_t i = 0; i < names.size(); ++i) {
+    if (names[i] == *text) {
+      *index = i;
+      return true;
+    }
+  }
+  std::string list;
+  for (size_t i = 0; i < names.size(); ++i) {
+    list += (i == 0 ? "" : (i + 1 == names.size() ? " or " : ", ")) + names[i];
+  }
+  Fail(Key(key), "expected " + list + ", got '" + *text + "'");
+  return false;
+}
+
+namespace {
+
+// The shortest text that reads back as the same value: decimals where they are short enough
+// ("20", "0.02", "0.00001"), else the exponent form with a point in the mantissa ("1.0e-09"),
+// which YAML reads as a number.
+template <typename T>
+std::string ShortestNumber(T value) {
+  char text[400];
+  const double magnitude = std::abs(static_cast<double>(value));
+  if (magnitude == 0.0 || (magnitude >= 1e-6 && magnitude < 1e15)) {
+    for (int decimals = 0; decimals <= 24; ++decimals) {
+      std::snprintf(text, sizeof(text), "%.*f", decimals, static_cast<double>(value));
+      if (static_cast<T>(std::strtod(text, nullptr)) == value) return text;
+    }
+  }
+  for (int digits = 1; digits <= 17; ++digits) {
+    std::snprintf(text, sizeof(text), "%.*e", digits, static_cast<double>(value));
+    if (static_cast<T>(std::strtod(text, nullptr)) == value) break;
+  }
+  return text;
+}
+
+}  // namespace
+
+void ConfigFieldWriter::Field(const std::string& key, const double* value) {
+  entries_.emplace_back(key, ShortestNumber(*value));
+}
+void ConfigFieldWriter::Field(const std::string& key, const float* value) {
+  entries_.emplace_back(key, ShortestNumber(*value));
+}
+void ConfigFieldWriter::Field(const std::string& key, const int* value) {
+  entries_.emplace_back(key, std::to_string(*value));
+}
+void ConfigFieldWriter::Field(const std::string& key, const size_t* value) {
+  entries_.emplace_back(key, std::to_string(*value));
+}
+void ConfigFieldWriter::Field(const std::string& key, const unsigned* value) {
+  entries_.emplace_back(key, std::to_string(*value));
+}
+void ConfigFieldWriter::Field(const std::string& key, const bool* value) {
+  entries_.emplace_back(key, *value ? "true" : "false");
+}
+void ConfigFieldWriter::Field(const std::string& key, const std::string* value) {
+  entries_.emplace_back(key, "\"" + *value + "\"");
+}
+
+std::string ConfigFieldWriter::Yaml(const std::string& header) const {
+  std::string yaml = header;
+  std::vector<std::string> open;  // the sections of the previous key
+  for (const auto& [key, text] : entries_) {
+    std::vector<std::string> parts;
+    for (size_t start = 0;;) {
+      const size_t dot = key.find('.', start);
+      parts.push_back(key.substr(start, dot - start));
+      if (dot == std::string::npos) break;
+      start = dot + 1;
+    }
+    size_t common = 0;
+    while (common < open.size() && common + 1 < parts.size() && open[common] == parts[common]) {
+      ++common;
+    }
+    for (size_t depth = common; depth + 1 < parts.size(); ++depth) {
+      yaml += std::string(2 * depth, ' ') + parts[depth] + ":\n";
+    }
+    yaml += std::string(2 * (parts.size() - 1), ' ') + parts.back() + ": " + text + "\n";
+    open.assign(parts.begin(), parts.end() - 1);
+  }
+  return yaml;
 }
 
 }  // namespace vloc

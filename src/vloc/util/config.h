@@ -22,7 +22,9 @@
 //   tracker.Read("max_iterations", &options.max_iterations);
 //   VLOC_RETURN_IF_ERROR(config.Finish());  // first read error, else the first unknown key
 
+#include <cstddef>
 #include <memory>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -72,6 +74,11 @@ class ConfigSection {
   bool Read(const std::string& key, bool* value);
   bool Read(const std::string& key, std::string* value);
   bool Read(const std::string& key, std::vector<double>* values);
+  // Non-negative integers.
+  bool Read(const std::string& key, size_t* value);
+  bool Read(const std::string& key, unsigned* value);
+  // One of `names` (an error lists them); *index is its position.
+  bool ReadChoice(const std::string& key, const std::vector<std::string>& names, size_t* index);
 
   ConfigSection Section(const std::string& name) const;
 
@@ -86,6 +93,63 @@ class ConfigSection {
 
   std::shared_ptr<internal::ConfigState> state_;
   std::string prefix_;
+};
+
+// One list of an options struct's keys serves reading it and writing it, so that the file format,
+// `--dump-config` and the shipped configs cannot drift apart:
+//
+//   template <typename Fields>
+//   void FooFields(Fields& fields, FooOptions& o) {
+//     fields.Field("tracker.huber_px", &o.huber_px);
+//     fields.Choice("stereo.method", &o.method, {{"patch", Method::kPatch}, {"descriptor", ...}});
+//   }
+//
+// ConfigFieldReader and ConfigFieldWriter are the two `Fields`. Keys are dotted; the fields of one
+// section must be listed together (the writer nests them in the order given).
+class ConfigFieldReader {
+ public:
+  explicit ConfigFieldReader(ConfigFile& file) : top_(file.Section("")) {}
+  template <typename T>
+  void Field(const std::string& key, T* value) {
+    top_.Read(key, value);
+  }
+  template <typename E>
+  void Choice(const std::string& key, E* value,
+              const std::vector<std::pair<std::string, E>>& names) {
+    std::vector<std::string> texts;
+    for (const auto& [text, option] : names) texts.push_back(text);
+    size_t index = 0;
+    if (top_.ReadChoice(key, texts, &index)) *value = names[index].second;
+  }
+
+ private:
+  ConfigSection top_;
+};
+
+class ConfigFieldWriter {
+ public:
+  void Field(const std::string& key, const double* value);
+  void Field(const std::string& key, const float* value);
+  void Field(const std::string& key, const int* value);
+  void Field(const std::string& key, const size_t* value);
+  void Field(const std::string& key, const unsigned* value);
+  void Field(const std::string& key, const bool* value);
+  void Field(const std::string& key, const std::string* value);
+  template <typename E>
+  void Choice(const std::string& key, const E* value,
+              const std::vector<std::pair<std::string, E>>& names) {
+    for (const auto& [text, option] : names) {
+      if (option == *value) entries_.emplace_back(key, text);
+    }
+  }
+
+  // Every field as "dotted.key" and its text, in the order written.
+  const std::vector<std::pair<std::string, std::string>>& entries() const { return entries_; }
+  // The fields as a YAML tree, sections nested, one key a line; `header` (comment lines) first.
+  std::string Yaml(const std::string& header = "") const;
+
+ private:
+  std::vector<std::pair<std::string, std::string>> entries_;
 };
 
 }  // namespace vloc

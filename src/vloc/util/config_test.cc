@@ -4,6 +4,9 @@
 
 #include <cstdio>
 #include <fstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 namespace vloc {
 namespace {
@@ -105,6 +108,66 @@ TEST(ConfigTest, LoadsFromDiskAndReportsMissingFile) {
   EXPECT_EQ(name, "xfeat");
   EXPECT_TRUE(config->Finish().ok());
   std::remove(path.c_str());
+}
+
+enum class Shape { kRound, kSquare };
+
+struct FieldsExample {
+  double tolerance = 1.0e-5;
+  float ratio = 0.85F;
+  size_t count = 3;
+  Shape shape = Shape::kRound;
+  std::string name = "a b";
+};
+
+template <typename Fields, typename Options>
+void ExampleFields(Fields& fields, Options& o) {
+  fields.Field("solver.tolerance", &o.tolerance);
+  fields.Field("solver.ratio", &o.ratio);
+  fields.Field("count", &o.count);
+  fields.Choice("shape", &o.shape, {{"round", Shape::kRound}, {"square", Shape::kSquare}});
+  fields.Field("name", &o.name);
+}
+
+TEST(ConfigTest, FieldsWriteNestedYamlThatReadsBackExactly) {
+  const FieldsExample example;
+  ConfigFieldWriter writer;
+  ExampleFields(writer, example);
+  EXPECT_EQ(writer.Yaml("# example\n"),
+            "# example\nsolver:\n  tolerance: 0.00001\n  ratio: 0.85\ncount: 3\nshape: round\n"
+            "name: \"a b\"\n");
+  auto config = ConfigFile::Parse(writer.Yaml(), "written.yaml");
+  ASSERT_TRUE(config.ok()) << config.status().ToString();
+  FieldsExample read;
+  read.tolerance = 0.0;
+  read.ratio = 0.0F;
+  read.count = 0;
+  read.shape = Shape::kSquare;
+  read.name.clear();
+  ConfigFieldReader reader(*config);
+  ExampleFields(reader, read);
+  ASSERT_TRUE(config->Finish().ok());
+  EXPECT_EQ(read.tolerance, example.tolerance);
+  EXPECT_EQ(read.ratio, example.ratio);
+  EXPECT_EQ(read.count, example.count);
+  EXPECT_EQ(read.shape, example.shape);
+  EXPECT_EQ(read.name, example.name);
+}
+
+TEST(ConfigTest, FieldsRejectAChoiceNotListedAndANegativeCount) {
+  for (const auto& [text, expected] :
+       std::vector<std::pair<std::string, std::string>>{
+           {"shape: oval\n", "c.yaml:1: shape: expected round or square, got 'oval'"},
+           {"count: -2\n", "c.yaml:1: count: expected a non-negative integer, got '-2'"}}) {
+    auto config = ConfigFile::Parse(text, "c.yaml");
+    ASSERT_TRUE(config.ok());
+    FieldsExample options;
+    ConfigFieldReader reader(*config);
+    ExampleFields(reader, options);
+    EXPECT_EQ(config->Finish().message(), expected);
+    EXPECT_EQ(options.shape, Shape::kRound);
+    EXPECT_EQ(options.count, 3u);
+  }
 }
 
 }  // namespace
