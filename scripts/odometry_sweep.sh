@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The ATE of `vloc odometry` on one sequence over six deterministic runs: the mapper inline, its
 # result handed to tracking 0, 2, 3, 4, 5 and 6 frames late (`handoff_frames`), as a busy mapper
-# thread would. On TUM fr1_rpy one run's ATE moves by +-0.003 m with any small change to the code
-# or the options; the median of the six is the steadier figure to compare two versions by.
+# thread would. On TUM fr1_rpy one run's ATE moves by up to +-0.001 m with any small change to the
+# code or the options (+-0.003 m before the rolling-shutter model; the six runs themselves spread
+# 0.0074-0.0083 m); the median of the six is the steadier figure to compare two versions by.
 #
 #   scripts/odometry_sweep.sh SEQUENCE_DIR [CONFIG.yaml]
 #
