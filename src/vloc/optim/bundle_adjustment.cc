@@ -2,6 +2,7 @@
 
 #include <ceres/ceres.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -166,6 +167,17 @@ void SolveOdomFromMapOnly(const BundleProblem& input, const BundleOptions& optio
 
 }  // namespace
 
+void BundleResidualStats::Add(const BundleResidualStats& other) {
+  observations += other.observations;
+  beyond_bound += other.beyond_bound;
+  rows += other.rows;
+  truncated_chi2 += other.truncated_chi2;
+}
+
+double BundleResidualStats::RmsPx() const {
+  return rows > 0 ? std::sqrt(truncated_chi2 / static_cast<double>(rows)) : 0.0;
+}
+
 Status BundleOptions::Validate() const {
   if (robust_iterations < 0 || inlier_iterations < 0 || robust_iterations + inlier_iterations < 1) {
     return InvalidArgument("bundle adjustment: iteration counts must be >= 0 and not both 0");
@@ -278,6 +290,17 @@ BundleResult SolveBundle(const BundleProblem& input, const BundleOptions& option
   if (input.odom_from_map) result.odom_from_map = FromPoseBlock(parameters.odom_from_map.data());
   for (char inlier : result.observation_inliers) result.num_outliers += inlier ? 0 : 1;
   for (char inlier : result.map_observation_inliers) result.num_outliers += inlier ? 0 : 1;
+  for (const BundleObservation& o : input.observations) {
+    const double bound = Threshold(options, o.observation);
+    const double chi2 = ChiSquare(input.intrinsics, o.observation,
+                                  result.cam_from_odom[static_cast<size_t>(o.keyframe)] *
+                                      result.points_in_odom[static_cast<size_t>(o.point)]);
+    BundleResidualStats& r = result.residuals;
+    ++r.observations;
+    r.rows += o.observation.residual_size();
+    r.beyond_bound += chi2 > bound ? 1 : 0;
+    r.truncated_chi2 += std::min(chi2, bound);
+  }
   return result;
 }
 

@@ -19,6 +19,7 @@
 // every keyframe fixed it refines points only (paper eq. 4, multi-view depth refinement).
 
 #include <atomic>
+#include <cstdint>
 #include <optional>
 #include <vector>
 
@@ -120,6 +121,24 @@ struct BundleOptions {
   Status Validate() const;
 };
 
+// How well a solved bundle fits its point observations (the map observations are not counted), as
+// a truncated least-squares cost at fixed bounds: each observation contributes its chi-square at
+// the final estimate, whitened by its sigma_px (the keypoint's octave scale), capped at the 95 %
+// bound of BundleOptions (chi2_mono, chi2_stereo); an outlier, kept or excluded from the inlier
+// pass, counts at the bound. A change that drops observations as outliers therefore does not lower
+// the cost, and sums of runs at the same bounds compare.
+struct BundleResidualStats {
+  int64_t observations = 0;
+  int64_t beyond_bound = 0;  // chi-square above the bound at the final estimate
+  int64_t rows = 0;          // residual rows: 2 per mono, 3 per stereo observation
+  double truncated_chi2 = 0.0;
+
+  void Add(const BundleResidualStats& other);
+  // sqrt(truncated_chi2 / rows): the RMS residual per row in pixels of the keypoint's octave
+  // (pixels for octave 0); 0 without observations.
+  double RmsPx() const;
+};
+
 struct BundleResult {
   bool success = false;  // Ceres converged or ran out of iterations with a usable solution
   std::vector<Rigid3d> cam_from_odom;
@@ -131,6 +150,7 @@ struct BundleResult {
   bool aborted = false;  // options.abort stopped the solve early
   double initial_cost = 0.0;
   double final_cost = 0.0;
+  BundleResidualStats residuals;  // at the final estimate
 };
 
 // Preconditions (checked; a violation aborts): indices in observations and pose priors are valid,

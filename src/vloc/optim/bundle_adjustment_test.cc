@@ -143,6 +143,43 @@ TEST(SolveBundle, PointBehindItsCameraAtTheStartIsAnOutlierNotAFailure) {
   }
 }
 
+// The residual summary is truncated at the chi-square bounds: an observation moved 40 px away is
+// dropped as an outlier but still counts, at the bound, so dropping it does not lower the cost;
+// the inliers' RMS is that of the 0.3 px noise.
+TEST(SolveBundle, ResidualStatsCountOutliersAtTheBound) {
+  std::mt19937 rng(9);
+  const World world = MakeWorld(rng, 60);
+  BundleProblem problem;
+  problem.intrinsics = test::TestIntrinsics();
+  for (size_t i = 0; i < world.cam_from_odom.size(); ++i) {
+    problem.keyframes.push_back({world.cam_from_odom[i], i == 0});
+  }
+  for (const Eigen::Vector3d& p : world.points_in_odom) problem.points.push_back({p, false});
+  ObserveAll(world, 0.3, Stereo::kNone, /*in_image_only=*/false, rng, &problem);
+  const BundleOptions options;
+  const BundleResidualStats clean = SolveBundle(problem, options).residuals;
+  EXPECT_EQ(clean.observations, static_cast<int64_t>(problem.observations.size()));
+  EXPECT_EQ(clean.rows, 2 * clean.observations);
+  EXPECT_EQ(clean.beyond_bound, 0);
+  // Below the 0.3 px noise by the share of the fitted parameters (204 of 600 rows).
+  EXPECT_GT(clean.RmsPx(), 0.2);
+  EXPECT_LT(clean.RmsPx(), 0.3);
+
+  problem.observations[7].observation.pixel.x() += 40.0;
+  const BundleResult result = SolveBundle(problem, options);
+  EXPECT_FALSE(result.observation_inliers[7]);
+  const BundleResidualStats& with_outlier = result.residuals;
+  EXPECT_EQ(with_outlier.observations, clean.observations);
+  EXPECT_EQ(with_outlier.beyond_bound, 1);
+  EXPECT_NEAR(with_outlier.truncated_chi2 - clean.truncated_chi2, options.chi2_mono, 1.0);
+
+  BundleResidualStats sum = clean;
+  sum.Add(with_outlier);
+  EXPECT_EQ(sum.observations, 2 * clean.observations);
+  EXPECT_DOUBLE_EQ(sum.truncated_chi2, clean.truncated_chi2 + with_outlier.truncated_chi2);
+  EXPECT_EQ(BundleResidualStats{}.RmsPx(), 0.0);
+}
+
 // A raised abort flag (a newer keyframe waits) stops the solve after one iteration: the result
 // is usable and flagged, and it has moved less than the full solve.
 TEST(SolveBundle, AbortFlagStopsEarlyWithAUsableResult) {

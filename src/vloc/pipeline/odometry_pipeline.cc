@@ -151,6 +151,7 @@ void OdometryPipeline::MapperLoop() {
       --in_process_;
       mapper_local_ba_ms_.push_back(stats.local_ba_ms);
       mapper_total_ms_.push_back(stats.total_ms);
+      local_ba_residuals_.Add(stats.bundle_residuals);
     }
     wake_.notify_all();
   }
@@ -221,6 +222,7 @@ Result<FrameOutcome> OdometryPipeline::Process(const Frame& frame) {
     const tracking::MapperStats stats = mapper_.Process(std::move(*request));
     mapper_local_ba_ms_.push_back(stats.local_ba_ms);
     mapper_total_ms_.push_back(stats.total_ms);
+    local_ba_residuals_.Add(stats.bundle_residuals);
     if (options_.handoff_frames > 0) {
       std::lock_guard<std::mutex> lock(mutex_);
       done_[id] = mapper_.Snapshot();
@@ -250,6 +252,7 @@ OdometryResult OdometryPipeline::Finish() {
   result.timings.local_ba_ms = mapper_local_ba_ms_;
   result.timings.mapper_ms = mapper_total_ms_;
   result.timings.handoff_wait_ms = handoff_wait_ms_;
+  result.local_ba_residuals = local_ba_residuals_;
   std::map<KeyframeId, Rigid3d> keyframe_poses;
   for (const tracking::KeyframePose& kf : mapper_.AllKeyframePoses()) {
     keyframe_poses[kf.id] = kf.cam_from_odom;

@@ -74,6 +74,9 @@ struct OdometryResult {
   int keyframes_inserted = 0;
   double wall_s = 0.0;
   OdometryTimings timings;
+  // Every local BA's fit at its final estimate, summed over the run: a ground-truth-free measure
+  // of how consistent the tracked keypoints are (readout_estimation.h minimises it).
+  optim::BundleResidualStats local_ba_residuals;
 };
 
 class OdometryPipeline {
@@ -97,6 +100,8 @@ class OdometryPipeline {
   std::pair<std::optional<Rigid3d>, uint64_t> LatestOdomFromMap();
 
   const tracking::TrackingCamera& camera() const { return builder_.camera(); }
+  // The local mapper's map: after Finish, or between frames when not threaded.
+  const tracking::LocalMap& local_map() const { return mapper_.map(); }
 
   // Waits for the mapper to finish its queue, stops it and assembles the result. Call once.
   OdometryResult Finish();
@@ -135,6 +140,7 @@ class OdometryPipeline {
   std::vector<double> handoff_wait_ms_;
   std::vector<double> mapper_local_ba_ms_;
   std::vector<double> mapper_total_ms_;
+  optim::BundleResidualStats local_ba_residuals_;
   std::thread thread_;
 };
 

@@ -4,7 +4,7 @@
 # pipeline module runs them on threads.
 vloc_add_library(tracking
   SOURCES stereo_matcher.cc tracking_frame.cc local_map.cc frame_tracker.cc keyframe_decision.cc
-          local_mapper.cc odometry_tracker.cc
+          local_mapper.cc odometry_tracker.cc readout_fit.cc
   PUBLIC_DEPS vloc::util vloc::geometry vloc::features vloc::matching vloc::optim vloc::dataset
               opencv_core Eigen3::Eigen
   PRIVATE_DEPS opencv_imgproc)

@@ -33,6 +33,9 @@ struct MapKeyframe {
   std::vector<float> depth_m;  // per keypoint, <= 0 without depth
   std::shared_ptr<const KeypointGrid> grid;
   std::vector<PointId> point_ids;  // per keypoint; invalid when the keypoint has no point
+  // Rolling shutter: the keypoint positions as detected, before CompensateRollingShutter moved
+  // them (TrackingFrame::detected_pixels); empty when the keypoints are as detected.
+  std::vector<cv::Point2f> detected_pixels;
 
   Eigen::Vector3d CentreInOdom() const { return cam_from_odom.Inverse().translation; }
   int NumPoints() const;

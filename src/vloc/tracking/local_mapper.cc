@@ -113,6 +113,7 @@ MapperStats LocalMapper::Process(KeyframeRequest request,
   kf.right_u = std::move(frame.right_u);
   kf.depth_m = std::move(frame.depth_m);
   kf.grid = frame.grid;
+  kf.detected_pixels = std::move(frame.detected_pixels);
   const KeyframeId id = kf.id;
   map_.AddKeyframe(std::move(kf));
   newest_ = id;
@@ -486,6 +487,7 @@ void LocalMapper::RunLocalBundle(KeyframeId id, const std::atomic<bool>* abort,
   const optim::BundleResult result = optim::SolveBundle(problem, bundle_options);
   stats->bundle_aborted = result.aborted;
   if (result.success) {
+    stats->bundle_residuals = result.residuals;
     for (const auto& [kid, index] : kf_index) {
       if (!problem.keyframes[index].fixed) {
         map_.mutable_keyframe(kid)->cam_from_odom = result.cam_from_odom[index];

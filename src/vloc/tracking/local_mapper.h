@@ -101,6 +101,9 @@ struct MapperStats {
   bool bundle_aborted = false;
   int prior_map_observations = 0;  // in the local BA
   int prior_map_outliers = 0;      // of those, removed as outliers
+  // The local BA's fit to the local map's observations at its final estimate (truncated at the
+  // chi-square bounds, optim/bundle_adjustment.h); empty when no BA ran or it failed.
+  optim::BundleResidualStats bundle_residuals;
   double total_ms = 0.0;
 };
 

@@ -191,6 +191,19 @@ double RowTime(const TrackingCamera& camera, double y) {
   return (y - camera.intrinsics.cy) * camera.rolling_shutter_readout_s / camera.height;
 }
 
+std::optional<Eigen::Vector2d> CompensatedPixel(const TrackingCamera& camera,
+                                                const Eigen::Vector3d& angular_velocity,
+                                                const cv::Point2f& detected) {
+  const optim::PinholeIntrinsics& k = camera.intrinsics;
+  const double tau = RowTime(camera, detected.y);
+  // The ray seen at time t + tau, in the camera at t.
+  const Eigen::Vector3d ray =
+      ExpSO3(-tau * angular_velocity) *
+      Eigen::Vector3d((detected.x - k.cx) / k.fx, (detected.y - k.cy) / k.fy, 1.0);
+  if (!(ray.z() > 1e-6)) return std::nullopt;
+  return Eigen::Vector2d(k.fx * ray.x() / ray.z() + k.cx, k.fy * ray.y() / ray.z() + k.cy);
+}
+
 void CompensateRollingShutter(const TrackingCamera& camera,
                               const Eigen::Vector3d& angular_velocity, TrackingFrame* frame) {
   if (!(camera.rolling_shutter_readout_s > 0.0) || frame->size() == 0) return;
@@ -205,15 +218,11 @@ void CompensateRollingShutter(const TrackingCamera& camera,
   }
   for (size_t i = 0; i < frame->size(); ++i) {
     Keypoint& kp = frame->features.keypoints[i];
-    const cv::Point2f& detected = frame->detected_pixels[i];
-    const double tau = RowTime(camera, detected.y);
-    // The ray seen at time t + tau, in the camera at t.
-    const Eigen::Vector3d ray =
-        ExpSO3(-tau * angular_velocity) *
-        Eigen::Vector3d((detected.x - k.cx) / k.fx, (detected.y - k.cy) / k.fy, 1.0);
-    if (!(ray.z() > 1e-6)) continue;
-    kp.x = static_cast<float>(k.fx * ray.x() / ray.z() + k.cx);
-    kp.y = static_cast<float>(k.fy * ray.y() / ray.z() + k.cy);
+    const std::optional<Eigen::Vector2d> pixel =
+        CompensatedPixel(camera, angular_velocity, frame->detected_pixels[i]);
+    if (!pixel) continue;
+    kp.x = static_cast<float>(pixel->x());
+    kp.y = static_cast<float>(pixel->y());
     if (frame->has_depth(i)) frame->right_u[i] = static_cast<float>(kp.x - bf / frame->depth_m[i]);
   }
   if (frame->grid != nullptr) {

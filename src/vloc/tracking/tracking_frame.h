@@ -12,6 +12,7 @@
 #include <opencv2/core.hpp>
 
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "vloc/dataset/sequence.h"
@@ -80,6 +81,11 @@ void CompensateRollingShutter(const TrackingCamera& camera,
                               const Eigen::Vector3d& angular_velocity, TrackingFrame* frame);
 // Seconds after the principal-point row at which image row y was exposed.
 double RowTime(const TrackingCamera& camera, double y);
+// One keypoint of CompensateRollingShutter: where the camera at the principal-point row's time
+// would have seen the ray detected at `detected`; empty when that ray turns behind the camera.
+std::optional<Eigen::Vector2d> CompensatedPixel(const TrackingCamera& camera,
+                                                const Eigen::Vector3d& angular_velocity,
+                                                const cv::Point2f& detected);
 
 struct FrameTimings {
   double extraction_ms = 0.0;
