@@ -13,6 +13,7 @@ add_library(vloc_cli STATIC
   features_match_command.cc
   synth_command.cc
   odometry_command.cc
+  odometry_readout_command.cc
   map_command.cc
   map_retrieval_command.cc
   localize_image_command.cc

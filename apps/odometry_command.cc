@@ -11,9 +11,13 @@
 //     "keyframes": inserted, "keyframes_kept": not culled, "losses": N, "new_maps": N,
 //     "lost_frames": N, "tracking_ms": {median, p99, mean, max},
 //     "stages_ms": { "extraction", "stereo", "tracking", "pose_optimisation", "local_ba",
-//                    "mapper", "handoff_wait": {median, p99, mean, max, count} } }
+//                    "mapper", "handoff_wait": {median, p99, mean, max, count} },
+//     "local_ba_residual": {"rms_px", "observations", "beyond_bound"} }
 // tracking_ms is the whole per-frame time on the tracking thread (extraction to keyframe
-// decision); local_ba and mapper run on the mapper thread, per keyframe.
+// decision); local_ba and mapper run on the mapper thread, per keyframe. local_ba_residual: every
+// local BA's observations at its final estimate, summed over the run, chi-square truncated at the
+// 95 % bound (optim::BundleResidualStats): RMS per residual row in octave pixels, the count, and
+// those beyond the bound (counted at it).
 // --config: YAML read into the options (pipeline/odometry_config.h); unknown keys are errors.
 
 #include <chrono>
@@ -21,8 +25,11 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <utility>
 
 #include <nlohmann/json.hpp>
+
+#include "odometry_command.h"
 
 #include "command_table.h"
 #include "latency_json.h"
@@ -51,18 +58,31 @@ struct OdometryFlags {
   bool realtime = false;
 };
 
-Status RunOdometry(const OdometryFlags& flags) {
-  VLOC_ASSIGN_OR_RETURN(const SequenceFormat format, ParseSequenceFormatName(flags.format));
-  VLOC_ASSIGN_OR_RETURN(const Sequence sequence, OpenSequence(flags.sequence_dir, format));
+}  // namespace
+
+Result<OdometryInput> OpenOdometryInput(const std::string& sequence_dir, const std::string& format,
+                                        const std::string& config_path, int features) {
+  VLOC_ASSIGN_OR_RETURN(const SequenceFormat parsed, ParseSequenceFormatName(format));
+  VLOC_ASSIGN_OR_RETURN(Sequence sequence, OpenSequence(sequence_dir, parsed));
   if (sequence.sensor() == SensorType::kMono) {
-    return InvalidArgument(flags.sequence_dir + ": odometry needs a stereo or RGB-D sequence");
+    return InvalidArgument(sequence_dir + ": odometry needs a stereo or RGB-D sequence");
   }
   pipeline::OdometryOptions options = pipeline::OdometryOptions::ForSensor(sequence.sensor());
-  if (!flags.config_path.empty()) {
-    VLOC_RETURN_IF_ERROR(pipeline::LoadOdometryConfig(flags.config_path, &options));
+  if (!config_path.empty()) {
+    VLOC_RETURN_IF_ERROR(pipeline::LoadOdometryConfig(config_path, &options));
   }
-  if (flags.features < 0) return InvalidArgument("--features must be > 0");
-  if (flags.features > 0) options.frame.orb.num_features = flags.features;
+  if (features < 0) return InvalidArgument("--features must be > 0");
+  if (features > 0) options.frame.orb.num_features = features;
+  return OdometryInput{std::move(sequence), std::move(options)};
+}
+
+namespace {
+
+Status RunOdometry(const OdometryFlags& flags) {
+  VLOC_ASSIGN_OR_RETURN(OdometryInput input, OpenOdometryInput(flags.sequence_dir, flags.format,
+                                                               flags.config_path, flags.features));
+  const Sequence& sequence = input.sequence;
+  pipeline::OdometryOptions& options = input.options;
   if (flags.single_thread) options.threaded = false;
   VLOC_ASSIGN_OR_RETURN(std::unique_ptr<pipeline::OdometryPipeline> odometry,
                         pipeline::OdometryPipeline::Create(options, sequence.calibration(),
@@ -141,6 +161,10 @@ Status RunOdometry(const OdometryFlags& flags) {
     stages["mapper"] = LatencyJson(result.timings.mapper_ms);
     stages["handoff_wait"] = LatencyJson(result.timings.handoff_wait_ms);
     j["stages_ms"] = stages;
+    const optim::BundleResidualStats& residuals = result.local_ba_residuals;
+    j["local_ba_residual"] = {{"rms_px", residuals.RmsPx()},
+                              {"observations", residuals.observations},
+                              {"beyond_bound", residuals.beyond_bound}};
     VLOC_RETURN_IF_ERROR(WriteFileAtomically(flags.stats_path, j.dump(2) + "\n"));
   }
   return Status::Ok();
@@ -150,10 +174,16 @@ Status RunOdometry(const OdometryFlags& flags) {
 
 void RegisterOdometryCommands(CLI::App& root, CommandTable& table) {
   auto flags = std::make_shared<OdometryFlags>();
+  auto readout = std::make_shared<RegisteredSubcommand>();
   CLI::App* command = table.Add(root, "odometry",
                                 "ORB visual odometry (tracking + local mapping) of a stereo or "
-                                "RGB-D sequence",
-                                [flags]() { return RunOdometry(*flags); });
+                                "RGB-D sequence; `odometry estimate-readout` estimates a "
+                                "rolling-shutter readout",
+                                [flags, readout]() {
+                                  if (readout->command->parsed()) return readout->action();
+                                  return RunOdometry(*flags);
+                                });
+  *readout = RegisterOdometryReadoutCommand(*command, table);
   command->add_option("--sequence", flags->sequence_dir, "Sequence folder")->required();
   command->add_option("--out", flags->out_path, "Trajectory of every frame (TUM)")->required();
   command->add_option("--keyframes", flags->keyframes_path, "Keyframe poses (TUM)");
