@@ -1,6 +1,7 @@
 #include "vloc/mapping/patch_stereo.h"
 
 #include "vloc/mapping/subpixel_refine.h"
+#include "vloc/matching/row_correlation.h"
 
 #include <opencv2/imgproc.hpp>
 
@@ -54,61 +55,27 @@ Result<std::vector<float>> PatchStereoDepth(const cv::Mat& left, const cv::Mat& 
   align.search_px = 1;
   align.min_score = options.min_score;
   align.min_stddev = options.min_stddev;
-  const int w = options.half_window, n = (2 * w + 1) * (2 * w + 1);
+  const int w = options.half_window;
   const int d_min = std::max(1, static_cast<int>(std::ceil(options.min_disparity_px)));
   const int d_max_range = static_cast<int>(fx * baseline_m / options.min_depth_m);
   std::vector<float> depth(keypoints.size(), 0.0F);
-  std::vector<float> scores;
-  std::vector<float> patch(n);
+  RowZnccScan scan;
   for (size_t k = 0; k < keypoints.size(); ++k) {
     const int u = static_cast<int>(std::lround(keypoints[k].x));
     const int v = static_cast<int>(std::lround(keypoints[k].y));
-    if (v - w < 0 || v + w >= l.rows || u - w < 0 || u + w >= l.cols) continue;
-    // Zero-mean, unit-norm left patch.
-    double mean = 0.0;
-    for (int dy = -w, i = 0; dy <= w; ++dy) {
-      const float* row = l.ptr<float>(v + dy);
-      for (int dx = -w; dx <= w; ++dx, ++i) mean += patch[i] = row[u + dx];
+    if (!ScanRowZncc(l, r, u, v, w, d_min, d_max_range, &scan)) continue;
+    if (scan.left_stddev < options.min_stddev) continue;
+    if (scan.last_disparity() - d_min < 2) continue;
+    const std::vector<float>& scores = scan.scores;
+    const int best = scan.BestIndex();
+    if (scores[best] < options.min_score || best == 0 ||
+        best == static_cast<int>(scores.size()) - 1) {
+      continue;
     }
-    mean /= n;
-    double norm = 0.0;
-    for (float& p : patch) {
-      p = static_cast<float>(p - mean);
-      norm += static_cast<double>(p) * p;
-    }
-    if (std::sqrt(norm / n) < options.min_stddev) continue;
-    const int d_max = std::min(d_max_range, u - w);
-    if (d_max - d_min < 2) continue;
-    scores.assign(d_max + 1, -1.0F);
-    for (int d = d_min; d <= d_max; ++d) {
-      double sum = 0.0, sum_sq = 0.0, cross = 0.0;
-      for (int dy = -w, i = 0; dy <= w; ++dy) {
-        const float* row = r.ptr<float>(v + dy) + (u - d);
-        for (int dx = -w; dx <= w; ++dx, ++i) {
-          const double q = row[dx];
-          sum += q;
-          sum_sq += q * q;
-          cross += patch[i] * q;  // the left patch has zero mean, so the right mean cancels here
-        }
-      }
-      const double var = sum_sq - sum * sum / n;
-      if (var > 1e-6) scores[d] = static_cast<float>(cross / std::sqrt(norm * var));
-    }
-    int best = d_min;
-    for (int d = d_min; d <= d_max; ++d) {
-      if (scores[d] > scores[best]) best = d;
-    }
-    if (scores[best] < options.min_score || best == d_min || best == d_max) continue;
-    bool unique = true;
-    for (int d = d_min; d <= d_max && unique; ++d) {
-      if (std::abs(d - best) > 2 && scores[d] >= scores[best] - options.uniqueness_margin) unique = false;
-    }
-    if (!unique) continue;
-    const double s0 = scores[best - 1], s1 = scores[best], s2 = scores[best + 1];
-    const double curvature = s0 - 2 * s1 + s2;
-    const double offset = curvature < 0 ? std::clamp(0.5 * (s0 - s2) / curvature, -0.5, 0.5) : 0.0;
+    if (!IsUniquePeak(scores, best, 2, options.uniqueness_margin)) continue;
+    const double offset = ParabolaPeakOffset(scores[best - 1], scores[best], scores[best + 1]);
     // The patch sits at the rounded pixel; the keypoint's own sub-pixel offset moves both images.
-    double disparity = best + offset;
+    double disparity = scan.first_disparity + best + offset;
     if (options.refine) {
       const SubpixelAlignment a = AlignPatch(l8, cv::Point2d(u, v), r8, cv::Point2d(u - std::lround(disparity), v), align);
       if (!a.ok || std::abs(a.position_px.y - v) > 0.5 || std::abs(u - a.position_px.x - disparity) > 1.0) continue;
