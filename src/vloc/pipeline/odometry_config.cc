@@ -21,6 +21,9 @@ Status ReadOdometryConfig(ConfigFile* config, const std::string& name, OdometryO
   frame.Read("max_depth_m", &f.max_depth_m);
   frame.Read("rolling_shutter_readout_ms", &f.rolling_shutter_readout_ms);
   frame.Read("stereo_max_hamming_bits", &f.stereo.max_hamming_bits);
+  frame.Read("stereo_ratio", &f.stereo.ratio);
+  frame.Read("stereo_mutual", &f.stereo.mutual);
+  frame.Read("stereo_min_zncc", &f.stereo.min_zncc);
   frame.Read("parallel_stereo_extraction", &f.parallel_stereo_extraction);
 
   ConfigSection tracker = config->Section("tracker");

@@ -8,7 +8,8 @@
 //   handoff_frames: int (0: newest snapshot; N: deterministic hand-off N frames after a keyframe)
 //   frame:    num_features, right_num_features, scale_factor, num_levels, ini_fast_threshold,
 //             min_fast_threshold, rgbd_virtual_baseline_m, close_depth_baselines, min_depth_m,
-//             max_depth_m, stereo_max_hamming_bits
+//             max_depth_m, stereo_max_hamming_bits, stereo_ratio, stereo_mutual, stereo_min_zncc
+//             (tracking/stereo_matcher.h)
 //   tracker:  last_frame_radius_px, local_map_radius_px, wide_radius_px, wide_ratio,
 //             max_descriptor_bits, local_map_ratio, min_view_cos, min_last_frame_matches,
 //             last_frame_min_candidates, min_map_inliers_alone, min_inliers, intermediate_rounds,

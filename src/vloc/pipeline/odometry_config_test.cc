@@ -46,6 +46,23 @@ TEST(OdometryConfigTest, ChangesOnlyTheListedKeys) {
   EXPECT_EQ(options.mapper.bundle.inlier_iterations, defaults.mapper.bundle.inlier_iterations);
 }
 
+TEST(OdometryConfigTest, ReadsTheStereoMatcherKeys) {
+  OdometryOptions options = OdometryOptions::ForSensor(SensorType::kStereo);
+  const OdometryOptions defaults = options;
+  ASSERT_TRUE(ReadText("frame: {stereo_max_hamming_bits: 60, stereo_ratio: 0.8,\n"
+                       "        stereo_mutual: false, stereo_min_zncc: 0.7}\n",
+                       &options)
+                  .ok());
+  EXPECT_EQ(options.frame.stereo.max_hamming_bits, 60);
+  EXPECT_FLOAT_EQ(options.frame.stereo.ratio, 0.8F);
+  EXPECT_FALSE(options.frame.stereo.mutual);
+  EXPECT_FLOAT_EQ(options.frame.stereo.min_zncc, 0.7F);
+  EXPECT_EQ(options.frame.stereo.search_px, defaults.frame.stereo.search_px);
+  // Out of range: a one-line error.
+  OdometryOptions bad = defaults;
+  EXPECT_FALSE(ReadText("frame: {stereo_min_zncc: 1.5}\n", &bad).ok());
+}
+
 TEST(OdometryConfigTest, PyramidOfTheTrackerFollowsTheExtractor) {
   OdometryOptions options = OdometryOptions::ForSensor(SensorType::kRgbd);
   ASSERT_TRUE(ReadText("frame: {num_levels: 6, scale_factor: 1.3}\n", &options).ok());
@@ -126,6 +143,11 @@ TEST(OdometryConfigTest, ExampleConfigsAreTheDefaults) {
               defaults.tracker.tracker.refinement.function_tolerance) << file;
     EXPECT_EQ(options.frame.rolling_shutter_readout_ms, defaults.frame.rolling_shutter_readout_ms)
         << file;
+    EXPECT_EQ(options.frame.stereo.max_hamming_bits, defaults.frame.stereo.max_hamming_bits)
+        << file;
+    EXPECT_EQ(options.frame.stereo.ratio, defaults.frame.stereo.ratio) << file;
+    EXPECT_EQ(options.frame.stereo.mutual, defaults.frame.stereo.mutual) << file;
+    EXPECT_EQ(options.frame.stereo.min_zncc, defaults.frame.stereo.min_zncc) << file;
     EXPECT_EQ(options.tracker.tracker.angular_velocity_sigma_rad_s,
               defaults.tracker.tracker.angular_velocity_sigma_rad_s) << file;
   }

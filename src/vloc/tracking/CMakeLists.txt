@@ -21,3 +21,8 @@ vloc_add_test(NAME vloc_tracking_test
   SOURCES stereo_matcher_test.cc tracking_frame_test.cc local_map_test.cc keyframe_decision_test.cc
           odometry_test.cc
   DEPS vloc::tracking vloc::tracking_testing vloc::testing opencv_imgproc)
+
+# Latency and matches per frame of MatchStereo on the EuRoC excerpt (or $VLOC_STEREO_BENCH_SEQUENCE).
+vloc_add_benchmark(NAME vloc_tracking_benchmark
+  SOURCES stereo_matcher_benchmark.cc
+  DEPS vloc::tracking vloc::dataset vloc::features opencv_imgproc)

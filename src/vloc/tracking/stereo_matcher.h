@@ -1,22 +1,32 @@
 #pragma once
 
-// Depth of left keypoints from a RECTIFIED stereo pair (paper eq. 3: depth = fx * b / (u_L - u_R)),
-// as ORB-SLAM's Frame::ComputeStereoMatches (Mur-Artal and Tardos, "ORB-SLAM2", T-RO 2017,
-// section III-A):
-//   1. Row search: every right keypoint is filed under the image rows within 2 * scale of its
-//      row; a left keypoint's candidates are the right keypoints of its row with octave within one
-//      of its own and u_R in [u_L - fx, u_L] (depth >= baseline).
-//   2. Descriptor distance: the candidate of smallest Hamming distance, kept below
-//      max_hamming_bits.
-//   3. Sub-pixel refinement on the left keypoint's pyramid level: an 11x11 patch (intensities
-//      minus the centre pixel) slid along the row by +-sad_search_px around the match, sum of
-//      absolute differences, a parabola through the best and its two neighbours. Matches whose
-//      best shift lies on the border of the search or whose parabola step exceeds one pixel are
-//      dropped.
-//   4. Outliers: matches with a SAD above sad_outlier_factor * median SAD are dropped.
+// Depth of ORB keypoints of the left image of a RECTIFIED stereo pair from the keypoints of the
+// right image (paper eq. 3: depth = fx * b / d, disparity d = u_L - u_R).
+//
+// Rectification puts the two views of a point on one image row, at a disparity in
+// [0, fx * b / min_depth_m], and, seen from the same distance, at the same scale. So:
+//   - Candidates of a left keypoint are the right keypoints whose row differs by at most
+//     row_tolerance_sigmas * sqrt(s_L^2 + s_R^2) (a keypoint's position is uncertain by about
+//     its octave's scale s in each image), whose scale ratio s_R / s_L is within
+//     [1 / max_scale_ratio, max_scale_ratio] and whose disparity is in the range above (less
+//     one left-level pixel, for the detectors' jitter at infinity). A sorted index of the right
+//     keypoints by row gives them without a pass over all.
+//   - Descriptor matching: the nearest candidate in Hamming distance, kept when within
+//     max_hamming_bits, clearly better than the nearest candidate elsewhere on the row (Lowe's
+//     ratio test, IJCV 2004, on distances; candidates within one keypoint scale of the best are
+//     the same corner found on a neighbouring octave and do not count), and mutual: the left
+//     keypoint must also be the nearest left candidate of its right keypoint, the left-right
+//     consistency check of stereo matching. Repeated texture along a row fails the ratio test.
+//   - Sub-pixel disparity: on the left keypoint's pyramid level, the (2 * half_window_px + 1)^2
+//     patch around it is correlated (ZNCC, matching/row_correlation.h) with the right level's row
+//     at the integer disparities within search_px of the descriptor match's; the best must be a
+//     local maximum there (both neighbours scanned and not above it) with ZNCC >= min_zncc and a
+//     left patch of grey-level deviation >= min_patch_stddev, and a parabola through it and its
+//     neighbours gives the sub-pixel disparity. ZNCC is invariant to the cameras' gain and offset,
+//     so one threshold serves every exposure; a disparity below min_disparity_px is rejected.
 //
 // Coordinates are level-0 pixels (features/types.h); the level images are the input resized by
-// 1 / scale as the ORB extractor builds its pyramid.
+// 1 / scale, as the ORB extractor's pyramid.
 
 #include <opencv2/core.hpp>
 
@@ -28,24 +38,43 @@
 namespace vloc::tracking {
 
 struct StereoMatchOptions {
-  int max_hamming_bits = 75;         // ORB-SLAM: (TH_HIGH + TH_LOW) / 2
-  int sad_half_window_px = 5;        // 11x11 patches
-  int sad_search_px = 5;             // shifts tried on each side of the descriptor match
-  float row_band_scale = 2.0F;       // right keypoints span rows +- row_band_scale * scale
-  float sad_outlier_factor = 2.1F;   // ORB-SLAM: 1.5 * 1.4
+  // Candidates.
+  float row_tolerance_sigmas = 1.5F;  // rows differ by <= this * sqrt(s_L^2 + s_R^2) px
+  float max_scale_ratio = 1.3F;       // s_R / s_L in [1 / ratio, ratio]
+  double min_depth_m = 0.1;           // disparities up to fx * b / min_depth_m
+  // Descriptors.
+  int max_hamming_bits = 80;          // of 256
+  float ratio = 0.9F;                 // best < ratio * best elsewhere on the row; 1 disables
+  bool mutual = true;                 // left-right consistency of the descriptor match
+  // Sub-pixel refinement and outlier rejection, on the left keypoint's pyramid level.
+  int half_window_px = 5;             // 11x11 patches
+  int search_px = 2;                  // level pixels on each side of the descriptor's disparity
+  float min_zncc = 0.8F;
+  float zncc_margin = 0.1F;           // the match's ZNCC exceeds every competitor's by this
+  float min_patch_stddev = 2.0F;      // grey levels (0..255)
+  float min_disparity_px = 0.05F;     // level-0 pixels; smaller (or negative) is rejected
   Status Validate() const;
+};
+
+// Where the keypoints were lost, for tuning and logs.
+struct StereoMatchStats {
+  int descriptor_matches = 0;   // best candidate within max_hamming_bits
+  int ambiguous = 0;            // failed the ratio test or a competitor correlates as well
+  int not_mutual = 0;           // failed the left-right check
+  int refinement_failed = 0;    // patch outside, flat, no local maximum or ZNCC too low
 };
 
 struct StereoMatchResult {
   std::vector<float> right_u;  // per left keypoint: u in the right image, -1 without a match
   std::vector<float> depth_m;  // per left keypoint: depth, 0 without a match
   int num_matches = 0;
+  StereoMatchStats stats;
 };
 
 // `left_gray` and `right_gray`: CV_8UC1 rectified images of the same size, whose ORB features are
 // `left` and `right` (binary descriptors). fx > 0 in pixels, baseline_m > 0.
 // Fails with kInvalidArgument on images of other types or sizes, descriptors that are not binary,
-// or bad options.
+// or bad options. Keypoints without a match get right_u -1 and depth 0.
 Result<StereoMatchResult> MatchStereo(const cv::Mat& left_gray, const cv::Mat& right_gray,
                                       const FeatureSet& left, const FeatureSet& right, double fx,
                                       double baseline_m, const StereoMatchOptions& options = {});
