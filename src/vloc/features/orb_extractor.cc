@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <queue>
 #include <string>
 
@@ -265,25 +266,36 @@ std::vector<Corner> DistributeQuadtree(const std::vector<Corner>& corners, const
   return kept;
 }
 
-// Orientation by the intensity centroid (Rosin 1999; ORB section 3.2): the angle of
-// (m10, m01) = sum over the disc of (u, v) * I(x + u, y + v), degrees in [0, 360).
-float IntensityCentroidAngle(const cv::Mat& image, int x, int y, const std::vector<int>& umax) {
-  const int step = static_cast<int>(image.step1());
-  const uchar* center = image.ptr<uchar>(y) + x;
+// Half-width of the orientation disc (radius kPatchRadius) on each row offset |v| from its
+// centre: the disc holds the pixels (u, v) with |u| <= half_width[|v|].
+std::vector<int> DiscHalfWidths() {
+  std::vector<int> half_width(kPatchRadius + 1);
+  for (int v = 0; v <= kPatchRadius; ++v) {
+    const double extent = std::sqrt(static_cast<double>(kPatchRadius * kPatchRadius - v * v));
+    half_width[v] = static_cast<int>(std::lround(extent));
+  }
+  return half_width;
+}
+
+// Orientation by the intensity centroid (Rosin 1999; Rublee et al., "ORB", ICCV 2011, section
+// 3.2). With the disc's moments m_pq = sum over (u, v) in the disc of u^p v^q I(x + u, y + v), the
+// centroid lies in the direction (m10, m01) from the corner and the angle is atan2(m01, m10), in
+// degrees in [0, 360). Precondition: the disc lies inside the image.
+float IntensityCentroidAngle(const cv::Mat& image, int x, int y,
+                             const std::vector<int>& half_width) {
   int m10 = 0;
-  for (int u = -kPatchRadius; u <= kPatchRadius; ++u) m10 += u * center[u];
   int m01 = 0;
-  for (int v = 1; v <= kPatchRadius; ++v) {
-    // Rows v and -v together: x moments add, y moments subtract.
-    int v_sum = 0;
-    const int d = umax[v];
-    for (int u = -d; u <= d; ++u) {
-      const int below = center[u + v * step];
-      const int above = center[u - v * step];
-      v_sum += below - above;
-      m10 += u * (below + above);
+  for (int v = -kPatchRadius; v <= kPatchRadius; ++v) {
+    const uchar* row = image.ptr<uchar>(y + v) + x;
+    const int w = half_width[static_cast<size_t>(std::abs(v))];
+    int row_mass = 0;
+    int row_moment = 0;
+    for (int u = -w; u <= w; ++u) {
+      row_mass += row[u];
+      row_moment += u * row[u];
     }
-    m01 += v * v_sum;
+    m10 += row_moment;
+    m01 += v * row_mass;
   }
   float angle = cv::fastAtan2(static_cast<float>(m01), static_cast<float>(m10));
   if (angle >= 360.0F) angle -= 360.0F;
@@ -336,11 +348,7 @@ OrbExtractor::OrbExtractor(const OrbExtractorOptions& options) : options_(option
     weight_sum += level_weights_[l];
   }
   for (double& w : level_weights_) w /= weight_sum;
-  patch_umax_.resize(kPatchRadius + 1);
-  for (int v = 0; v <= kPatchRadius; ++v) {
-    patch_umax_[v] = static_cast<int>(std::floor(std::sqrt(double(kPatchRadius * kPatchRadius -
-                                                                  v * v)) + 0.5));
-  }
+  disc_half_width_ = DiscHalfWidths();
 }
 
 float OrbExtractor::LevelScale(int octave) const {
@@ -410,7 +418,8 @@ Result<FeatureSet> OrbExtractor::Extract(const cv::Mat& image, OrbExtractionStat
     std::vector<cv::KeyPoint> cv_keypoints;
     cv_keypoints.reserve(kept.size());
     for (size_t i = 0; i < kept.size(); ++i) {
-      const float angle = IntensityCentroidAngle(level.image, kept[i].x, kept[i].y, patch_umax_);
+      const float angle =
+          IntensityCentroidAngle(level.image, kept[i].x, kept[i].y, disc_half_width_);
       cv_keypoints.emplace_back(static_cast<float>(kept[i].x), static_cast<float>(kept[i].y),
                                 static_cast<float>(kPatchSize), angle, kept[i].score, 0,
                                 static_cast<int>(i));

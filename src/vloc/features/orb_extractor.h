@@ -73,7 +73,7 @@ class OrbExtractor {
   OrbExtractorOptions options_;
   std::vector<float> level_scales_;
   std::vector<double> level_weights_;  // share of num_features, sums to 1
-  std::vector<int> patch_umax_;        // half-width of the circular orientation patch per row
+  std::vector<int> disc_half_width_;   // of the orientation disc per row offset (DiscHalfWidths)
 };
 
 }  // namespace vloc
