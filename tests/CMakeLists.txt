@@ -27,3 +27,12 @@ if(TARGET vloc_localize_cli_test)
   target_compile_definitions(vloc_localize_cli_test PRIVATE VLOC_BINARY="$<TARGET_FILE:vloc>")
   add_dependencies(vloc_localize_cli_test vloc)
 endif()
+
+# Regression bounds on real data (TUM fr1_rpy and EuRoC odometry) through the binary.
+vloc_add_test(NAME vloc_data_regression_test
+  SOURCES data_regression_test.cc
+  DEPS vloc::testing nlohmann_json::nlohmann_json)
+if(TARGET vloc_data_regression_test)
+  target_compile_definitions(vloc_data_regression_test PRIVATE VLOC_BINARY="$<TARGET_FILE:vloc>")
+  add_dependencies(vloc_data_regression_test vloc)
+endif()

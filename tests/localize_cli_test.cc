@@ -258,6 +258,14 @@ TEST(LocalizeCliEndToEnd, NightInADayMapFromAColdStartHierarchicalAndLearned) {
     GTEST_SKIP() << "vloc map build needs COLMAP (colmap point_triangulator on PATH): " << build.err;
   }
   ASSERT_EQ(build.exit_code, 0) << build.err;
+  // The map's density, a regression bound a little below today's: measured 327 keypoints per
+  // keyframe with a map point (13092 observations, 40 keyframes, 3.9 views per point).
+  const RunResult info = RunVloc("map info --json " + dir + "/day.vmap");
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  const nlohmann::json map_info = nlohmann::json::parse(info.out, nullptr, false);
+  ASSERT_TRUE(map_info.is_object()) << info.out;
+  ASSERT_EQ(map_info.value("keyframes", 0), 40) << info.out;
+  EXPECT_GE(map_info.value("observations", 0) / 40.0, 280.0) << info.out;
 
   {
     SCOPED_TRACE("hierarchical");
