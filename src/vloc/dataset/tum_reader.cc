@@ -30,8 +30,11 @@ struct TumCalibration {
 };
 
 // The rolling-shutter readout of fr1's Kinect colour camera, 20 ms, is the value that gave the
-// least odometry ATE on fr1_rpy (readouts of 10-30 ms were tried, README "Rolling shutter"); the
-// other cameras were not measured and count as global-shutter (a config can set a readout).
+// least odometry ATE on fr1_rpy (readouts of 10-30 ms were tried, README "Rolling shutter"): tuned
+// on ground truth. Estimated without it (`vloc odometry estimate-readout`, the readout at which the
+// bundle adjustment fits best) the same recording gives 27.75 ms, at an ATE of 9.3 instead of
+// 7.7 mm; 20 ms stays until a second fr1 recording decides. The other cameras were not measured
+// and count as global-shutter (a config can set a readout).
 constexpr TumCalibration kFreiburg[3] = {
     {"fr1", {517.3, 516.5, 318.6, 255.3}, {0.2624, -0.9531, -0.0054, 0.0026, 1.1633}, 0.020},
     {"fr2", {520.9, 521.0, 325.1, 249.7}, {0.2312, -0.7849, -0.0033, -0.0001, 0.9172}, 0.0},
