@@ -3,6 +3,7 @@
 add_library(vloc_cli STATIC
   command_line.cc
   command_table.cc
+  config_command.cc
   extractor_by_name.cc
   flag_parsing.cc
   dataset_command.cc

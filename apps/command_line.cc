@@ -44,6 +44,7 @@ void BuildCommandLine(CLI::App& root, CommandTable& table, GlobalFlags& flags) {
   RegisterMapCommands(root, table);
   RegisterLocalizeImageCommand(root, table);
   RegisterLocalizeCommand(root, table);
+  RegisterConfigCommands(root, table);
 }
 
 ParseFailure DescribeParseError(const CLI::App& root, const CLI::ParseError& error) {

@@ -74,7 +74,8 @@ TEST(CommandLine, TheTableHoldsEveryCommand) {
   for (const char* command : {"dataset info", "dataset convert", "eval ate", "eval rpe",
                               "eval plot", "features bench", "features match", "synth",
                               "synth check", "odometry", "map build", "map info",
-                              "map import-colmap", "localize-image", "localize"}) {
+                              "map import-colmap", "localize-image", "localize",
+                              "config map", "config odometry"}) {
     EXPECT_EQ(listed.count(command), 1u) << command;
   }
 }

@@ -48,6 +48,8 @@ void RegisterMapCommands(CLI::App& root, CommandTable& table);
 void RegisterLocalizeImageCommand(CLI::App& root, CommandTable& table);
 // `vloc localize` (localize_command.cc).
 void RegisterLocalizeCommand(CLI::App& root, CommandTable& table);
+// `vloc config map|odometry` (config_command.cc).
+void RegisterConfigCommands(CLI::App& root, CommandTable& table);
 // `vloc map eval-retrieval` (map_retrieval_command.cc), added to the map group.
 void RegisterMapRetrievalCommand(CLI::App& map_group, CommandTable& table);
 

@@ -4,7 +4,6 @@
 //                  [--max-keyframes N] [--keyframe-distance M] [--keyframe-angle DEG]
 //                  [--refine-poses]  (poses refined too, with the reference poses as priors)
 //                  [--config FILE]   (YAML, keys in mapping/map_build_config.h; flags win)
-//   vloc map config [--sensor stereo|rgbd|mono] [--config FILE]  (the options, as YAML)
 //   vloc map info MAP [--json]
 //   vloc map export-ply MAP OUT.ply [--ascii]
 //   vloc map import-colmap --model DIR --images DIR --features NAME --out MAP [--model-dir D]
@@ -96,38 +95,6 @@ struct BuildFlags {
   ExtractorFlags features = MapExtractorFlags();
 };
 
-// The sensor's defaults, then the config file's keys.
-Result<SequenceMapOptions> MapOptionsFor(SensorType sensor, const std::string& config_path) {
-  SequenceMapOptions options = SequenceMapOptions::ForSensor(sensor);
-  if (!config_path.empty()) {
-    VLOC_ASSIGN_OR_RETURN(ConfigFile config, ConfigFile::Load(config_path));
-    VLOC_RETURN_IF_ERROR(ReadSequenceMapOptions(config, &options));
-  }
-  return options;
-}
-
-struct ConfigFlags {
-  std::string sensor = "stereo";
-  std::string config;
-};
-
-Status RunConfig(const ConfigFlags& flags) {
-  SensorType sensor = SensorType::kStereo;
-  if (flags.sensor == "rgbd") {
-    sensor = SensorType::kRgbd;
-  } else if (flags.sensor == "mono") {
-    sensor = SensorType::kMono;
-  } else if (flags.sensor != "stereo") {
-    return InvalidArgument("--sensor must be stereo, rgbd or mono, not '" + flags.sensor + "'");
-  }
-  VLOC_ASSIGN_OR_RETURN(const SequenceMapOptions options, MapOptionsFor(sensor, flags.config));
-  const std::string header = "# vloc map build options for a " + flags.sensor + " recording" +
-                             (flags.config.empty() ? " (the defaults)" : ", with " + flags.config) +
-                             "\n";
-  std::printf("%s", WriteSequenceMapOptions(options).Yaml(header).c_str());
-  return Status::Ok();
-}
-
 Status RunBuild(const BuildFlags& flags) {
   Stopwatch total;
   std::vector<Sequence> sequences;
@@ -141,7 +108,7 @@ Status RunBuild(const BuildFlags& flags) {
     VLOC_ASSIGN_OR_RETURN(poses, ReadTrajectory(flags.poses));
   }
   VLOC_ASSIGN_OR_RETURN(SequenceMapOptions options,
-                        MapOptionsFor(sequences.front().sensor(), flags.config));
+                        LoadSequenceMapOptions(sequences.front().sensor(), flags.config));
   if (flags.max_keyframes) options.max_keyframes = *flags.max_keyframes;
   if (flags.keyframe_distance_m) options.keyframe_distance_m = *flags.keyframe_distance_m;
   if (flags.keyframe_angle_deg) options.keyframe_angle_deg = *flags.keyframe_angle_deg;
@@ -350,7 +317,7 @@ void RegisterMapCommands(CLI::App& root, CommandTable& table) {
   b->add_option("--out", build->out, "Output map file (.vmap)")->required();
   b->add_option("--poses", build->poses, "Poses file (TUM/EuRoC/KITTI) instead of the reference poses");
   b->add_option("--config", build->config,
-                "YAML options over the sensor's defaults (vloc map config prints them); flags "
+                "YAML options over the sensor's defaults (vloc config map prints them); flags "
                 "override it");
   b->add_option("--max-keyframes", build->max_keyframes, "Keep at most N keyframes (default 0: all)");
   b->add_option("--keyframe-distance", build->keyframe_distance_m,
@@ -365,15 +332,6 @@ void RegisterMapCommands(CLI::App& root, CommandTable& table) {
   b->add_option("--keep-work", build->keep_work,
                 "Keep the COLMAP back-end's database, models and log in this folder");
   AddExtractorOptions(b, &build->features, kFeatureNames);
-
-  auto config = std::make_shared<ConfigFlags>();
-  CLI::App* cfg = table.Add(*group, "config",
-                          "Print the options map build uses for a sensor, as YAML: its defaults, "
-                          "or with --config FILE over them",
-                          [config] { return RunConfig(*config); });
-  cfg->add_option("--sensor", config->sensor, "stereo, rgbd or mono (map build takes the recording's)")
-      ->capture_default_str();
-  cfg->add_option("--config", config->config, "YAML options over the defaults");
 
   auto info = std::make_shared<std::pair<std::string, bool>>("", false);
   CLI::App* i = table.Add(*group, "info", "Counts, size and extent of a map",

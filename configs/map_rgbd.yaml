@@ -1,5 +1,5 @@
 # configs/map_rgbd.yaml: the `vloc map build` defaults for RGB-D recordings (TUM RGB-D), every
-# key, as `vloc map config --sensor rgbd` prints them. map build starts from these for any RGB-D
+# key, as `vloc config map --sensor rgbd` prints them. map build starts from these for any RGB-D
 # recording; a --config file lists only what it changes, and flags override both. Depths come
 # from the depth image at each keypoint and enter the refinement as stereo observations with a
 # virtual baseline. Looser pixel thresholds than the stereo defaults: TUM's ground truth is

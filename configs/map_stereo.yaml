@@ -1,5 +1,5 @@
 # configs/map_stereo.yaml: the `vloc map build` defaults for stereo recordings (the test world,
-# EuRoC, KITTI-like), every key, as `vloc map config --sensor stereo` prints them. map build
+# EuRoC, KITTI-like), every key, as `vloc config map --sensor stereo` prints them. map build
 # starts from these for any stereo recording; a --config file lists only what it changes, and
 # flags (--keyframe-distance, --keyframe-angle, --max-keyframes, --refine-poses, --triangulator)
 # override both. Keys: src/vloc/mapping/map_build_config.h.

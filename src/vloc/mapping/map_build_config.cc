@@ -110,6 +110,15 @@ Status ReadSequenceMapOptions(ConfigFile& config, SequenceMapOptions* options) {
   return options->Validate();
 }
 
+Result<SequenceMapOptions> LoadSequenceMapOptions(SensorType sensor, const std::string& config_path) {
+  SequenceMapOptions options = SequenceMapOptions::ForSensor(sensor);
+  if (!config_path.empty()) {
+    VLOC_ASSIGN_OR_RETURN(ConfigFile config, ConfigFile::Load(config_path));
+    VLOC_RETURN_IF_ERROR(ReadSequenceMapOptions(config, &options));
+  }
+  return options;
+}
+
 ConfigFieldWriter WriteSequenceMapOptions(const SequenceMapOptions& options) {
   ConfigFieldWriter writer;
   MapBuildFields(writer, options);

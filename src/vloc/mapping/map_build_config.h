@@ -34,6 +34,8 @@
 // Failure: the config's one-line errors (file, line, key), unknown keys included, and the
 // options' Validate() message.
 
+#include <string>
+
 #include "vloc/mapping/sequence_mapper.h"
 #include "vloc/util/config.h"
 
@@ -43,6 +45,11 @@ namespace vloc {
 // SequenceMapOptions::ForSensor), then checks that every key of the file was read
 // (ConfigFile::Finish) and that the options are valid.
 Status ReadSequenceMapOptions(ConfigFile& config, SequenceMapOptions* options);
+
+// The defaults for `sensor` (SequenceMapOptions::ForSensor), then the keys of the file at
+// `config_path` over them (none when it is empty). Failure: as ConfigFile::Load and
+// ReadSequenceMapOptions.
+Result<SequenceMapOptions> LoadSequenceMapOptions(SensorType sensor, const std::string& config_path);
 
 // Every key above with its value in `options` (`Yaml()` reads back as the same options); the
 // colmap work folder is a flag (--keep-work), not a key.

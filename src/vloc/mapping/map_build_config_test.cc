@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <string>
 
+#include "vloc/testing/config_checks.h"
+
 namespace vloc {
 namespace {
 
@@ -78,14 +80,8 @@ TEST(MapBuildConfigTest, ShippedConfigsAreEveryKeyOfTheirSensorsDefaults) {
     const SequenceMapOptions defaults = SequenceMapOptions::ForSensor(sensor);
     SequenceMapOptions options = defaults;
     ASSERT_TRUE(ReadSequenceMapOptions(*config, &options).ok()) << name;
-    const auto expected = WriteSequenceMapOptions(defaults).entries();
-    const auto read = WriteSequenceMapOptions(options).entries();
-    ASSERT_EQ(read.size(), expected.size());
-    for (size_t i = 0; i < expected.size(); ++i) {
-      EXPECT_EQ(read[i].second, expected[i].second) << name << ": " << expected[i].first;
-      EXPECT_TRUE(config->Has(expected[i].first)) << name << " does not list " << expected[i].first;
-    }
-    EXPECT_EQ(config->Keys().size(), expected.size()) << name;
+    testing::ExpectEveryKeyAtItsDefault(*config, WriteSequenceMapOptions(defaults),
+                                        WriteSequenceMapOptions(options), name);
   }
 }
 

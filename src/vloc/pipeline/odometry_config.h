@@ -42,4 +42,7 @@ Status ReadOdometryConfig(ConfigFile* config, const std::string& name, OdometryO
 // Loads `path` and reads it as above.
 Status LoadOdometryConfig(const std::string& path, OdometryOptions* options);
 
+// Every key above with its value in `options` (`Yaml()` reads back as the same options).
+ConfigFieldWriter WriteOdometryOptions(const OdometryOptions& options);
+
 }  // namespace vloc::pipeline

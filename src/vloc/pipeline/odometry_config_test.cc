@@ -6,6 +6,7 @@
 #include <string>
 #include <utility>
 
+#include "vloc/testing/config_checks.h"
 #include "vloc/testing/test_data.h"
 
 namespace vloc::pipeline {
@@ -114,43 +115,41 @@ TEST(OdometryConfigTest, MissingFileIsAnError) {
 
 // The example configs in configs/ load and write out the sensor defaults (so that editing one
 // value of a copy changes only that value).
-TEST(OdometryConfigTest, ExampleConfigsAreTheDefaults) {
+// Each shipped config is its sensor's defaults, every key of them: read over the defaults it
+// changes nothing, and it lists every key the options have.
+TEST(OdometryConfigTest, ShippedConfigsAreEveryKeyOfTheirSensorsDefaults) {
   const char* source = std::getenv("VLOC_SOURCE_DIR");
   if (source == nullptr) GTEST_SKIP() << "VLOC_SOURCE_DIR not set (ctest sets it)";
   const std::pair<const char*, SensorType> files[] = {{"odometry_stereo.yaml", SensorType::kStereo},
                                                       {"odometry_rgbd.yaml", SensorType::kRgbd}};
   for (const auto& [file, sensor] : files) {
+    const std::string path = std::string(source) + "/configs/" + file;
+    auto config = ConfigFile::Load(path);
+    ASSERT_TRUE(config.ok()) << config.status().ToString();
     const OdometryOptions defaults = OdometryOptions::ForSensor(sensor);
     OdometryOptions options = defaults;
-    const Status status = LoadOdometryConfig(std::string(source) + "/configs/" + file, &options);
+    const Status status = ReadOdometryConfig(&*config, path, &options);
     ASSERT_TRUE(status.ok()) << status.ToString();
-    EXPECT_EQ(options.frame.orb.num_features, defaults.frame.orb.num_features) << file;
-    EXPECT_EQ(options.tracker.tracker.last_frame_radius_px,
-              defaults.tracker.tracker.last_frame_radius_px) << file;
-    EXPECT_EQ(options.tracker.tracker.local_map_radius_px,
-              defaults.tracker.tracker.local_map_radius_px) << file;
-    EXPECT_EQ(options.tracker.min_new_points, defaults.tracker.min_new_points) << file;
-    EXPECT_EQ(options.mapper.covisible_keyframes, defaults.mapper.covisible_keyframes) << file;
-    EXPECT_EQ(options.mapper.max_fixed_keyframes, defaults.mapper.max_fixed_keyframes) << file;
-    EXPECT_EQ(options.mapper.bundle.inlier_iterations, defaults.mapper.bundle.inlier_iterations)
-        << file;
-    EXPECT_EQ(options.handoff_frames, defaults.handoff_frames) << file;
-    EXPECT_EQ(options.tracker.max_extrapolated_frames, defaults.tracker.max_extrapolated_frames)
-        << file;
-    EXPECT_EQ(options.tracker.tracker.min_map_inliers_alone,
-              defaults.tracker.tracker.min_map_inliers_alone) << file;
-    EXPECT_EQ(options.tracker.tracker.refinement.function_tolerance,
-              defaults.tracker.tracker.refinement.function_tolerance) << file;
-    EXPECT_EQ(options.frame.rolling_shutter_readout_ms, defaults.frame.rolling_shutter_readout_ms)
-        << file;
-    EXPECT_EQ(options.frame.stereo.max_hamming_bits, defaults.frame.stereo.max_hamming_bits)
-        << file;
-    EXPECT_EQ(options.frame.stereo.ratio, defaults.frame.stereo.ratio) << file;
-    EXPECT_EQ(options.frame.stereo.mutual, defaults.frame.stereo.mutual) << file;
-    EXPECT_EQ(options.frame.stereo.min_zncc, defaults.frame.stereo.min_zncc) << file;
-    EXPECT_EQ(options.tracker.tracker.angular_velocity_sigma_rad_s,
-              defaults.tracker.tracker.angular_velocity_sigma_rad_s) << file;
+    testing::ExpectEveryKeyAtItsDefault(*config, WriteOdometryOptions(defaults),
+                                        WriteOdometryOptions(options), file);
   }
+}
+
+// What the writer prints reads back as the same options, over the other sensor's defaults.
+TEST(OdometryConfigTest, WrittenOptionsReadBackTheSame) {
+  OdometryOptions options = OdometryOptions::ForSensor(SensorType::kRgbd);
+  options.frame.rolling_shutter_readout_ms = 27.75;
+  options.tracker.tracker.refinement.function_tolerance = 1.0e-9;
+  options.threaded = false;
+  const ConfigFieldWriter written = WriteOdometryOptions(options);
+  auto config = ConfigFile::Parse(written.Yaml(), "written.yaml");
+  ASSERT_TRUE(config.ok()) << config.status().ToString();
+  OdometryOptions read = OdometryOptions::ForSensor(SensorType::kStereo);
+  ASSERT_TRUE(ReadOdometryConfig(&*config, "written.yaml", &read).ok());
+  EXPECT_EQ(WriteOdometryOptions(read).entries(), written.entries());
+  EXPECT_DOUBLE_EQ(read.frame.rolling_shutter_readout_ms, 27.75);
+  EXPECT_EQ(read.frame.orb.num_features, 1000);
+  EXPECT_FALSE(read.threaded);
 }
 
 }  // namespace
