@@ -239,7 +239,8 @@ Result<Run> RunTracked(const LocalizeFlags& flags, const Sequence& sequence, siz
     }
     progress.Finish();
   }
-  VLOC_ASSIGN_OR_RETURN(pipeline::LocalizerResult result, pipe->Finish());
+  pipeline::LocalizerResult result = pipe->Finish();
+  VLOC_RETURN_IF_ERROR(result.aligner_status);
   for (const pipeline::AlignmentOutcome& a : result.alignments) run.log += AlignmentRow(a);
   run.trajectory = std::move(result.trajectory);
   run.frames = static_cast<int>(end - first);

@@ -122,32 +122,13 @@ bool LocalizerPipeline::Select(const LocalizerFrame& frame, const tracking::Fram
 }
 
 Result<LocalizerFrame> LocalizerPipeline::Process(const Frame& frame) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    VLOC_RETURN_IF_ERROR(aligner_status_);
+  }
   Stopwatch watch;
   VLOC_ASSIGN_OR_RETURN(const tracking::FrameOutcome outcome, odometry_->Process(frame));
-  LocalizerFrame record;
-  record.index = outcome.index;
-  record.timestamp_s = outcome.timestamp_s;
-  record.state = outcome.state;
-  record.cam_from_odom = outcome.cam_from_odom;
-  record.odom_from_map = outcome.odom_from_map;
-  if (initial_poses_ && !seeded_odom_from_map_ && Tracked(record.state)) {
-    // The first tracked frame: the given pose places it, and the odom frame, in the map. The
-    // aligner thread has not started work (nothing is queued before the first tracked frame).
-    const std::optional<Rigid3d> map_from_cam =
-        NearestPose(*initial_poses_, record.timestamp_s, 0.05);
-    if (!map_from_cam) {
-      return InvalidArgument("initial pose: none within 0.05 s of the first tracked frame (t = " +
-                             std::to_string(record.timestamp_s) + " s)");
-    }
-    seeded_odom_from_map_ = record.cam_from_odom.Inverse() * map_from_cam->Inverse();
-    odometry_->SubmitAlignment(
-        aligner_->Seed(*seeded_odom_from_map_, record.timestamp_s, record.cam_from_odom));
-    std::lock_guard<std::mutex> lock(mutex_);
-    localized_ = true;
-  }
-  if (!record.odom_from_map && outcome.odom_from_map_generation == 0) {
-    record.odom_from_map = seeded_odom_from_map_;
-  }
+  VLOC_ASSIGN_OR_RETURN(LocalizerFrame record, Record(outcome));
   record.tracking_ms = watch.ElapsedMs();
   if (Select(record, outcome)) {
     AlignerInput input;
@@ -178,12 +159,50 @@ Result<LocalizerFrame> LocalizerPipeline::Process(const Frame& frame) {
   return record;
 }
 
+LocalizerFrame LocalizerPipeline::ProcessUnreadable(size_t index, double timestamp_s) {
+  Stopwatch watch;
+  const tracking::FrameOutcome outcome = odometry_->ProcessUnreadable(index, timestamp_s);
+  // Not tracked, so Record neither seeds nor fails.
+  LocalizerFrame record = Record(outcome).value();
+  record.tracking_ms = watch.ElapsedMs();
+  frames_.push_back(record);
+  return record;
+}
+
+Result<LocalizerFrame> LocalizerPipeline::Record(const tracking::FrameOutcome& outcome) {
+  LocalizerFrame record;
+  record.index = outcome.index;
+  record.timestamp_s = outcome.timestamp_s;
+  record.state = outcome.state;
+  record.cam_from_odom = outcome.cam_from_odom;
+  record.odom_from_map = outcome.odom_from_map;
+  if (initial_poses_ && !seeded_odom_from_map_ && Tracked(record.state)) {
+    // The first tracked frame: the given pose places it, and the odom frame, in the map. The
+    // aligner thread has not started work (nothing is queued before the first tracked frame).
+    const std::optional<Rigid3d> map_from_cam =
+        NearestPose(*initial_poses_, record.timestamp_s, 0.05);
+    if (!map_from_cam) {
+      return InvalidArgument("initial pose: none within 0.05 s of the first tracked frame (t = " +
+                             std::to_string(record.timestamp_s) + " s)");
+    }
+    seeded_odom_from_map_ = record.cam_from_odom.Inverse() * map_from_cam->Inverse();
+    odometry_->SubmitAlignment(
+        aligner_->Seed(*seeded_odom_from_map_, record.timestamp_s, record.cam_from_odom));
+    std::lock_guard<std::mutex> lock(mutex_);
+    localized_ = true;
+  }
+  if (!record.odom_from_map && outcome.odom_from_map_generation == 0) {
+    record.odom_from_map = seeded_odom_from_map_;
+  }
+  return record;
+}
+
 int LocalizerPipeline::alignments_done() {
   std::lock_guard<std::mutex> lock(mutex_);
   return static_cast<int>(alignments_.size());
 }
 
-Result<LocalizerResult> LocalizerPipeline::Finish() {
+LocalizerResult LocalizerPipeline::Finish() {
   if (thread_.joinable()) {
     {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -192,8 +211,8 @@ Result<LocalizerResult> LocalizerPipeline::Finish() {
     wake_.notify_all();
     thread_.join();
   }
-  VLOC_RETURN_IF_ERROR(aligner_status_);
   LocalizerResult result;
+  result.aligner_status = aligner_status_;
   result.odometry = odometry_->Finish();
   result.wall_s = result.odometry.wall_s;
   result.sent_to_aligner = sent_;

@@ -80,6 +80,7 @@ struct LocalizerResult {
   int rejected = 0;
   OdometryResult odometry;
   double wall_s = 0.0;
+  Status aligner_status;  // the aligner's first error; ok when it never failed
 };
 
 class LocalizerPipeline {
@@ -96,12 +97,18 @@ class LocalizerPipeline {
   LocalizerPipeline& operator=(const LocalizerPipeline&) = delete;
 
   // Tracks one frame and hands it to the aligner when selected. Errors: frames that do not fit
-  // the calibration, or (inline) an aligner error.
+  // the calibration, or an aligner error (inline: this frame's; threaded: the first one the
+  // aligner thread met, reported at the next frame so that the run stops).
   Result<LocalizerFrame> Process(const Frame& frame);
+  // A frame whose images could not be read: a lost frame of the odometry
+  // (OdometryPipeline::ProcessUnreadable), never sent to the aligner (there is no image to
+  // place), so it is not localized and not in the output.
+  LocalizerFrame ProcessUnreadable(size_t index, double timestamp_s);
 
-  // Finishes the aligner's queue, then the mapper's, and assembles the result. Call once.
-  // Errors: the aligner failed (extractor error).
-  Result<LocalizerResult> Finish();
+  // Finishes the aligner's queue, then the mapper's, and assembles the result of the frames
+  // processed so far. Call once. When the aligner failed (extractor error) the result is still
+  // assembled, for a run that ends early to write, and holds the error in aligner_status.
+  LocalizerResult Finish();
 
   // Alignments finished so far (for progress displays).
   int alignments_done();
@@ -113,6 +120,9 @@ class LocalizerPipeline {
   // Aligns one item and hands the associations to the mapper (either thread).
   Status AlignOne(AlignerInput input);
   bool Select(const LocalizerFrame& frame, const tracking::FrameOutcome& outcome);
+  // The frame's record from its odometry outcome and the seed of --initial-pose (at the first
+  // tracked frame).
+  Result<LocalizerFrame> Record(const tracking::FrameOutcome& outcome);
 
   LocalizerOptions options_;
   std::unique_ptr<OdometryPipeline> odometry_;

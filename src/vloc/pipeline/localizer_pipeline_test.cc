@@ -7,10 +7,12 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <condition_variable>
 #include <memory>
 #include <mutex>
+#include <thread>
 
 #include "vloc/map/synthetic_map.h"
 #include "vloc/tracking/synthetic_scene.h"
@@ -69,9 +71,15 @@ class LocalizerPipelineTest : public ::testing::Test {
     EXPECT_TRUE(pipeline.ok()) << pipeline.status().ToString();
     return pipeline.ok() ? std::move(*pipeline) : nullptr;
   }
-  // Feeds the first `count` frames of the scene, the first `black` of them black.
-  void Feed(LocalizerPipeline* pipeline, size_t count, size_t black = 0) const {
+  // Feeds the first `count` frames of the scene, the first `black` of them black, frame
+  // `unreadable` as a frame whose images could not be read.
+  void Feed(LocalizerPipeline* pipeline, size_t count, size_t black = 0,
+            size_t unreadable = static_cast<size_t>(-1)) const {
     for (size_t k = 0; k < count; ++k) {
+      if (k == unreadable) {
+        pipeline->ProcessUnreadable(k, 0.1 * static_cast<double>(k));
+        continue;
+      }
       Frame frame =
           scene_.MakeFrame(k, 0.1 * static_cast<double>(k), poses_[k], SensorType::kRgbd);
       if (k < black) {
@@ -116,16 +124,16 @@ TEST_F(LocalizerPipelineTest, AHeldAlignerNeverHoldsUpTracking) {
     released = true;
   }
   released_cv.notify_all();
-  Result<LocalizerResult> result = pipeline->Finish();
-  ASSERT_TRUE(result.ok()) << result.status().ToString();
-  ASSERT_EQ(result->frames.size(), poses_.size());
-  EXPECT_GE(result->sent_to_aligner, 3) << "keyframes must reach the aligner for the test to bite";
-  EXPECT_GT(result->dropped, 0) << "the bounded queue drops what the held aligner cannot take";
-  EXPECT_LE(result->alignments.size(), 2U);  // the held item and the one queued behind it
-  for (const AlignmentOutcome& a : result->alignments) EXPECT_EQ(a.status, AlignmentStatus::kFailed);
+  const LocalizerResult result = pipeline->Finish();
+  ASSERT_TRUE(result.aligner_status.ok()) << result.aligner_status.ToString();
+  ASSERT_EQ(result.frames.size(), poses_.size());
+  EXPECT_GE(result.sent_to_aligner, 3) << "keyframes must reach the aligner for the test to bite";
+  EXPECT_GT(result.dropped, 0) << "the bounded queue drops what the held aligner cannot take";
+  EXPECT_LE(result.alignments.size(), 2U);  // the held item and the one queued behind it
+  for (const AlignmentOutcome& a : result.alignments) EXPECT_EQ(a.status, AlignmentStatus::kFailed);
   // Placed by the initial pose, the output is the odometry in the map's frame.
-  ASSERT_EQ(result->trajectory.size(), poses_.size());
-  EXPECT_LT(Rmse(result->trajectory, poses_), 0.01);
+  ASSERT_EQ(result.trajectory.size(), poses_.size());
+  EXPECT_LT(Rmse(result.trajectory, poses_), 0.01);
 }
 
 TEST_F(LocalizerPipelineTest, InlineAlignerSeesEverySelectedKeyframe) {
@@ -137,12 +145,12 @@ TEST_F(LocalizerPipelineTest, InlineAlignerSeesEverySelectedKeyframe) {
       });
   ASSERT_NE(pipeline, nullptr);
   Feed(pipeline.get(), poses_.size());
-  Result<LocalizerResult> result = pipeline->Finish();
-  ASSERT_TRUE(result.ok()) << result.status().ToString();
-  EXPECT_EQ(result->dropped, 0);
-  EXPECT_EQ(static_cast<int>(result->alignments.size()), result->sent_to_aligner);
-  EXPECT_EQ(extracted, result->sent_to_aligner);
-  EXPECT_EQ(result->sent_to_aligner, result->odometry.keyframes_inserted);
+  const LocalizerResult result = pipeline->Finish();
+  ASSERT_TRUE(result.aligner_status.ok()) << result.aligner_status.ToString();
+  EXPECT_EQ(result.dropped, 0);
+  EXPECT_EQ(static_cast<int>(result.alignments.size()), result.sent_to_aligner);
+  EXPECT_EQ(extracted, result.sent_to_aligner);
+  EXPECT_EQ(result.sent_to_aligner, result.odometry.keyframes_inserted);
 }
 
 // The first two frames are black: tracking starts at frame 2, and the initial poses place that
@@ -152,22 +160,60 @@ TEST_F(LocalizerPipelineTest, InitialPosePlacesTheFirstTrackedFrame) {
       Options(/*threaded=*/false), [](const cv::Mat&) -> Result<FeatureSet> { return NoFeatures(); });
   ASSERT_NE(pipeline, nullptr);
   Feed(pipeline.get(), poses_.size(), /*black=*/2);
-  Result<LocalizerResult> result = pipeline->Finish();
-  ASSERT_TRUE(result.ok()) << result.status().ToString();
-  ASSERT_EQ(result->trajectory.size(), poses_.size() - 2);
-  EXPECT_NEAR(result->trajectory.front().timestamp_s, 0.2, 1e-9);
-  EXPECT_LT(Rmse(result->trajectory, poses_, /*first=*/2), 0.01);
+  const LocalizerResult result = pipeline->Finish();
+  ASSERT_TRUE(result.aligner_status.ok()) << result.aligner_status.ToString();
+  ASSERT_EQ(result.trajectory.size(), poses_.size() - 2);
+  EXPECT_NEAR(result.trajectory.front().timestamp_s, 0.2, 1e-9);
+  EXPECT_LT(Rmse(result.trajectory, poses_, /*first=*/2), 0.01);
 }
 
+// The aligner thread's error stops the run at the next frame, and Finish still assembles the
+// frames tracked until then (a run that ends early writes them).
 TEST_F(LocalizerPipelineTest, AnExtractorErrorEndsTheRunWithIt) {
   const std::unique_ptr<LocalizerPipeline> pipeline =
       Create(Options(/*threaded=*/true),
              [](const cv::Mat&) -> Result<FeatureSet> { return DataLoss("model exploded"); });
   ASSERT_NE(pipeline, nullptr);
-  Feed(pipeline.get(), 5);
-  Result<LocalizerResult> result = pipeline->Finish();
-  ASSERT_FALSE(result.ok());
-  EXPECT_NE(result.status().message().find("model exploded"), std::string::npos);
+  Status status;
+  size_t processed = 0;
+  for (size_t k = 0; k < poses_.size() && status.ok(); ++k) {
+    const Frame frame =
+        scene_.MakeFrame(k, 0.1 * static_cast<double>(k), poses_[k], SensorType::kRgbd);
+    const Result<LocalizerFrame> record = pipeline->Process(frame);
+    status = record.status();
+    if (record.ok()) ++processed;
+    // The first keyframe goes to the aligner at frame 0; give its thread time to fail.
+    if (k == 0) std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+  ASSERT_FALSE(status.ok()) << "the run must stop at the aligner's error";
+  EXPECT_NE(status.message().find("model exploded"), std::string::npos) << status.ToString();
+  EXPECT_LT(processed, poses_.size());
+  const LocalizerResult result = pipeline->Finish();
+  ASSERT_FALSE(result.aligner_status.ok());
+  EXPECT_NE(result.aligner_status.message().find("model exploded"), std::string::npos);
+  EXPECT_EQ(result.frames.size(), processed);
+  EXPECT_EQ(result.trajectory.size(), processed) << "placed by the initial pose";
+}
+
+// An unreadable frame mid-run is a lost frame: not localized and never sent to the aligner;
+// the frames after it are tracked again and placed.
+TEST_F(LocalizerPipelineTest, AnUnreadableFrameIsLostAndTrackingGoesOn) {
+  const std::unique_ptr<LocalizerPipeline> pipeline = Create(
+      Options(/*threaded=*/false), [](const cv::Mat&) -> Result<FeatureSet> { return NoFeatures(); });
+  ASSERT_NE(pipeline, nullptr);
+  constexpr size_t kUnreadable = 12;
+  Feed(pipeline.get(), poses_.size(), /*black=*/0, kUnreadable);
+  const LocalizerResult result = pipeline->Finish();
+  ASSERT_TRUE(result.aligner_status.ok()) << result.aligner_status.ToString();
+  ASSERT_EQ(result.frames.size(), poses_.size());
+  EXPECT_EQ(result.frames[kUnreadable].state, tracking::FrameState::kLost);
+  EXPECT_FALSE(result.frames[kUnreadable].sent_to_aligner);
+  EXPECT_NE(result.frames[kUnreadable + 1].state, tracking::FrameState::kLost);
+  EXPECT_EQ(result.odometry.losses, 1);
+  ASSERT_EQ(result.trajectory.size(), poses_.size() - 1);
+  for (const StampedPose& pose : result.trajectory) {
+    EXPECT_GT(std::abs(pose.timestamp_s - 0.1 * kUnreadable), 1e-9) << "not localized";
+  }
 }
 
 }  // namespace

@@ -176,8 +176,26 @@ Result<FrameOutcome> OdometryPipeline::Process(const Frame& frame) {
   tracking::FrameTimings frame_timings;
   VLOC_ASSIGN_OR_RETURN(tracking::TrackingFrame tracking_frame,
                         builder_.Build(frame, &frame_timings));
+  return Track(std::move(tracking_frame), &frame_timings, frame_watch);
+}
+
+FrameOutcome OdometryPipeline::ProcessUnreadable(size_t index, double timestamp_s) {
+  const Stopwatch frame_watch;
+  tracking::TrackingFrame empty;
+  empty.index = index;
+  empty.timestamp_s = timestamp_s;
+  empty.grid = std::make_shared<const KeypointGrid>(empty.features.keypoints,
+                                                    options_.frame.grid_cell_px);
+  empty.level_sigma = LevelScales(builder_);
+  return Track(std::move(empty), nullptr, frame_watch);
+}
+
+FrameOutcome OdometryPipeline::Track(tracking::TrackingFrame tracking_frame,
+                                     const tracking::FrameTimings* frame_timings,
+                                     const Stopwatch& frame_watch) {
+  const size_t index = tracking_frame.index;
   Stopwatch track_watch;
-  HandOff(frame.index);
+  HandOff(index);
   std::shared_ptr<const LocalMapSnapshot> snapshot;
   int queue = 0;
   {
@@ -199,7 +217,7 @@ Result<FrameOutcome> OdometryPipeline::Process(const Frame& frame) {
     ++keyframes_inserted_;
     if (options_.handoff_frames > 0) {
       std::lock_guard<std::mutex> lock(mutex_);
-      handoffs_.emplace_back(request->id, frame.index + options_.handoff_frames);
+      handoffs_.emplace_back(request->id, index + options_.handoff_frames);
     }
     if (options_.threaded) {
       {
@@ -210,11 +228,13 @@ Result<FrameOutcome> OdometryPipeline::Process(const Frame& frame) {
       wake_.notify_all();
     }
   }
-  timings_.frame_ms.push_back(frame_watch.ElapsedMs());
-  timings_.extraction_ms.push_back(frame_timings.extraction_ms);
-  timings_.stereo_ms.push_back(frame_timings.stereo_ms);
-  timings_.tracking_ms.push_back(track_ms);
-  timings_.pose_optimisation_ms.push_back(outcome.track.pose_optimisation_ms);
+  if (frame_timings != nullptr) {
+    timings_.frame_ms.push_back(frame_watch.ElapsedMs());
+    timings_.extraction_ms.push_back(frame_timings->extraction_ms);
+    timings_.stereo_ms.push_back(frame_timings->stereo_ms);
+    timings_.tracking_ms.push_back(track_ms);
+    timings_.pose_optimisation_ms.push_back(outcome.track.pose_optimisation_ms);
+  }
   // Inline mapping runs after the frame's timing: it stands for the other core.
   if (request.has_value() && !options_.threaded) {
     const KeyframeId id = request->id;

@@ -90,6 +90,11 @@ class OdometryPipeline {
 
   // Tracks one frame. Fails only on frames that do not fit the calibration.
   Result<tracking::FrameOutcome> Process(const Frame& frame);
+  // A frame whose images could not be read (missing, truncated, undecodable): tracked as a frame
+  // without features, which is what a black frame gives, so it takes the lost-frame path (a
+  // loss, its pose the last motion carried on; never a keyframe) and keeps its place in the
+  // trajectory. Its latencies are not sampled.
+  tracking::FrameOutcome ProcessUnreadable(size_t index, double timestamp_s);
 
   // Prior-map associations of a keyframe (the localizer's aligner, from any thread): they join
   // the local mapper's next local BA (inline: at once). Never blocks on the mapper's work.
@@ -115,6 +120,9 @@ class OdometryPipeline {
   // handoff_frames > 0: before tracking frame `index`, takes the snapshots of the keyframes due
   // by then (waiting for the mapper when it has not finished one).
   void HandOff(size_t index);
+  // Tracks a built frame; the frame's latencies are sampled when `timings` is given.
+  tracking::FrameOutcome Track(tracking::TrackingFrame tracking_frame,
+                               const tracking::FrameTimings* timings, const Stopwatch& frame_watch);
 
   OdometryOptions options_;
   tracking::FrameBuilder builder_;

@@ -81,6 +81,38 @@ TEST_F(OdometryPipelineTest, ThreadedNewestSnapshotTracksAccurately) {
   EXPECT_LT(TrajectoryRmse(run.result.trajectory, poses_), 0.01) << "ATE over a 0.65 m path";
 }
 
+// A frame that could not be read takes the lost-frame path of a black frame: one loss, a pose
+// carried on from the last motion, and tracking resumes at the next frame; the trajectory keeps
+// every frame.
+TEST_F(OdometryPipelineTest, AnUnreadableFrameIsALostFrameWithAPose) {
+  OdometryOptions options = OdometryOptions::ForSensor(SensorType::kRgbd);
+  options.frame.orb.num_features = 800;
+  options.threaded = false;
+  auto pipeline = OdometryPipeline::Create(options, scene_.Calibration(SensorType::kRgbd),
+                                           SensorType::kRgbd);
+  ASSERT_TRUE(pipeline.ok()) << pipeline.status().ToString();
+  constexpr size_t kUnreadable = 15;
+  std::vector<tracking::FrameState> states;
+  for (size_t k = 0; k < poses_.size(); ++k) {
+    const double timestamp_s = 0.1 * static_cast<double>(k);
+    if (k == kUnreadable) {
+      states.push_back((*pipeline)->ProcessUnreadable(k, timestamp_s).state);
+      continue;
+    }
+    const Frame frame = scene_.MakeFrame(k, timestamp_s, poses_[k], SensorType::kRgbd);
+    auto outcome = (*pipeline)->Process(frame);
+    ASSERT_TRUE(outcome.ok()) << outcome.status().ToString();
+    states.push_back(outcome->state);
+  }
+  const OdometryResult result = (*pipeline)->Finish();
+  EXPECT_EQ(states[kUnreadable], tracking::FrameState::kLost);
+  EXPECT_EQ(states[kUnreadable + 1], tracking::FrameState::kRecovered);
+  EXPECT_EQ(result.losses, 1);
+  ASSERT_EQ(result.trajectory.size(), poses_.size());
+  EXPECT_EQ(result.timings.frame_ms.size(), poses_.size() - 1) << "no latency for the lost read";
+  EXPECT_LT(TrajectoryRmse(result.trajectory, poses_), 0.01);
+}
+
 TEST(OdometryOptions, NegativeHandOffIsRejected) {
   OdometryOptions options = OdometryOptions::ForSensor(SensorType::kRgbd);
   options.handoff_frames = -1;
