@@ -523,35 +523,67 @@ void LocalMapper::RunLocalBundle(KeyframeId id, const std::atomic<bool>* abort,
   stats->local_ba_ms = watch.ElapsedMs();
 }
 
-int LocalMapper::CullKeyframes(KeyframeId id) {
-  int culled = 0;
-  // Every keyframe covisible with the new one, as ORB-SLAM's KeyFrameCulling (not only the BA
-  // window's): a redundant keyframe is often not among the ones sharing most points.
-  for (const auto& [kid, n] : map_.Covisible(id, 1, map_.keyframes().size())) {
-    if (kid == oldest_of_map_ || kid == id) continue;
-    if (prior_map_observations_.count(kid) > 0) continue;  // holds the prior-map evidence
-    const MapKeyframe* kf = map_.keyframe(kid);
-    if (kf == nullptr) continue;
-    int points = 0;
-    int redundant = 0;
-    for (size_t i = 0; i < kf->point_ids.size(); ++i) {
-      const PointId pid = kf->point_ids[i];
-      if (!pid.valid()) continue;
-      if (kf->depth_m[i] <= 0.0F || kf->depth_m[i] > camera_.close_depth_m) continue;
-      ++points;
-      const MapPoint* p = map_.point(pid);
-      const int octave = kf->features.keypoints[i].octave;
-      int seen = 0;
-      for (const auto& [other, kp] : p->observations) {
-        if (other == kid) continue;
-        const MapKeyframe* okf = map_.keyframe(other);
-        if (okf != nullptr && okf->features.keypoints[kp].octave <= octave + 1) ++seen;
-        if (seen >= 3) break;
-      }
-      if (seen >= 3) ++redundant;
+namespace {
+
+// Redundant keyframes (Mur-Artal, Montiel and Tardos, "ORB-SLAM", T-RO 2015, section VI-E): a
+// keyframe whose close points are nearly all seen by at least kRedundantViews other keyframes
+// adds nothing those do not. A view counts when its keypoint lies at most kCoarserOctaves above
+// the keyframe's own, so that the other keyframes see the point at least about as finely.
+constexpr int kRedundantViews = 3;
+constexpr int kCoarserOctaves = 1;
+
+// Keyframes other than `self` that see `point` at an octave <= max_octave, counted up to `enough`.
+int ViewsAtOrBelowOctave(const LocalMap& map, const MapPoint& point, KeyframeId self,
+                         int max_octave, int enough) {
+  int views = 0;
+  for (const auto& [keyframe, keypoint] : point.observations) {
+    if (views >= enough) break;
+    if (keyframe == self) continue;
+    const MapKeyframe* other = map.keyframe(keyframe);
+    if (other == nullptr) continue;
+    if (other->features.keypoints[keypoint].octave <= max_octave) ++views;
+  }
+  return views;
+}
+
+struct PointCoverage {
+  int close_points = 0;  // with a map point and a depth within close_depth_m
+  int covered = 0;       // of those, seen by kRedundantViews others at a comparable scale
+};
+
+PointCoverage CoverageByOthers(const LocalMap& map, KeyframeId id, const MapKeyframe& keyframe,
+                               double close_depth_m) {
+  PointCoverage coverage;
+  for (size_t i = 0; i < keyframe.point_ids.size(); ++i) {
+    const float depth = keyframe.depth_m[i];
+    if (!keyframe.point_ids[i].valid() || depth <= 0.0F || depth > close_depth_m) continue;
+    ++coverage.close_points;
+    const int max_octave = keyframe.features.keypoints[i].octave + kCoarserOctaves;
+    const MapPoint& point = *map.point(keyframe.point_ids[i]);
+    if (ViewsAtOrBelowOctave(map, point, id, max_octave, kRedundantViews) >= kRedundantViews) {
+      ++coverage.covered;
     }
-    if (points > 0 && redundant > options_.redundant_fraction * points) {
-      Retire(kid, true);
+  }
+  return coverage;
+}
+
+}  // namespace
+
+int LocalMapper::CullKeyframes(KeyframeId id) {
+  // Candidates are all keyframes covisible with the new one, not only the BA window: a redundant
+  // keyframe is often not among those sharing most points with it. The map's first keyframe
+  // (its origin) and keyframes holding prior-map evidence stay.
+  int culled = 0;
+  for (const auto& [candidate, shared] : map_.Covisible(id, 1, map_.keyframes().size())) {
+    if (candidate == oldest_of_map_ || candidate == id) continue;
+    if (prior_map_observations_.count(candidate) > 0) continue;
+    const MapKeyframe* keyframe = map_.keyframe(candidate);
+    if (keyframe == nullptr) continue;
+    const PointCoverage coverage =
+        CoverageByOthers(map_, candidate, *keyframe, camera_.close_depth_m);
+    if (coverage.close_points > 0 &&
+        coverage.covered > options_.redundant_fraction * coverage.close_points) {
+      Retire(candidate, true);
       ++culled;
     }
   }

@@ -24,7 +24,7 @@
 //      cam_j_from_odom * odom_from_map * point_in_map, and odom_from_map is optimised with them
 //      under a weak prior on its previous value; the keyframe poses move with that evidence;
 //   6. culling of redundant keyframes among all covisible ones of the new keyframe (90 % of
-//      their close points seen by >= 3 other keyframes at the same or a finer scale), and of
+//      their close points seen by >= 3 other keyframes at most one octave coarser), and of
 //      keyframes beyond the window size (oldest first).
 
 #include <atomic>
