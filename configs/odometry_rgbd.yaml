@@ -24,7 +24,7 @@ frame:
   stereo_max_hamming_bits: 80
   stereo_ratio: 0.9
   stereo_mutual: true
-  stereo_min_zncc: 0.8
+  stereo_min_zncc: 0.7
   parallel_stereo_extraction: true
 tracker:
   last_frame_radius_px: 15

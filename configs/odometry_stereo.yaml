@@ -22,7 +22,7 @@ frame:
   stereo_max_hamming_bits: 80
   stereo_ratio: 0.9
   stereo_mutual: true
-  stereo_min_zncc: 0.8
+  stereo_min_zncc: 0.7
   parallel_stereo_extraction: true  # the right image's ORB on a second thread
 tracker:
   last_frame_radius_px: 7  # octave-0 search radius around the constant-velocity prediction

@@ -51,13 +51,13 @@ TEST(OdometryConfigTest, ReadsTheStereoMatcherKeys) {
   OdometryOptions options = OdometryOptions::ForSensor(SensorType::kStereo);
   const OdometryOptions defaults = options;
   ASSERT_TRUE(ReadText("frame: {stereo_max_hamming_bits: 60, stereo_ratio: 0.8,\n"
-                       "        stereo_mutual: false, stereo_min_zncc: 0.7}\n",
+                       "        stereo_mutual: false, stereo_min_zncc: 0.6}\n",
                        &options)
                   .ok());
   EXPECT_EQ(options.frame.stereo.max_hamming_bits, 60);
   EXPECT_FLOAT_EQ(options.frame.stereo.ratio, 0.8F);
   EXPECT_FALSE(options.frame.stereo.mutual);
-  EXPECT_FLOAT_EQ(options.frame.stereo.min_zncc, 0.7F);
+  EXPECT_FLOAT_EQ(options.frame.stereo.min_zncc, 0.6F);
   EXPECT_EQ(options.frame.stereo.search_px, defaults.frame.stereo.search_px);
   // Out of range: a one-line error.
   OdometryOptions bad = defaults;

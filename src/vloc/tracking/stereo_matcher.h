@@ -49,7 +49,10 @@ struct StereoMatchOptions {
   // Sub-pixel refinement and outlier rejection, on the left keypoint's pyramid level.
   int half_window_px = 5;             // 11x11 patches
   int search_px = 2;                  // level pixels on each side of the descriptor's disparity
-  float min_zncc = 0.8F;
+  // At 0.8 the noise of the test world's night session (dark, 4 grey levels) lost a third of its
+  // matches and the odometry drifted more (ATE median of 13 runs 0.51 m against 0.41 m at 0.7);
+  // 0.7 keeps the depths as accurate (against rendered depth) with 5 % more of them.
+  float min_zncc = 0.7F;
   float zncc_margin = 0.1F;           // the match's ZNCC exceeds every competitor's by this
   float min_patch_stddev = 2.0F;      // grey levels (0..255)
   float min_disparity_px = 0.05F;     // level-0 pixels; smaller (or negative) is rejected
