@@ -13,10 +13,10 @@
 //     keypoints by row gives them without a pass over all.
 //   - Descriptor matching: the nearest candidate in Hamming distance, kept when within
 //     max_hamming_bits, clearly better than the nearest candidate elsewhere on the row (Lowe's
-//     ratio test, IJCV 2004, on distances; candidates within one keypoint scale of the best are
-//     the same corner found on a neighbouring octave and do not count), and mutual: the left
-//     keypoint must also be the nearest left candidate of its right keypoint, the left-right
-//     consistency check of stereo matching. Repeated texture along a row fails the ratio test.
+//     ratio test, IJCV 2004, on distances; candidates within two keypoint scales of the best
+//     are the same corner found on a neighbouring octave and do not count), and mutual: the left
+//     keypoint must be the nearest left candidate of its right keypoint (or the same corner on
+//     another octave), the left-right consistency check of stereo matching.
 //   - Sub-pixel disparity: on the left keypoint's pyramid level, the (2 * half_window_px + 1)^2
 //     patch around it is correlated (ZNCC, matching/row_correlation.h) with the right level's row
 //     at the integer disparities within search_px of the descriptor match's; the best must be a
@@ -24,6 +24,10 @@
 //     left patch of grey-level deviation >= min_patch_stddev, and a parabola through it and its
 //     neighbours gives the sub-pixel disparity. ZNCC is invariant to the cameras' gain and offset,
 //     so one threshold serves every exposure; a disparity below min_disparity_px is rejected.
+//   - Repeated texture: the patch must also correlate better by zncc_margin at the match than
+//     within one level pixel of every other candidate within max_hamming_bits. A period whose
+//     true match went undetected may leave candidates whose descriptors differ just enough to
+//     pass the ratio test; their patches still correlate alike.
 //
 // Coordinates are level-0 pixels (features/types.h); the level images are the input resized by
 // 1 / scale, as the ORB extractor's pyramid.
