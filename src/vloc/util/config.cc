@@ -181,6 +181,11 @@ bool ConfigSection::Read(const std::string& key, double* value) {
 bool ConfigSection::Read(const std::string& key, float* value) {
   double parsed = *value;
   if (!Read(key, &parsed)) return false;
+  // A double beyond float's range would become infinity.
+  if (std::abs(parsed) > std::numeric_limits<float>::max()) {
+    Fail(Key(key), "expected a number within float's range, got " + *Scalar(key));
+    return false;
+  }
   *value = static_cast<float>(parsed);
   return true;
 }

@@ -76,6 +76,18 @@ TEST(ConfigTest, BadValueNamesFileLineAndKey) {
   EXPECT_FALSE(Parse("tracker: {huber_px: nan}\n").ok());
 }
 
+// A float option given 1e300 became infinity without an error (found while writing
+// vloc_config_fuzzer, which reads every key as every type).
+TEST(ConfigTest, FloatBeyondItsRangeIsAnError) {
+  auto options = Parse("tracker:\n  matching: {ratio: 1e300}\n");
+  ASSERT_FALSE(options.ok());
+  EXPECT_NE(options.status().message().find(
+                "test.yaml:2: tracker.matching.ratio: expected a number within float's range"),
+            std::string::npos)
+      << options.status().message();
+  EXPECT_FLOAT_EQ(Parse("tracker: {matching: {ratio: 3e38}}\n").value().ratio, 3e38F);
+}
+
 TEST(ConfigTest, UnknownKeyIsAnError) {
   auto options = Parse("tracker:\n  huber: 3\n");
   ASSERT_FALSE(options.ok());
