@@ -48,7 +48,7 @@ TEST(DataRegression, Fr1RpyOdometrySingleThread) {
 
 // EuRoC V1_01 micro, 40 stereo pairs (undistorted and rectified by the reader): every frame
 // tracked; ground truth covers the frames from the 22nd on, where the MAV stands still
-// (0.00075 m today).
+// (0.0009 m today).
 TEST(DataRegression, EurocMicroStereoOdometry) {
   VLOC_DATA_OR_SKIP(sequence, "euroc_v1_01_micro");
   const std::string dir = testing::MakeTempDir("regression_euroc");
