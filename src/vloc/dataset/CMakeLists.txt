@@ -3,6 +3,7 @@
 vloc_add_library(dataset
   SOURCES
     internal/text_parsing.cc
+    internal/image_header.cc
     image_file.cc
     trajectory_io.cc
     stereo_rectifier.cc
@@ -32,3 +33,7 @@ vloc_add_test(NAME vloc_dataset_test
     fourseasons_reader_test.cc
     image_degradation_test.cc
   DEPS vloc::dataset vloc::testing opencv_imgproc opencv_imgcodecs yaml-cpp)
+
+if(VLOC_FUZZERS_SUPPORTED)
+  add_subdirectory(fuzz)
+endif()

@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <vector>
 
+#include "vloc/dataset/internal/image_header.h"
 #include "vloc/util/file.h"
 
 namespace vloc {
@@ -70,6 +71,17 @@ Status CheckJpegEnd(const std::string& bytes, const std::string& name) {
 
 }  // namespace
 
+Status CheckImageSize(int64_t width, int64_t height, const std::string& what) {
+  if (width < 1 || height < 1 || width > kMaxImageSide || height > kMaxImageSide ||
+      width * height > kMaxImagePixels) {
+    return InvalidArgument(what + ": image size " + std::to_string(width) + "x" +
+                           std::to_string(height) + " is empty or beyond vloc's limit (" +
+                           std::to_string(kMaxImageSide) + " a side, " +
+                           std::to_string(kMaxImagePixels) + " pixels)");
+  }
+  return Status::Ok();
+}
+
 Result<cv::Mat> DecodeImageBytes(const std::string& bytes, int imread_flags, const std::string& name) {
   if (bytes.empty()) return DataLoss(name + ": empty file, not an image");
   constexpr unsigned char kJpegStart[2] = {0xFF, 0xD8};
@@ -78,6 +90,10 @@ Result<cv::Mat> DecodeImageBytes(const std::string& bytes, int imread_flags, con
   } else if (StartsWith(bytes, kJpegStart, sizeof(kJpegStart))) {
     VLOC_RETURN_IF_ERROR(CheckJpegEnd(bytes, name));
   }
+  VLOC_ASSIGN_OR_RETURN(const internal::ImageHeaderSize size,
+                        internal::ReadImageHeaderSize(bytes, name));
+  const Status size_ok = CheckImageSize(size.width, size.height, name);
+  if (!size_ok.ok()) return DataLoss(size_ok.message());
   cv::Mat image;
   try {
     const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8UC1,

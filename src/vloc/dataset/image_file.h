@@ -9,8 +9,12 @@
 //   - PNG: the chunk sequence must be complete (IHDR first, IEND last) and every chunk's CRC must
 //     match; a file that stops early is "truncated", a CRC mismatch is "corrupt".
 //   - JPEG: the file must end with the end-of-image marker (FF D9), allowing trailing padding.
-//   - Other formats OpenCV reads (PPM/PGM, TIFF, BMP, ...) go to OpenCV unchecked.
+//   - BMP and the Netpbm family (PGM/PPM, PAM, PFM) go to OpenCV with only their size checked.
+// Before any decoding, the size the header claims must be within kMaxImageSide and
+// kMaxImagePixels (a corrupt header of a few bytes can claim 10^9 pixels, which the decoder would
+// allocate). Other formats (TIFF, WebP, ...) are rejected: their headers are not checked.
 
+#include <cstdint>
 #include <string>
 
 #include <opencv2/core/mat.hpp>
@@ -19,8 +23,18 @@
 
 namespace vloc {
 
+// The largest image vloc reads (an 8K frame, 7680x4320, fits); the EuRoC and 4Seasons readers
+// hold the image size of their calibration files to it too.
+inline constexpr int64_t kMaxImageSide = 16384;
+inline constexpr int64_t kMaxImagePixels = int64_t{1} << 25;
+
+// InvalidArgument "what: image size WxH ..." unless 1 <= width, height <= kMaxImageSide and
+// width * height <= kMaxImagePixels.
+Status CheckImageSize(int64_t width, int64_t height, const std::string& what);
+
 // Decodes `path` with cv::imdecode `imread_flags` (cv::IMREAD_*). NotFound when the file is
-// missing, DataLoss when it is empty, truncated, corrupt or does not decode.
+// missing, DataLoss when it is empty, truncated, corrupt, of another format, beyond the size
+// limits or does not decode.
 Result<cv::Mat> ReadImageFile(const std::string& path, int imread_flags);
 
 // The same checks on bytes already in memory; `name` is used in the messages.

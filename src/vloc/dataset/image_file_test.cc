@@ -71,7 +71,31 @@ TEST(ImageFile, BitFlipInPngDataFailsItsCrc) {
 TEST(ImageFile, TextFileIsNotAnImage) {
   auto image = ReadImageFile(Write("notes.png", "just some text\n"), cv::IMREAD_COLOR);
   EXPECT_EQ(image.status().code(), StatusCode::kDataLoss);
-  EXPECT_THAT(image.status().message(), HasSubstr("notes.png: cannot decode the image"));
+  EXPECT_THAT(image.status().message(),
+              HasSubstr("notes.png: cannot decode the image (not a PNG, JPEG, BMP or Netpbm"));
+}
+
+// A 30-byte PGM header claiming 30000x30000 16-bit pixels made OpenCV allocate 1.8 GB before it
+// found the data missing, beyond the fuzzers' allocation limit (a hand-made input, written while
+// writing vloc_image_fuzzer, whose mutations are blind inside OpenCV); a JPEG frame header can
+// claim the same. The size is checked before decoding.
+TEST(ImageFile, HeaderClaimingAHugeImageIsRejectedBeforeDecoding) {
+  auto pgm =
+      DecodeImageBytes("P5\n30000 30000\n65535\n0123456789", cv::IMREAD_UNCHANGED, "big.pgm");
+  EXPECT_EQ(pgm.status().code(), StatusCode::kDataLoss);
+  EXPECT_THAT(pgm.status().message(), HasSubstr("big.pgm: image size 30000x30000"));
+  std::string jpeg = Encoded(".jpg");
+  const size_t sof = jpeg.find("\xFF\xC0");
+  ASSERT_NE(sof, std::string::npos);
+  jpeg[sof + 5] = jpeg[sof + 7] = static_cast<char>(0x75);  // height and width 0x75xx: ~30000
+  auto big = DecodeImageBytes(jpeg, cv::IMREAD_COLOR, "big.jpg");
+  EXPECT_EQ(big.status().code(), StatusCode::kDataLoss);
+  EXPECT_THAT(big.status().message(), HasSubstr("big.jpg: image size 30016x30000"));
+  // The size of an intact image is read from each format's header.
+  for (const std::string extension : {".png", ".jpg", ".ppm", ".bmp"}) {
+    EXPECT_TRUE(DecodeImageBytes(Encoded(extension), cv::IMREAD_COLOR, extension).ok())
+        << extension;
+  }
 }
 
 }  // namespace
