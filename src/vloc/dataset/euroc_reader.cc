@@ -3,9 +3,11 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <map>
 
+#include "vloc/dataset/image_file.h"
 #include "vloc/dataset/internal/text_parsing.h"
 #include "vloc/dataset/trajectory_io.h"
 #include "vloc/util/file.h"
@@ -80,8 +82,16 @@ Result<EurocCamera> ReadSensorYaml(const std::string& path) {
     }
     params.insert(params.end(), distortion.begin(), distortion.end());
   }
-  Result<Camera> camera = Camera::Create(model, static_cast<int>(resolution[0]),
-                                         static_cast<int>(resolution[1]), params);
+  // Checked as doubles before the cast: a value beyond int (or NaN) has no int to become.
+  for (const double side : resolution) {
+    if (!(side >= 1.0 && side <= static_cast<double>(kMaxImageSide)) || side != std::floor(side)) {
+      return InvalidArgument(path + ": resolution must be whole numbers of pixels in [1, " +
+                             std::to_string(kMaxImageSide) + "]");
+    }
+  }
+  const int width = static_cast<int>(resolution[0]), height = static_cast<int>(resolution[1]);
+  VLOC_RETURN_IF_ERROR(CheckImageSize(width, height, path + ": resolution"));
+  Result<Camera> camera = Camera::Create(model, width, height, params);
   if (!camera.ok()) return camera.status().WithContext(path);
   Matrix3x4d matrix;
   for (int r = 0; r < 3; ++r) {

@@ -164,5 +164,24 @@ TEST(EurocReader, InvalidCalibration) {
   EXPECT_THAT(sequence.status().message(), HasSubstr("fx"));
 }
 
+// Found by vloc_euroc_fuzzer: a resolution beyond int was cast to int (undefined behaviour), and
+// one within int but huge built stereo rectification maps of that size.
+TEST(EurocReader, ResolutionMustBeWholePixelsWithinTheImageLimit) {
+  for (const std::string resolution :
+       {"[752, 999999999999999999999999999999999999480]", "[1e10, 480]", "[752, .nan]",
+        "[752.5, 480]", "[0, 480]", "[16384, 16384]"}) {
+    const std::string dir = testing::MakeTempDir("euroc_resolution");
+    testing::WriteTextFile(dir, "mav0/cam0/sensor.yaml",
+                           "T_BS: [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]\n"
+                           "resolution: " +
+                               resolution + "\nintrinsics: [458.6, 457.3, 367.2, 248.4]\n");
+    testing::WriteTextFile(dir, "mav0/cam0/data.csv", "1403715273262142976,a.png\n");
+    const auto sequence = ReadEurocSequence(dir);
+    EXPECT_EQ(sequence.status().code(), StatusCode::kInvalidArgument) << resolution;
+    EXPECT_THAT(sequence.status().message(), HasSubstr("cam0/sensor.yaml: resolution"))
+        << resolution;
+  }
+}
+
 }  // namespace
 }  // namespace vloc
