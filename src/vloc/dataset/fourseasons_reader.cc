@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <map>
 
+#include "vloc/dataset/image_file.h"
 #include "vloc/dataset/internal/text_parsing.h"
 #include "vloc/util/file.h"
 
@@ -54,6 +55,9 @@ Result<Camera> ReadUndistortedCalib(const std::string& path) {
   if (size.size() != 2 || !ParseInt64(size[0], &width) || !ParseInt64(size[1], &height)) {
     return LineError(path, lines[3].number, "expected the output image size 'width height'");
   }
+  // Before the cast to int, which would wrap a size beyond int into a plausible one.
+  const Status size_ok = CheckImageSize(width, height, "output image size");
+  if (!size_ok.ok()) return LineError(path, lines[3].number, size_ok.message());
   Result<Camera> camera = Camera::Create(CameraModelId::kPinhole, static_cast<int>(width),
                                          static_cast<int>(height), params);
   if (!camera.ok()) return camera.status().WithContext(path);

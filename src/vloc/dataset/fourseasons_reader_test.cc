@@ -188,5 +188,17 @@ TEST(FourSeasonsReader, UnrectifiedStereoCalibrationIsRejected) {
   EXPECT_THAT(sequence.status().message(), HasSubstr("undistorted_calib_stereo.txt"));
 }
 
+// An output size beyond int was cast to int, so 4294968096 (2^32 + 800) read as 800 (found while
+// writing vloc_fourseasons_fuzzer).
+TEST(FourSeasonsReader, OutputSizeBeyondTheImageLimitIsAnError) {
+  const std::string dir = MinimalRecording("fourseasons_huge_size");
+  testing::WriteTextFile(dir + "/..", "calibration/undistorted_calib_0.txt",
+                         "Pinhole 500 500 400 200 0 0 0 0\n800 400\ncrop\n4294968096 400\n");
+  const auto sequence = ReadFourSeasonsSequence(dir);
+  EXPECT_EQ(sequence.status().code(), StatusCode::kParseError);
+  EXPECT_THAT(sequence.status().message(),
+              HasSubstr("undistorted_calib_0.txt:4: output image size: image size 4294968096x400"));
+}
+
 }  // namespace
 }  // namespace vloc
