@@ -19,6 +19,10 @@ namespace vloc {
 namespace {
 
 constexpr double kMaxAssociationDifferenceS = 0.02;
+// associate.py weighs every colour-depth pair within 20 ms of each other. A recording (both at
+// 30 Hz) has one or two per image; a list of one repeated timestamp has n * m, which would not
+// fit in memory (6000 lines of each took 14 s and 0.7 GB).
+constexpr size_t kMaxPairsPerImage = 8;
 constexpr int kTumWidth = 640;
 constexpr int kTumHeight = 480;
 
@@ -93,6 +97,18 @@ Result<std::vector<StampedFile>> ReadFileList(const std::string& dir, const std:
     files.push_back(std::move(file));
   }
   return files;
+}
+
+// The number of pairs (i, j) with |first[i] - second[j]| < max_difference_s; `second` sorted.
+size_t CountPairsWithin(const std::vector<double>& first, const std::vector<double>& second,
+                        double max_difference_s) {
+  size_t count = 0;
+  for (const double t : first) {
+    const auto begin = std::upper_bound(second.begin(), second.end(), t - max_difference_s);
+    const auto end = std::lower_bound(begin, second.end(), t + max_difference_s);
+    count += static_cast<size_t>(end - begin);
+  }
+  return count;
 }
 
 }  // namespace
@@ -174,6 +190,13 @@ Result<Sequence> ReadTumRgbdSequence(const std::string& dir) {
   std::vector<double> rgb_times(rgb.size()), depth_times(depth.size());
   for (size_t i = 0; i < rgb.size(); ++i) rgb_times[i] = rgb[i].timestamp_s;
   for (size_t j = 0; j < depth.size(); ++j) depth_times[j] = depth[j].timestamp_s;
+  const size_t pairs = CountPairsWithin(rgb_times, depth_times, kMaxAssociationDifferenceS);
+  if (pairs > kMaxPairsPerImage * (rgb.size() + depth.size())) {
+    return ParseError(JoinPath(dir, "rgb.txt") + ", depth.txt: " + std::to_string(pairs) +
+                      " colour-depth pairs lie within 20 ms of each other, more than " +
+                      std::to_string(kMaxPairsPerImage) +
+                      " per image: timestamps this dense are not a recording");
+  }
   std::vector<FrameRecord> frames;
   for (const auto& [i, j] :
        AssociateTimestamps(rgb_times, depth_times, kMaxAssociationDifferenceS)) {

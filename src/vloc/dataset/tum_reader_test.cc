@@ -149,5 +149,32 @@ TEST(TumReader, DepthImageThatIsNot16Bit) {
               HasSubstr(dir + "/depth/1.png: depth image must be 16-bit"));
 }
 
+// 6000 lines of one repeated timestamp in each list (96 KB) made the association weigh 36
+// million pairs: 14 s and 0.7 GB, a timeout of vloc_tum_fuzzer. 100 lines of each show it.
+TEST(TumReader, TimestampsTooDenseToAssociateAreAnError) {
+  const std::string dir = testing::MakeTempDir("rgbd_dataset_freiburg3_dense");
+  std::string rgb, depth;
+  for (int i = 0; i < 100; ++i) {
+    rgb += "1 rgb/1.png\n";
+    depth += "1 depth/1.png\n";
+  }
+  testing::WriteTextFile(dir, "rgb.txt", rgb);
+  testing::WriteTextFile(dir, "depth.txt", depth);
+  const auto sequence = ReadTumRgbdSequence(dir);
+  EXPECT_EQ(sequence.status().code(), StatusCode::kParseError);
+  EXPECT_THAT(sequence.status().message(),
+              HasSubstr(dir + "/rgb.txt, depth.txt: 10000 colour-depth pairs lie within 20 ms"));
+  // A 30 Hz recording is far from the limit.
+  rgb.clear();
+  depth.clear();
+  for (int i = 0; i < 100; ++i) {
+    rgb += std::to_string(1.0 + i / 30.0) + " rgb/1.png\n";
+    depth += std::to_string(1.005 + i / 30.0) + " depth/1.png\n";
+  }
+  testing::WriteTextFile(dir, "rgb.txt", rgb);
+  testing::WriteTextFile(dir, "depth.txt", depth);
+  EXPECT_EQ(ReadTumRgbdSequence(dir).value().size(), 100u);
+}
+
 }  // namespace
 }  // namespace vloc
