@@ -6,6 +6,8 @@ add_library(vloc_cli STATIC
   config_command.cc
   extractor_by_name.cc
   flag_parsing.cc
+  frame_loop.cc
+  stop_signal.cc
   dataset_command.cc
   eval_command.cc
   features_command.cc

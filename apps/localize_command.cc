@@ -3,6 +3,7 @@
 //
 //   vloc localize --map MAP --sequence DIR --out traj.txt [--mode M] [--stats FILE] [--log FILE]
 //                 [--config FILE] [--realtime] [--initial-pose first-groundtruth|FILE]
+//                 [--inject FAULTS]
 //
 // Modes, all on the same parts:
 //   hierarchical (default)  ORB tracking every frame, local mapper with the prior-map term,
@@ -12,7 +13,8 @@
 //   odometry                ORB odometry alone placed by --initial-pose: pure drift.
 // --out: map_from_cam of every localized frame (TUM), in the map's frame.
 // --stats: JSON with mode, frames, localized_frames, fps, relocalizations, keyframes_aligned,
-// associations_rejected, tracking_ms and aligner_ms {median, p99, ...}, and more.
+// associations_rejected, tracking_ms and aligner_ms {median, p99, ...}, and more; completed,
+// stop_reason, unreadable_frames, out_of_order_frames as vloc odometry's (frame_loop.h).
 // --log: CSV, one row per frame ("frame") and per alignment ("alignment").
 
 #include <algorithm>
@@ -26,6 +28,7 @@
 #include <nlohmann/json.hpp>
 
 #include "command_table.h"
+#include "frame_loop.h"
 #include "latency_json.h"
 #include "extractor_by_name.h"
 #include "vloc/dataset/open_sequence.h"
@@ -35,7 +38,6 @@
 #include "vloc/pipeline/localizer_pipeline.h"
 #include "vloc/pipeline/odometry_config.h"
 #include "vloc/util/file.h"
-#include "vloc/util/progress.h"
 #include "vloc/util/timer.h"
 
 namespace vloc::apps {
@@ -58,7 +60,19 @@ struct LocalizeFlags {
   pipeline::AlignmentSelection selection;
   ImageLocalizationOptions localization;
   double gate_chi2 = pipeline::AlignerOptions().gate_chi2;
+  pipeline::FaultPlan faults;  // --inject, parsed
+  std::string inject;
 };
+
+// slow-aligner: every extraction of the learned features lasts `factor` times as long.
+ExtractorFunction Slowed(ExtractorFunction extract, double factor) {
+  return [extract = std::move(extract), factor](const cv::Mat& image) -> Result<FeatureSet> {
+    const auto start = std::chrono::steady_clock::now();
+    Result<FeatureSet> features = extract(image);
+    std::this_thread::sleep_for((std::chrono::steady_clock::now() - start) * (factor - 1.0));
+    return features;
+  };
+}
 
 // The poses --initial-pose gives (map_from_cam): the sequence's ground truth, or a TUM file.
 // The one nearest the first tracked frame places the run in the map.
@@ -92,45 +106,18 @@ struct Run {
   int rejected = 0;
   int sent = 0;
   int dropped = 0;
-  int late_frames = 0;   // --realtime: frames that started over a frame period late
-  int skipped_frames = 0;  // learned --realtime: frames skipped to keep up
+  LoopOutcome loop;  // frames gone through, late and skipped ones, how the run ended
   std::string log;
 };
 
-// Sleeps until frame i's time when feeding in real time; true when the frame starts late by more
-// than `period_s`.
-class Clock {
- public:
-  explicit Clock(bool realtime) : realtime_(realtime) {}
-  bool WaitFor(double timestamp_s, double period_s) {
-    if (!started_) {
-      started_ = true;
-      first_s_ = timestamp_s;
-      start_ = std::chrono::steady_clock::now();
-    }
-    if (!realtime_) return false;
-    const auto due = start_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                  std::chrono::duration<double>(timestamp_s - first_s_));
-    const auto now = std::chrono::steady_clock::now();
-    if (now < due) {
-      std::this_thread::sleep_until(due);
-      return false;
-    }
-    return std::chrono::duration<double>(now - due).count() > period_s;
-  }
-  bool Behind(double timestamp_s) const {
-    return realtime_ && started_ &&
-           std::chrono::steady_clock::now() >
-               start_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                            std::chrono::duration<double>(timestamp_s - first_s_));
-  }
-
- private:
-  bool realtime_;
-  bool started_ = false;
-  double first_s_ = 0.0;
-  std::chrono::steady_clock::time_point start_;
-};
+// The --log row of a frame the tracker saw, or of one skipped: kind "frame", the tracker's state
+// (or "out_of_order", "dropped"), and the reason it was unreadable or skipped.
+std::string FrameRow(const pipeline::FedFrame& fed, const char* state, const std::string& columns) {
+  char line[64];
+  std::snprintf(line, sizeof(line), "frame,%zu,%.6f,%s,", fed.frame.index, fed.frame.timestamp_s,
+                state);
+  return line + columns + CsvField(fed.problem) + "\n";
+}
 
 constexpr const char* kLogHeader =
     "kind,index,timestamp_s,state,tracking_inliers,sent_to_aligner,global,keypoints,map_inliers,"
@@ -138,23 +125,13 @@ constexpr const char* kLogHeader =
 
 std::string AlignmentRow(const pipeline::AlignmentOutcome& a) {
   char line[512];
-  std::string reason = a.reason;
-  for (char& c : reason) {
-    if (c == ',' || c == '\n') c = ';';
-  }
+  const std::string reason = CsvField(a.reason);
   std::snprintf(line, sizeof(line), "alignment,%zu,%.6f,%s,,,%d,%d,%d,%d,%.2f,%.3f,%.2f,%.1f,%s\n",
                 a.frame_index, a.timestamp_s, pipeline::AlignmentStatusName(a.status),
                 a.global ? 1 : 0, a.keypoints, a.inliers, a.visible_points, a.chi2,
                 a.correction_m, a.correction_deg, a.extraction_ms + a.localization_ms,
                 reason.c_str());
   return line;
-}
-
-double FramePeriod(const Sequence& sequence) {
-  if (sequence.size() < 2) return 0.1;
-  const double span = sequence.frame_record(sequence.size() - 1).timestamp_s -
-                      sequence.frame_record(0).timestamp_s;
-  return span > 0 ? span / static_cast<double>(sequence.size() - 1) : 0.1;
 }
 
 Result<Run> RunTracked(const LocalizeFlags& flags, const Sequence& sequence, size_t first, size_t end,
@@ -167,25 +144,31 @@ Result<Run> RunTracked(const LocalizeFlags& flags, const Sequence& sequence, siz
   if (flags.single_thread) odometry.threaded = false;
   Run run;
   run.log = kLogHeader;
-  const double period = FramePeriod(sequence);
-  Clock clock(flags.realtime);
+  FrameLoopOptions loop_options;
+  loop_options.name = flags.mode == "odometry" ? "odometry" : "localize";
+  loop_options.first = first;
+  loop_options.end = end;
+  loop_options.realtime = flags.realtime;
+  loop_options.faults = flags.faults;
   if (flags.mode == "odometry") {
     VLOC_ASSIGN_OR_RETURN(
         std::unique_ptr<pipeline::OdometryPipeline> pipe,
         pipeline::OdometryPipeline::Create(odometry, sequence.calibration(), sequence.sensor()));
-    ProgressBar progress("odometry", static_cast<long long>(end - first));
-    for (size_t i = first; i < end; ++i) {
-      VLOC_ASSIGN_OR_RETURN(const Frame frame, sequence.LoadFrame(i));
-      if (clock.WaitFor(frame.timestamp_s, period)) ++run.late_frames;
-      VLOC_ASSIGN_OR_RETURN(const tracking::FrameOutcome outcome, pipe->Process(frame));
-      char line[200];
-      std::snprintf(line, sizeof(line), "frame,%zu,%.6f,%s,%d,0,,,,,,,,,\n", outcome.index,
-                    outcome.timestamp_s, tracking::FrameStateName(outcome.state),
-                    outcome.track.num_inliers);
-      run.log += line;
-      progress.Update(static_cast<long long>(i + 1 - first));
-    }
-    progress.Finish();
+    run.loop = RunFrameLoop(loop_options, sequence, [&](const pipeline::FedFrame& fed, bool) -> Status {
+      if (fed.skipped()) {
+        run.log += FrameRow(fed, pipeline::FeedStatusName(fed.status), ",,,,,,,,,,");
+        return Status::Ok();
+      }
+      tracking::FrameOutcome outcome;
+      if (fed.status == pipeline::FeedStatus::kUnreadable) {
+        outcome = pipe->ProcessUnreadable(fed.frame.index, fed.frame.timestamp_s);
+      } else {
+        VLOC_ASSIGN_OR_RETURN(outcome, pipe->Process(fed.frame));
+      }
+      run.log += FrameRow(fed, tracking::FrameStateName(outcome.state),
+                          std::to_string(outcome.track.num_inliers) + ",0,,,,,,,,,");
+      return Status::Ok();
+    });
     const pipeline::OdometryResult result = pipe->Finish();
     // odom is the first tracked frame's camera; the initial pose at that frame places it in the
     // map. Frames before it were not tracked and are not localized.
@@ -210,7 +193,7 @@ Result<Run> RunTracked(const LocalizeFlags& flags, const Sequence& sequence, siz
     }
     run.tracking_ms = result.timings.frame_ms;
     run.wall_s = result.wall_s;
-    run.frames = static_cast<int>(end - first);
+    run.frames = static_cast<int>(run.loop.frames);
     return run;
   }
 
@@ -224,26 +207,28 @@ Result<Run> RunTracked(const LocalizeFlags& flags, const Sequence& sequence, siz
                         pipeline::LocalizerPipeline::Create(options, sequence.calibration(),
                                                             sequence.sensor(), *map, *index,
                                                             std::move(extract), initial));
-  {
-    ProgressBar progress("localize", static_cast<long long>(end - first));
-    for (size_t i = first; i < end; ++i) {
-      VLOC_ASSIGN_OR_RETURN(const Frame frame, sequence.LoadFrame(i));
-      if (clock.WaitFor(frame.timestamp_s, period)) ++run.late_frames;
-      VLOC_ASSIGN_OR_RETURN(const pipeline::LocalizerFrame f, pipe->Process(frame));
-      char line[200];
-      std::snprintf(line, sizeof(line), "frame,%zu,%.6f,%s,,%d,,,,,,,,%.2f,\n", f.index,
-                    f.timestamp_s, tracking::FrameStateName(f.state), f.sent_to_aligner ? 1 : 0,
-                    f.tracking_ms);
-      run.log += line;
-      progress.Update(static_cast<long long>(i + 1 - first));
+  run.loop = RunFrameLoop(loop_options, sequence, [&](const pipeline::FedFrame& fed, bool) -> Status {
+    if (fed.skipped()) {
+      run.log += FrameRow(fed, pipeline::FeedStatusName(fed.status), ",,,,,,,,,,");
+      return Status::Ok();
     }
-    progress.Finish();
-  }
+    pipeline::LocalizerFrame f;
+    if (fed.status == pipeline::FeedStatus::kUnreadable) {
+      f = pipe->ProcessUnreadable(fed.frame.index, fed.frame.timestamp_s);
+    } else {
+      VLOC_ASSIGN_OR_RETURN(f, pipe->Process(fed.frame));
+    }
+    char columns[64];
+    std::snprintf(columns, sizeof(columns), ",%d,,,,,,,,%.2f,", f.sent_to_aligner ? 1 : 0,
+                  f.tracking_ms);
+    run.log += FrameRow(fed, tracking::FrameStateName(f.state), columns);
+    return Status::Ok();
+  });
   pipeline::LocalizerResult result = pipe->Finish();
-  VLOC_RETURN_IF_ERROR(result.aligner_status);
+  run.loop.Stop(result.aligner_status.WithContext("aligner"));
   for (const pipeline::AlignmentOutcome& a : result.alignments) run.log += AlignmentRow(a);
   run.trajectory = std::move(result.trajectory);
-  run.frames = static_cast<int>(end - first);
+  run.frames = static_cast<int>(run.loop.frames);
   run.wall_s = result.wall_s;
   run.tracking_ms = result.odometry.timings.frame_ms;
   run.alignments = std::move(result.alignments);
@@ -261,31 +246,36 @@ Result<Run> RunLearned(const LocalizeFlags& flags, const Sequence& sequence, siz
                                        flags.localization);
   Run run;
   run.log = kLogHeader;
-  const double period = FramePeriod(sequence);
-  Clock clock(flags.realtime);
+  FrameLoopOptions loop_options;
+  loop_options.name = "learned";
+  loop_options.first = first;
+  loop_options.end = end;
+  loop_options.realtime = flags.realtime;
+  loop_options.skip_when_behind = true;
+  loop_options.faults = flags.faults;
   Stopwatch wall;
-  ProgressBar progress("learned", static_cast<long long>(end - first));
-  for (size_t i = first; i < end; ++i) {
-    const double timestamp_s = sequence.frame_record(i).timestamp_s;
-    // In real time a frame that is already past when the last one finished is skipped.
-    if (i + 1 < end && clock.Behind(sequence.frame_record(i + 1).timestamp_s)) {
-      ++run.skipped_frames;
-      continue;
+  run.loop = RunFrameLoop(loop_options, sequence, [&](const pipeline::FedFrame& fed, bool) -> Status {
+    // One-image localization has no motion to carry a lost frame on: a frame without an image
+    // is only logged.
+    if (fed.status != pipeline::FeedStatus::kFrame) {
+      run.log += FrameRow(fed,
+                          fed.status == pipeline::FeedStatus::kUnreadable
+                              ? "lost"
+                              : pipeline::FeedStatusName(fed.status),
+                          ",,,,,,,,,,");
+      return Status::Ok();
     }
-    clock.WaitFor(timestamp_s, period);
-    VLOC_ASSIGN_OR_RETURN(const Frame frame, sequence.LoadFrame(i));
     pipeline::AlignmentOutcome outcome;
     Stopwatch watch;
     VLOC_ASSIGN_OR_RETURN(const std::optional<Rigid3d> map_from_cam,
-                          localizer.Process(frame, &outcome));
+                          localizer.Process(fed.frame, &outcome));
     run.tracking_ms.push_back(watch.ElapsedMs());
-    if (map_from_cam) run.trajectory.push_back({frame.timestamp_s, *map_from_cam});
+    if (map_from_cam) run.trajectory.push_back({fed.frame.timestamp_s, *map_from_cam});
     run.log += AlignmentRow(outcome);
     run.alignments.push_back(outcome);
-    progress.Update(static_cast<long long>(i + 1 - first));
-  }
-  progress.Finish();
-  run.frames = static_cast<int>(end - first);
+    return Status::Ok();
+  });
+  run.frames = static_cast<int>(run.loop.frames);
   run.wall_s = wall.ElapsedMs() / 1000.0;
   return run;
 }
@@ -302,6 +292,7 @@ Status RunLocalize(LocalizeFlags flags) {
   if (mode != "odometry" && flags.map_path.empty()) {
     return InvalidArgument("--mode " + mode + " needs --map");
   }
+  VLOC_ASSIGN_OR_RETURN(flags.faults, pipeline::FaultPlan::Parse(flags.inject));
   VLOC_RETURN_IF_ERROR(CheckWritable(flags.out_path));
   if (!flags.stats_path.empty()) VLOC_RETURN_IF_ERROR(CheckWritable(flags.stats_path));
   if (!flags.log_path.empty()) VLOC_RETURN_IF_ERROR(CheckWritable(flags.log_path));
@@ -343,8 +334,12 @@ Status RunLocalize(LocalizeFlags flags) {
     VLOC_RETURN_IF_ERROR(flags.localization.Validate());
     index = std::make_unique<MapIndex>(map);
     VLOC_ASSIGN_OR_RETURN(extract, MakeExtractorByName(flags.features));
+    if (flags.faults.AlignerSlowdown() > 1.0) {
+      extract = Slowed(std::move(extract), flags.faults.AlignerSlowdown());
+    }
   }
 
+  InstallStopSignalHandlers();
   Result<Run> run = mode == "learned"
                         ? RunLearned(flags, sequence, first, end, map, *index, extract)
                         : RunTracked(flags, sequence, first, end, index ? &map : nullptr, index.get(),
@@ -386,7 +381,8 @@ Status RunLocalize(LocalizeFlags flags) {
     std::printf("%-22s %d\n", "relocalizations", run->relocalizations);
   }
   if (flags.realtime) {
-    std::printf("%-22s %d late, %d skipped\n", "real time", run->late_frames, run->skipped_frames);
+    std::printf("%-22s %d late, %d skipped\n", "real time", run->loop.late_frames,
+                run->loop.behind_skipped);
   }
   if (!flags.log_path.empty()) VLOC_RETURN_IF_ERROR(WriteFileAtomically(flags.log_path, run->log));
   if (!flags.stats_path.empty()) {
@@ -410,13 +406,14 @@ Status RunLocalize(LocalizeFlags flags) {
     j["aligner_items_dropped"] = run->dropped;
     j["aligner_rate_hz"] = run->wall_s > 0 ? run->alignments.size() / run->wall_s : 0.0;
     j["realtime"] = flags.realtime;
-    j["late_frames"] = run->late_frames;
-    j["skipped_frames"] = run->skipped_frames;
+    j["late_frames"] = run->loop.late_frames;
+    j["skipped_frames"] = run->loop.behind_skipped;
+    AddRunEndJson(run->loop, &j);
     j["tracking_ms"] = LatencyJson(run->tracking_ms);
     j["aligner_ms"] = LatencyJson(aligner_ms);
     VLOC_RETURN_IF_ERROR(WriteFileAtomically(flags.stats_path, j.dump(2) + "\n"));
   }
-  return Status::Ok();
+  return run->loop.status;
 }
 
 }  // namespace
@@ -461,6 +458,9 @@ void RegisterLocalizeCommand(CLI::App& root, CommandTable& table) {
   c->add_option("--gate-chi2", flags->gate_chi2,
                 "Aligner: chi-square bound of an association against odom_from_map (6 DOF)")
       ->capture_default_str();
+  c->add_option("--inject", flags->inject,
+                "Test faults applied to frames as they are read (as vloc odometry --inject), and "
+                "slow-aligner[=F]: learned features F times slower (default 10)");
   AddExtractorOptions(c, &flags->features,
                       "Learned features of the aligner (default: the map's; must equal it)");
 }

@@ -3,13 +3,18 @@
 //   vloc odometry --sequence DIR --out traj.txt [--keyframes kf.txt] [--stats stats.json]
 //                 [--format auto|euroc|kitti|tum|4seasons|vloc] [--max-frames N]
 //                 [--features N] [--single-thread] [--log frames.csv] [--config FILE]
+//                 [--realtime] [--inject FAULTS]
 //
 // --out: the pose of every frame, TUM format, camera-to-odom where odom is the camera of the
 // first frame that could start a map. --keyframes: the keyframes' final poses, same format.
 // --stats: JSON
 //   { "sequence": name, "sensor": "stereo"|"rgbd", "frames": N, "fps": frames per wall second,
 //     "keyframes": inserted, "keyframes_kept": not culled, "losses": N, "new_maps": N,
-//     "lost_frames": N, "tracking_ms": {median, p99, mean, max},
+//     "completed": false when a signal or a fatal error ended the run (the outputs then hold
+//     the frames before it), "stop_reason": why, "unreadable_frames": frames whose images could
+//     not be read (tracked as lost frames), "out_of_order_frames": frames skipped for a
+//     timestamp not after the previous one, "dropped_frames" (--inject drop), "injected":
+//     {fault: frames} (--inject), "lost_frames": N, "tracking_ms": {median, p99, mean, max},
 //     "stages_ms": { "extraction", "stereo", "tracking", "pose_optimisation", "local_ba",
 //                    "mapper", "handoff_wait": {median, p99, mean, max, count} },
 //     "local_ba_residual": {"rms_px", "observations", "beyond_bound"} }
@@ -20,11 +25,9 @@
 // those beyond the bound (counted at it).
 // --config: YAML read into the options (pipeline/odometry_config.h); unknown keys are errors.
 
-#include <chrono>
 #include <cstdio>
 #include <memory>
 #include <string>
-#include <thread>
 #include <utility>
 
 #include <nlohmann/json.hpp>
@@ -32,13 +35,13 @@
 #include "odometry_command.h"
 
 #include "command_table.h"
+#include "frame_loop.h"
 #include "latency_json.h"
 #include "vloc/dataset/open_sequence.h"
 #include "vloc/dataset/trajectory_io.h"
 #include "vloc/pipeline/odometry_config.h"
 #include "vloc/pipeline/odometry_pipeline.h"
 #include "vloc/util/file.h"
-#include "vloc/util/progress.h"
 #include "vloc/util/timer.h"
 
 namespace vloc::apps {
@@ -56,6 +59,7 @@ struct OdometryFlags {
   int features = 0;
   bool single_thread = false;
   bool realtime = false;
+  std::string inject;
 };
 
 }  // namespace
@@ -78,7 +82,32 @@ Result<OdometryInput> OpenOdometryInput(const std::string& sequence_dir, const s
 
 namespace {
 
+// One row of --log for a frame that was not tracked (out of order, dropped), with the reason.
+std::string SkippedRow(const pipeline::FedFrame& fed) {
+  char line[80];
+  std::snprintf(line, sizeof(line), "%zu,%.6f,%s,,,,,,,,,,,", fed.frame.index,
+                fed.frame.timestamp_s, pipeline::FeedStatusName(fed.status));
+  return line + CsvField(fed.problem) + "\n";
+}
+
+std::string OutcomeRow(const tracking::FrameOutcome& outcome, const std::string& reason) {
+  char line[200];
+  const tracking::KeyframeDecisionInput& kf = outcome.keyframe_input;
+  std::snprintf(line, sizeof(line), "%zu,%.6f,%s,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,", outcome.index,
+                outcome.timestamp_s, tracking::FrameStateName(outcome.state),
+                outcome.track.last_frame_matches, outcome.track.local_map_in_view,
+                outcome.track.local_map_matches, outcome.track.num_inliers,
+                outcome.track.map_inliers, kf.reference_points, kf.close_tracked,
+                kf.close_untracked, kf.mapper_queue, outcome.is_keyframe ? 1 : 0);
+  return line + CsvField(reason) + "\n";
+}
+
 Status RunOdometry(const OdometryFlags& flags) {
+  for (const std::string* path :
+       {&flags.out_path, &flags.keyframes_path, &flags.stats_path, &flags.log_path}) {
+    if (!path->empty()) VLOC_RETURN_IF_ERROR(CheckWritable(*path));
+  }
+  VLOC_ASSIGN_OR_RETURN(pipeline::FaultPlan faults, pipeline::FaultPlan::Parse(flags.inject));
   VLOC_ASSIGN_OR_RETURN(OdometryInput input, OpenOdometryInput(flags.sequence_dir, flags.format,
                                                                flags.config_path, flags.features));
   const Sequence& sequence = input.sequence;
@@ -94,40 +123,35 @@ Status RunOdometry(const OdometryFlags& flags) {
   int lost_frames = 0;
   std::string log = "index,timestamp_s,state,last_frame_matches,local_map_in_view,local_map_matches,"
                     "inliers,map_inliers,reference_points,close_tracked,close_untracked,mapper_queue,"
-                    "keyframe\n";
-  {
-    ProgressBar progress("odometry", static_cast<long long>(count));
-    const auto start = std::chrono::steady_clock::now();
-    double first_timestamp_s = 0.0;
-    for (size_t i = 0; i < count; ++i) {
-      VLOC_ASSIGN_OR_RETURN(const Frame frame, sequence.LoadFrame(i));
-      if (i == 0) first_timestamp_s = frame.timestamp_s;
-      if (flags.realtime) {
-        // As a camera delivers them (ORB-SLAM's examples wait the same way): frame i is not
-        // processed before its timestamp, counted from the first frame's.
-        std::this_thread::sleep_until(
-            start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                        std::chrono::duration<double>(frame.timestamp_s - first_timestamp_s)));
-      }
-      VLOC_ASSIGN_OR_RETURN(const tracking::FrameOutcome outcome, odometry->Process(frame));
-      if (outcome.state == tracking::FrameState::kLost ||
-          outcome.state == tracking::FrameState::kNotInitialized) {
-        ++lost_frames;
-      }
-      char line[200];
-      const tracking::KeyframeDecisionInput& kf = outcome.keyframe_input;
-      std::snprintf(line, sizeof(line), "%zu,%.6f,%s,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d\n", outcome.index,
-                    outcome.timestamp_s, tracking::FrameStateName(outcome.state),
-                    outcome.track.last_frame_matches, outcome.track.local_map_in_view,
-                    outcome.track.local_map_matches, outcome.track.num_inliers,
-                    outcome.track.map_inliers, kf.reference_points, kf.close_tracked,
-                    kf.close_untracked, kf.mapper_queue, outcome.is_keyframe ? 1 : 0);
-      log += line;
-      progress.Update(static_cast<long long>(i + 1));
-    }
-    progress.Finish();
-  }
+                    "keyframe,reason\n";
+  FrameLoopOptions loop;
+  loop.name = "odometry";
+  loop.end = count;
+  loop.realtime = flags.realtime;
+  loop.faults = std::move(faults);
+  InstallStopSignalHandlers();
+  const LoopOutcome run =
+      RunFrameLoop(loop, sequence, [&](const pipeline::FedFrame& fed, bool) -> Status {
+        if (fed.skipped()) {
+          log += SkippedRow(fed);
+          return Status::Ok();
+        }
+        tracking::FrameOutcome outcome;
+        if (fed.status == pipeline::FeedStatus::kUnreadable) {
+          outcome = odometry->ProcessUnreadable(fed.frame.index, fed.frame.timestamp_s);
+        } else {
+          VLOC_ASSIGN_OR_RETURN(outcome, odometry->Process(fed.frame));
+        }
+        if (outcome.state == tracking::FrameState::kLost ||
+            outcome.state == tracking::FrameState::kNotInitialized) {
+          ++lost_frames;
+        }
+        log += OutcomeRow(outcome, fed.problem);
+        return Status::Ok();
+      });
   const pipeline::OdometryResult result = odometry->Finish();
+  const size_t frames = run.frames;
+  const double fps = result.wall_s > 0 ? frames / result.wall_s : 0.0;
   VLOC_RETURN_IF_ERROR(WriteTrajectory(flags.out_path, result.trajectory, TrajectoryFormat::kTum));
   if (!flags.keyframes_path.empty()) {
     VLOC_RETURN_IF_ERROR(
@@ -135,17 +159,18 @@ Status RunOdometry(const OdometryFlags& flags) {
   }
   const LatencySummary frame_latency = Summarize(result.timings.frame_ms);
   std::printf("%zu frames, %.1f fps, tracking %.2f ms median / %.2f ms p99, %d keyframes "
-              "(%zu kept), %d losses, %d lost frames\n",
-              count, result.wall_s > 0 ? count / result.wall_s : 0.0, frame_latency.median,
-              frame_latency.p99, result.keyframes_inserted, result.keyframes.size(),
-              result.losses, lost_frames);
+              "(%zu kept), %d losses, %d lost frames (%d unreadable), %d skipped\n",
+              frames, fps, frame_latency.median, frame_latency.p99, result.keyframes_inserted,
+              result.keyframes.size(), result.losses, lost_frames, run.feed.unreadable,
+              run.feed.out_of_order);
   if (!flags.log_path.empty()) VLOC_RETURN_IF_ERROR(WriteFileAtomically(flags.log_path, log));
   if (!flags.stats_path.empty()) {
     nlohmann::ordered_json j;
     j["sequence"] = sequence.info().name;
     j["sensor"] = SensorTypeName(sequence.sensor());
-    j["frames"] = count;
-    j["fps"] = result.wall_s > 0 ? count / result.wall_s : 0.0;
+    j["frames"] = frames;
+    j["fps"] = fps;
+    AddRunEndJson(run, &j);
     j["keyframes"] = result.keyframes_inserted;
     j["keyframes_kept"] = result.keyframes.size();
     j["losses"] = result.losses;
@@ -167,7 +192,7 @@ Status RunOdometry(const OdometryFlags& flags) {
                               {"beyond_bound", residuals.beyond_bound}};
     VLOC_RETURN_IF_ERROR(WriteFileAtomically(flags.stats_path, j.dump(2) + "\n"));
   }
-  return Status::Ok();
+  return run.status;
 }
 
 }  // namespace
@@ -194,7 +219,8 @@ void RegisterOdometryCommands(CLI::App& root, CommandTable& table) {
   command->add_option("--log", flags->log_path,
                       "Per-frame CSV: index, timestamp_s, state, last_frame_matches, "
                       "local_map_in_view, local_map_matches, inliers, map_inliers, "
-                      "reference_points, close_tracked, close_untracked, mapper_queue, keyframe");
+                      "reference_points, close_tracked, close_untracked, mapper_queue, keyframe, "
+                      "reason (why a frame was unreadable or skipped)");
   command->add_option("--format", flags->format,
                       "auto, euroc, kitti, tum, 4seasons or vloc (default auto: detect)");
   command->add_option("--max-frames", flags->max_frames, "Process at most N frames");
@@ -205,6 +231,11 @@ void RegisterOdometryCommands(CLI::App& root, CommandTable& table) {
                     "frame period; ORB-SLAM's examples do the same)");
   command->add_flag("--single-thread", flags->single_thread,
                     "Run the local mapper inline (deterministic, slower per frame)");
+  command->add_option("--inject", flags->inject,
+                      "Test faults applied to frames as they are read, e.g. "
+                      "black:80-85,overexposed:120,frozen:130-140,drop:150-160,unreadable:170,"
+                      "missing:171,missing-right:175,time-jump:180=1,time-back:190,interrupt:195,"
+                      "fatal:199 (pipeline/fault_injection.h)");
 }
 
 }  // namespace vloc::apps

@@ -1,7 +1,8 @@
 // vloc: long-term visual localization on a CPU. One binary, one subcommand per job.
 //
 // Exit codes: 0 success; 1 command-line usage error; 2 invalid value of an option or argument;
-// 3 bad input data (missing, malformed or corrupt file); 4 internal error (command_line.h).
+// 3 bad input data (missing, malformed or corrupt file); 4 internal error (command_line.h);
+// 128 + N for a run stopped by signal N (130 Ctrl-C, 143 SIGTERM; stop_signal.h).
 
 #include <glog/logging.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -13,6 +14,7 @@
 
 #include "command_line.h"
 #include "command_table.h"
+#include "stop_signal.h"
 
 int main(int argc, char** argv) {
   CLI::App root;
@@ -51,6 +53,9 @@ int main(int argc, char** argv) {
     const vloc::Status status = table.RunSelected();
     if (!status.ok()) {
       std::fprintf(stderr, "vloc: error: %s\n", status.ToString().c_str());
+      if (status.code() == vloc::StatusCode::kCancelled && vloc::apps::StopExitCode() != 0) {
+        return vloc::apps::StopExitCode();
+      }
       return vloc::ExitCodeFor(status.code());
     }
   } catch (const std::exception& error) {

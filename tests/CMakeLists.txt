@@ -36,3 +36,12 @@ if(TARGET vloc_data_regression_test)
   target_compile_definitions(vloc_data_regression_test PRIVATE VLOC_BINARY="$<TARGET_FILE:vloc>")
   add_dependencies(vloc_data_regression_test vloc)
 endif()
+
+# `vloc odometry` on bad frames, injected faults, early ends and unwritable outputs.
+vloc_add_test(NAME vloc_odometry_cli_test
+  SOURCES odometry_cli_test.cc
+  DEPS vloc::testing nlohmann_json::nlohmann_json)
+if(TARGET vloc_odometry_cli_test)
+  target_compile_definitions(vloc_odometry_cli_test PRIVATE VLOC_BINARY="$<TARGET_FILE:vloc>")
+  add_dependencies(vloc_odometry_cli_test vloc)
+endif()

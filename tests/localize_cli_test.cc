@@ -36,20 +36,13 @@ using testing::CountLines;
 using testing::RunResult;
 using testing::RunVloc;
 using testing::Slurp;
+using testing::TumPoses;
 
 // Exit code `code` and one line on stderr that contains `text`.
 void ExpectError(const RunResult& run, int code, const std::string& text) {
   EXPECT_EQ(run.exit_code, code) << run.err;
   EXPECT_EQ(CountLines(run.err), 1) << run.err;
   EXPECT_NE(run.err.find(text), std::string::npos) << "expected '" << text << "' in: " << run.err;
-}
-
-// Poses in a TUM file: the lines that are neither empty nor comments.
-int TumPoses(const std::string& path) {
-  std::istringstream text(Slurp(path));
-  int poses = 0;
-  for (std::string line; std::getline(text, line);) poses += !line.empty() && line[0] != '#';
-  return poses;
 }
 
 // `vloc eval ate --align none`: the translation RMSE in metres of `est` against `gt`, NaN (and a
@@ -219,6 +212,33 @@ TEST_F(LocalizeCliOdometry, OdometryFromFirstGroundTruthWritesTrajectoryStatsAnd
 
   // Measured 0.006 m: 1.1 s of stereo odometry from the true first pose drifts by millimetres.
   EXPECT_LT(AteNotAligned(day_ + "/groundtruth.txt", out), 0.03);
+}
+
+// An unreadable frame and a timestamp that goes back, injected: the run completes, the
+// unreadable frame is a lost frame of the odometry (which places every frame from its pose on)
+// and the out-of-order one has no pose; both are counted and logged with their reason.
+TEST_F(LocalizeCliOdometry, InjectedBadFramesAreCountedAndTheRunCompletes) {
+  const std::string out = dir_ + "/injected.txt";
+  const std::string stats = dir_ + "/injected.json";
+  const std::string log = dir_ + "/injected.csv";
+  const RunResult run = RunVloc("localize --mode odometry --initial-pose first-groundtruth "
+                                "--single-thread --inject unreadable:5,time-back:8 --sequence " +
+                                day_ + " --out " + out + " --stats " + stats + " --log " + log);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(run.err.find("frame 5: " + day_ + "/left/000005.png: cannot decode the image "
+                         "(injected); a lost frame"),
+            std::string::npos)
+      << run.err;
+  EXPECT_EQ(TumPoses(out), 11);
+  const nlohmann::json json = ReadJson(stats);
+  ASSERT_TRUE(json.is_object()) << Slurp(stats);
+  EXPECT_EQ(json.value("completed", false), true);
+  EXPECT_EQ(json.value("unreadable_frames", -1), 1);
+  EXPECT_EQ(json.value("out_of_order_frames", -1), 1);
+  EXPECT_EQ(json.value("frames", -1), 12);
+  const std::string csv = Slurp(log);
+  EXPECT_NE(csv.find("frame,5,0.500000,lost,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("frame,8,-0.200000,out_of_order,"), std::string::npos) << csv;
 }
 
 // `vloc localize --map MAP --sequence NIGHT ARGS` with --stats: exit 0, at least 80 % of the frames

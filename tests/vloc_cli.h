@@ -41,6 +41,14 @@ inline RunResult RunVloc(const std::string& args) {
   return result;
 }
 
+// Poses in a TUM file: the lines that are neither empty nor comments.
+inline int TumPoses(const std::string& path) {
+  std::istringstream text(Slurp(path));
+  int poses = 0;
+  for (std::string line; std::getline(text, line);) poses += !line.empty() && line[0] != '#';
+  return poses;
+}
+
 inline int CountLines(const std::string& text) {
   int lines = 0;
   for (const char c : text) lines += c == '\n';

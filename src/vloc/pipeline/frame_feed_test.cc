@@ -94,5 +94,54 @@ TEST(FrameFeed, BadFramesAreReportedAndTheOthersRead) {
   }
 }
 
+// Injected faults on the readable frames 0 and 4, and time faults that put frame 4 before 0.
+TEST(FrameFeed, InjectedFaultsAreAppliedAndCounted) {
+  const std::string dir = testing::MakeTempDir("frame_feed_faults");
+  const Sequence sequence = MakeSequence(dir);
+  {
+    const Result<FaultPlan> plan = FaultPlan::Parse("overexposed:0,frozen:4,drop:1-2");
+    ASSERT_TRUE(plan.ok()) << plan.status().ToString();
+    FrameFeed feed(sequence, *plan);
+    const FedFrame first = feed.Read(0);
+    ASSERT_EQ(first.status, FeedStatus::kFrame);
+    EXPECT_TRUE(first.Injected(FaultKind::kOverexposed));
+    EXPECT_EQ(first.frame.left.at<uchar>(0, 0), 3 * 40 + 128);
+    EXPECT_EQ(feed.Read(1).status, FeedStatus::kDropped);
+    EXPECT_EQ(feed.Read(2).status, FeedStatus::kDropped);
+    // Frame 3 repeats frame 2's time, but frame 2 was never delivered.
+    const FedFrame third = feed.Read(3);
+    ASSERT_EQ(third.status, FeedStatus::kFrame) << third.problem;
+    const FedFrame frozen = feed.Read(4);
+    ASSERT_EQ(frozen.status, FeedStatus::kFrame);
+    EXPECT_TRUE(frozen.Injected(FaultKind::kFrozen));
+    EXPECT_DOUBLE_EQ(frozen.frame.timestamp_s, 0.3) << "its own time";
+    EXPECT_EQ(cv::norm(frozen.frame.left, third.frame.left, cv::NORM_INF), 0.0);
+    EXPECT_EQ(feed.counts().dropped, 2);
+    EXPECT_EQ(feed.counts().injected.at("drop"), 2);
+    EXPECT_EQ(feed.counts().injected.at("frozen"), 1);
+  }
+  {
+    const Result<FaultPlan> plan =
+        FaultPlan::Parse("missing:0,missing-right:3,time-jump:3=5,time-back:4=10,black:1");
+    ASSERT_TRUE(plan.ok()) << plan.status().ToString();
+    FrameFeed feed(sequence, *plan);
+    const FedFrame missing = feed.Read(0);
+    EXPECT_EQ(missing.status, FeedStatus::kUnreadable);
+    EXPECT_NE(missing.problem.find("left0.png: image not found (injected)"), std::string::npos)
+        << missing.problem;
+    EXPECT_EQ(feed.Read(1).status, FeedStatus::kUnreadable) << "truncated: black needs an image";
+    feed.Read(2);
+    const FedFrame jumped = feed.Read(3);
+    EXPECT_DOUBLE_EQ(jumped.frame.timestamp_s, 5.2);
+    EXPECT_NE(jumped.problem.find("right3.png: image not found (injected)"), std::string::npos)
+        << jumped.problem;
+    const FedFrame back = feed.Read(4);
+    EXPECT_EQ(back.status, FeedStatus::kOutOfOrder);
+    EXPECT_DOUBLE_EQ(back.frame.timestamp_s, 5.3 - 10.0);
+    EXPECT_EQ(feed.counts().unreadable, 4);
+    EXPECT_EQ(feed.counts().out_of_order, 1);
+  }
+}
+
 }  // namespace
 }  // namespace vloc::pipeline

@@ -15,6 +15,8 @@ int ExitCodeFor(StatusCode code) {
     case StatusCode::kUnimplemented:
     case StatusCode::kInternal:
       return 4;
+    case StatusCode::kCancelled:
+      return 130;
   }
   return 4;
 }
@@ -35,6 +37,8 @@ const char* StatusCodeName(StatusCode code) {
       return "unimplemented";
     case StatusCode::kInternal:
       return "internal error";
+    case StatusCode::kCancelled:
+      return "cancelled";
   }
   return "unknown";
 }

@@ -21,9 +21,11 @@ enum class StatusCode {
   kDataLoss,         // truncated or corrupt file
   kUnimplemented,
   kInternal,
+  kCancelled,        // the run was asked to stop (a signal); what it did so far may be written
 };
 
-// Exit code of the vloc binary for a failed status: 2 for usage errors, 3 for input errors, 4 else.
+// Exit code of the vloc binary for a failed status: 2 for usage errors, 3 for input errors, 130
+// for a cancelled run (the shell's code for SIGINT; vloc.cc gives 128 + the signal), 4 else.
 int ExitCodeFor(StatusCode code);
 const char* StatusCodeName(StatusCode code);
 
