@@ -1,6 +1,7 @@
 #include "vloc/mapping/colmap_model.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <sstream>
 
@@ -66,11 +67,18 @@ Result<Camera> MakeCamera(int model_id, long long width, long long height, std::
   }
 }
 
-Rigid3d PoseFrom(double qw, double qx, double qy, double qz, double tx, double ty, double tz) {
-  Eigen::Quaterniond q(qw, qx, qy, qz);
-  q.normalize();
-  return Rigid3d(q, Eigen::Vector3d(tx, ty, tz));
+// cam_from_world from COLMAP's "QW QX QY QZ TX TY TZ"; false for a non-finite value or a zero
+// quaternion (Eigen leaves a zero quaternion as it is, which is no rotation).
+bool PoseFrom(const double v[7], Rigid3d* cam_from_world) {
+  for (int i = 0; i < 7; ++i) {
+    if (!std::isfinite(v[i])) return false;
+  }
+  const Eigen::Quaterniond q(v[0], v[1], v[2], v[3]);
+  if (!(q.norm() > 1e-9)) return false;
+  *cam_from_world = Rigid3d(q.normalized(), Eigen::Vector3d(v[4], v[5], v[6]));
+  return true;
 }
+constexpr const char* kBadPose = "pose is not finite or its quaternion is zero";
 
 // Lines with their numbers, comments skipped, empty lines KEPT (images.txt has empty point lines).
 Result<std::vector<TextLine>> ReadLinesKeepEmpty(const std::string& path) {
@@ -201,7 +209,9 @@ Result<ColmapModel> ReadColmapModelText(const std::string& dir) {
     ColmapImage image;
     image.image_id = static_cast<uint32_t>(image_id);
     image.camera_id = static_cast<uint32_t>(camera_id);
-    image.cam_from_world = PoseFrom(v[0], v[1], v[2], v[3], v[4], v[5], v[6]);
+    if (!PoseFrom(v.data(), &image.cam_from_world)) {
+      return LineError(images_path, header.number, kBadPose);
+    }
     // Names may contain spaces: everything after the camera id.
     size_t name_start = 0;
     for (int field = 0; field < 9; ++field) {
@@ -302,7 +312,9 @@ Result<ColmapModel> ReadColmapModelBinary(const std::string& dir) {
     if (!ok || num_points > images.remaining() / 24) return images.Truncated("image", n);
     image.image_id = static_cast<uint32_t>(image_id);
     image.camera_id = static_cast<uint32_t>(camera_id);
-    image.cam_from_world = PoseFrom(v[0], v[1], v[2], v[3], v[4], v[5], v[6]);
+    if (!PoseFrom(v, &image.cam_from_world)) {
+      return DataLoss(images_path + ": image " + std::to_string(n) + ": " + kBadPose);
+    }
     image.points2d.reserve(num_points);
     for (uint64_t k = 0; k < num_points; ++k) {
       double x = 0, y = 0;
