@@ -1,4 +1,5 @@
 # Modules in dependency order (see STYLE.md): each folder is one target vloc_<module>.
+include(VlocFuzzers)  # VLOC_BUILD_FUZZERS and vloc_add_fuzzer, used by the modules below
 add_subdirectory(util)
 add_subdirectory(testing)
 add_subdirectory(geometry)

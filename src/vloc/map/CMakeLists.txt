@@ -14,21 +14,10 @@ vloc_add_benchmark(NAME vloc_map_benchmark
   SOURCES map_benchmark.cc
   DEPS vloc::map)
 
-# libFuzzer target for DeserializeMap (clang only) and the tool writing its seed corpus. For
-# coverage-guided fuzzing of the loader itself, configure the whole build with
-# CMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link,address,undefined (scripts/test.sh does, in its own
-# small build folder).
-option(VLOC_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
-if(VLOC_BUILD_FUZZERS)
-  if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-    add_executable(vloc_map_io_fuzzer map_io_fuzzer.cc)
-    target_link_libraries(vloc_map_io_fuzzer PRIVATE vloc::map)
-    target_compile_options(vloc_map_io_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
-    target_link_options(vloc_map_io_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
-    add_executable(vloc_map_fuzz_seed map_fuzz_seed.cc)
-    target_link_libraries(vloc_map_fuzz_seed PRIVATE vloc::map)
-    vloc_set_warnings(vloc_map_fuzz_seed)
-  else()
-    message(WARNING "VLOC_BUILD_FUZZERS needs clang; the fuzzers are not built")
-  endif()
+# libFuzzer target for DeserializeMap and the tool writing its seed corpus (scripts/fuzz.sh).
+vloc_add_fuzzer(NAME vloc_map_io_fuzzer SOURCES map_io_fuzzer.cc DEPS vloc::map)
+if(VLOC_FUZZERS_SUPPORTED)
+  add_executable(vloc_map_fuzz_seed map_fuzz_seed.cc)
+  target_link_libraries(vloc_map_fuzz_seed PRIVATE vloc::map)
+  vloc_set_warnings(vloc_map_fuzz_seed)
 endif()

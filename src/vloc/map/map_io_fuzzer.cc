@@ -1,5 +1,5 @@
 // libFuzzer target for the prior-map loader: any byte string must give a map or a Status, never
-// a crash, a hang or a huge allocation. scripts/fuzz_map.sh builds it (clang,
+// a crash, a hang or a huge allocation. scripts/fuzz.sh builds it (clang,
 // -DVLOC_BUILD_FUZZERS=ON) and runs it in CI; by hand, e.g.
 //   vloc_map_io_fuzzer -max_total_time=60 -rss_limit_mb=1024 CORPUS_DIR
 // with a corpus seeded by vloc_map_fuzz_seed (small valid maps, some with the global descriptor

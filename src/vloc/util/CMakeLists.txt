@@ -22,3 +22,6 @@ target_compile_definitions(vloc_util PRIVATE
 vloc_add_test(NAME vloc_util_test
   SOURCES status_test.cc file_test.cc timer_test.cc config_test.cc
   DEPS vloc::util)
+
+# libFuzzer target for the --config YAML reader (scripts/fuzz.sh seeds it with configs/*.yaml).
+vloc_add_fuzzer(NAME vloc_config_fuzzer SOURCES config_fuzzer.cc DEPS vloc::util)
