@@ -12,7 +12,10 @@ endif()
 option(VLOC_BUILD_TESTS "Build the unit and integration tests" ON)
 option(VLOC_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(VLOC_WITH_ONNXRUNTIME "Build the ONNX Runtime inference backend" ON)
-option(VLOC_ENABLE_ASAN "Build with AddressSanitizer and UBSan" OFF)
+set(VLOC_SANITIZE "" CACHE STRING
+  "Sanitizers for the whole build: address (AddressSanitizer + UBSan) or thread (ThreadSanitizer)")
+set_property(CACHE VLOC_SANITIZE PROPERTY STRINGS "" address thread)
+option(VLOC_ENABLE_ASAN "Same as VLOC_SANITIZE=address" OFF)
 option(VLOC_WERROR "Treat warnings as errors" OFF)
 option(VLOC_MARCH_NATIVE "Optimise for the build machine's CPU" OFF)
 set(VLOC_ONNXRUNTIME_ROOT "${PROJECT_SOURCE_DIR}/third_party/onnxruntime"

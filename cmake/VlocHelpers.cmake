@@ -11,9 +11,20 @@ function(vloc_set_warnings target)
   endif()
 endfunction()
 
-if(VLOC_ENABLE_ASAN)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+# Sanitizers (scripts/sanitize.sh builds and tests with each): UB is an error, not a warning, so
+# that a test hitting it fails.
+if(VLOC_ENABLE_ASAN AND NOT VLOC_SANITIZE)
+  set(VLOC_SANITIZE address)
+endif()
+if(VLOC_SANITIZE STREQUAL "address")
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+elseif(VLOC_SANITIZE STREQUAL "thread")
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+elseif(VLOC_SANITIZE)
+  message(FATAL_ERROR "VLOC_SANITIZE must be address, thread or empty, not '${VLOC_SANITIZE}'")
 endif()
 
 # vloc_add_library(NAME module SOURCES ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Builds vloc with a sanitizer in a folder of its own and runs tests there; any report fails.
+#
+#   scripts/sanitize.sh address   AddressSanitizer + UndefinedBehaviorSanitizer (UB is fatal),
+#                                 the whole ctest suite, in build-asan/
+#   scripts/sanitize.sh thread    ThreadSanitizer, the tests that run the tracking, local-mapping
+#                                 and aligner threads together (the pipeline tests and the
+#                                 threaded runs of the vloc binary), in build-tsan/
+#
+# Optimised (-O1) with line tables, no benchmarks. $VLOC_SANITIZE_BUILD_DIR overrides the folder.
+# Needs what scripts/setup.sh installs (run it first).
+set -euo pipefail
+if [[ $# -ne 1 || ( $1 != address && $1 != thread ) ]]; then
+  echo "usage: $0 address|thread" >&2
+  exit 2
+fi
+kind=$1
+repo=$(cd "$(dirname "$0")/.." && pwd)
+suffix=$([[ $kind == address ]] && echo asan || echo tsan)
+build_dir=${VLOC_SANITIZE_BUILD_DIR:-$repo/build-$suffix}
+with_ort=OFF
+[[ -f "$repo/third_party/onnxruntime/lib/libonnxruntime.so" ]] && with_ort=ON
+generator=()
+if command -v ninja >/dev/null; then generator=(-G Ninja); fi
+if [[ ! -f "$build_dir/CMakeCache.txt" ]]; then
+  cmake -S "$repo" -B "$build_dir" "${generator[@]}" -DCMAKE_BUILD_TYPE=Release \
+    -DCMAKE_CXX_FLAGS_RELEASE="-O1 -g1 -DNDEBUG" -DVLOC_SANITIZE="$kind" \
+    -DVLOC_BUILD_BENCHMARKS=OFF -DVLOC_WITH_ONNXRUNTIME=$with_ort >/dev/null
+fi
+suppressions="$repo/scripts/sanitizer_suppressions"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0"
+export LSAN_OPTIONS="suppressions=$suppressions/lsan.txt:print_suppressions=0"
+export TSAN_OPTIONS="suppressions=$suppressions/tsan.txt:halt_on_error=1:second_deadlock_stack=1"
+start=$SECONDS
+if [[ $kind == address ]]; then
+  cmake --build "$build_dir" -j "$(nproc)"
+  echo "sanitize: address build took $((SECONDS - start)) s"
+  ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)" --timeout 1500
+else
+  cmake --build "$build_dir" -j "$(nproc)" --target vloc vloc_pipeline_test vloc_localize_cli_test
+  echo "sanitize: thread build took $((SECONDS - start)) s"
+  ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)" --timeout 1500 \
+    -R '^(OdometryPipelineTest|LocalizerPipelineTest|LocalizeCliOdometry)\.'
+fi
+echo "sanitize: $kind passed in $((SECONDS - start)) s"
