@@ -48,15 +48,11 @@ namespace vloc::apps {
 namespace {
 
 struct OdometryFlags {
-  std::string sequence_dir;
+  OdometryInputFlags input;
   std::string out_path;
   std::string keyframes_path;
   std::string stats_path;
   std::string log_path;
-  std::string config_path;
-  std::string format = "auto";
-  long long max_frames = -1;
-  int features = 0;
   bool single_thread = false;
   bool realtime = false;
   std::string inject;
@@ -64,20 +60,31 @@ struct OdometryFlags {
 
 }  // namespace
 
-Result<OdometryInput> OpenOdometryInput(const std::string& sequence_dir, const std::string& format,
-                                        const std::string& config_path, int features) {
-  VLOC_ASSIGN_OR_RETURN(const SequenceFormat parsed, ParseSequenceFormatName(format));
-  VLOC_ASSIGN_OR_RETURN(Sequence sequence, OpenSequence(sequence_dir, parsed));
+Result<OdometryInput> OpenOdometryInput(const OdometryInputFlags& flags) {
+  VLOC_ASSIGN_OR_RETURN(const SequenceFormat parsed, ParseSequenceFormatName(flags.format));
+  VLOC_ASSIGN_OR_RETURN(Sequence sequence, OpenSequence(flags.sequence_dir, parsed));
   if (sequence.sensor() == SensorType::kMono) {
-    return InvalidArgument(sequence_dir + ": odometry needs a stereo or RGB-D sequence");
+    return InvalidArgument(flags.sequence_dir + ": odometry needs a stereo or RGB-D sequence");
   }
   pipeline::OdometryOptions options = pipeline::OdometryOptions::ForSensor(sequence.sensor());
-  if (!config_path.empty()) {
-    VLOC_RETURN_IF_ERROR(pipeline::LoadOdometryConfig(config_path, &options));
+  if (!flags.config_path.empty()) {
+    VLOC_RETURN_IF_ERROR(pipeline::LoadOdometryConfig(flags.config_path, &options));
   }
-  if (features < 0) return InvalidArgument("--features must be > 0");
-  if (features > 0) options.frame.orb.num_features = features;
-  return OdometryInput{std::move(sequence), std::move(options)};
+  if (flags.features < 0) return InvalidArgument("--features must be > 0");
+  if (flags.features > 0) options.frame.orb.num_features = flags.features;
+  size_t frames = sequence.size();
+  if (flags.max_frames >= 0 && static_cast<size_t>(flags.max_frames) < frames) {
+    frames = static_cast<size_t>(flags.max_frames);
+  }
+  return OdometryInput{std::move(sequence), std::move(options), frames};
+}
+
+void AddOdometryInputOptions(CLI::App* command, OdometryInputFlags* flags) {
+  command->add_option("--format", flags->format,
+                      "auto, euroc, kitti, tum, 4seasons or vloc (default auto: detect)");
+  command->add_option("--max-frames", flags->max_frames, "Process at most the first N frames");
+  command->add_option("--features", flags->features,
+                      "ORB features per image (default: 1000 RGB-D, 1200 stereo)");
 }
 
 namespace {
@@ -108,18 +115,14 @@ Status RunOdometry(const OdometryFlags& flags) {
     if (!path->empty()) VLOC_RETURN_IF_ERROR(CheckWritable(*path));
   }
   VLOC_ASSIGN_OR_RETURN(pipeline::FaultPlan faults, pipeline::FaultPlan::Parse(flags.inject));
-  VLOC_ASSIGN_OR_RETURN(OdometryInput input, OpenOdometryInput(flags.sequence_dir, flags.format,
-                                                               flags.config_path, flags.features));
+  VLOC_ASSIGN_OR_RETURN(OdometryInput input, OpenOdometryInput(flags.input));
   const Sequence& sequence = input.sequence;
   pipeline::OdometryOptions& options = input.options;
   if (flags.single_thread) options.threaded = false;
   VLOC_ASSIGN_OR_RETURN(std::unique_ptr<pipeline::OdometryPipeline> odometry,
                         pipeline::OdometryPipeline::Create(options, sequence.calibration(),
                                                            sequence.sensor()));
-  size_t count = sequence.size();
-  if (flags.max_frames >= 0 && static_cast<size_t>(flags.max_frames) < count) {
-    count = static_cast<size_t>(flags.max_frames);
-  }
+  const size_t count = input.frames;
   int lost_frames = 0;
   std::string log = "index,timestamp_s,state,last_frame_matches,local_map_in_view,local_map_matches,"
                     "inliers,map_inliers,reference_points,close_tracked,close_untracked,mapper_queue,"
@@ -209,10 +212,10 @@ void RegisterOdometryCommands(CLI::App& root, CommandTable& table) {
                                   return RunOdometry(*flags);
                                 });
   *readout = RegisterOdometryReadoutCommand(*command, table);
-  command->add_option("--sequence", flags->sequence_dir, "Sequence folder")->required();
+  command->add_option("--sequence", flags->input.sequence_dir, "Sequence folder")->required();
   command->add_option("--out", flags->out_path, "Trajectory of every frame (TUM)")->required();
   command->add_option("--keyframes", flags->keyframes_path, "Keyframe poses (TUM)");
-  command->add_option("--config", flags->config_path,
+  command->add_option("--config", flags->input.config_path,
                       "YAML options over the sensor's defaults (configs/odometry_*.yaml); "
                       "--features and --single-thread override it");
   command->add_option("--stats", flags->stats_path, "Statistics and latencies (JSON)");
@@ -221,11 +224,7 @@ void RegisterOdometryCommands(CLI::App& root, CommandTable& table) {
                       "local_map_in_view, local_map_matches, inliers, map_inliers, "
                       "reference_points, close_tracked, close_untracked, mapper_queue, keyframe, "
                       "reason (why a frame was unreadable or skipped)");
-  command->add_option("--format", flags->format,
-                      "auto, euroc, kitti, tum, 4seasons or vloc (default auto: detect)");
-  command->add_option("--max-frames", flags->max_frames, "Process at most N frames");
-  command->add_option("--features", flags->features,
-                      "ORB features per image (default: 1000 RGB-D, 1200 stereo)");
+  AddOdometryInputOptions(command, &flags->input);
   command->add_flag("--realtime", flags->realtime,
                     "Feed frames at their timestamps' pace, as a live camera (the mapper gets the "
                     "frame period; ORB-SLAM's examples do the same)");

@@ -30,16 +30,12 @@ namespace vloc::apps {
 namespace {
 
 struct ReadoutFlags {
-  std::string sequence_dir;
-  std::string config_path;
-  std::string format = "auto";
+  OdometryInputFlags input;
   std::string grid = "0,5,10,15,20,25,30,35,40";
   std::string json_path;
   int refine = 4;
   int passes = 4;
   double reference_ms = -1.0;
-  long long max_frames = -1;
-  int features = 0;
 };
 
 double Percent(const optim::BundleResidualStats& r) {
@@ -112,13 +108,9 @@ Status RunEstimateReadout(const ReadoutFlags& flags) {
     return InvalidArgument("--grid/--refine/--passes/--reference-ms: " + valid.message());
   }
   VLOC_ASSIGN_OR_RETURN(const OdometryInput input,
-                        OpenOdometryInput(flags.sequence_dir, flags.format, flags.config_path,
-                                          flags.features));
+                        OpenOdometryInput(flags.input));
   const Sequence& sequence = input.sequence;
-  size_t count = sequence.size();
-  if (flags.max_frames >= 0 && static_cast<size_t>(flags.max_frames) < count) {
-    count = static_cast<size_t>(flags.max_frames);
-  }
+  const size_t count = input.frames;
   // One bar per stage (each reference run, then its map fits).
   std::unique_ptr<ProgressBar> bar;
   std::string bar_stage;
@@ -161,7 +153,7 @@ RegisteredSubcommand RegisterOdometryReadoutCommand(CLI::App& odometry, CommandT
   command->preparse_callback([&odometry](size_t /*arguments*/) {
     for (CLI::Option* option : odometry.get_options()) option->required(false);
   });
-  command->add_option("--sequence", flags->sequence_dir, "Stereo or RGB-D sequence folder")
+  command->add_option("--sequence", flags->input.sequence_dir, "Stereo or RGB-D sequence folder")
       ->required();
   command->add_option("--grid", flags->grid,
                       "Comma-separated readouts to fit, in ms (>= 3, distinct, each in [0, 1000))")
@@ -177,13 +169,9 @@ RegisteredSubcommand RegisterOdometryReadoutCommand(CLI::App& odometry, CommandT
   command->add_option("--reference-ms", flags->reference_ms,
                       "Readout of the first reference run (default: the config's, else the "
                       "sequence calibration's)");
-  command->add_option("--config", flags->config_path,
+  command->add_option("--config", flags->input.config_path,
                       "YAML odometry options over the sensor's defaults (configs/odometry_*.yaml)");
-  command->add_option("--format", flags->format,
-                      "auto, euroc, kitti, tum, 4seasons or vloc (default auto: detect)");
-  command->add_option("--max-frames", flags->max_frames, "Use at most the first N frames");
-  command->add_option("--features", flags->features,
-                      "ORB features per image (default: 1000 RGB-D, 1200 stereo)");
+  AddOdometryInputOptions(command, &flags->input);
   command->add_option("--json", flags->json_path, "Every pass's fits and the estimate (JSON)");
   return {command, action};
 }
