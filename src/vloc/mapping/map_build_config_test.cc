@@ -90,7 +90,7 @@ TEST(MapBuildConfigTest, WrittenOptionsReadBackTheSame) {
   SequenceMapOptions rgbd = SequenceMapOptions::ForSensor(SensorType::kRgbd);
   rgbd.build.pose_prior_sigma_rotation_rad = 1.0e-9;  // the exponent form
   rgbd.build.global_descriptor.seed = 4000000000u;
-  rgbd.build.colmap.executable = "/opt/colmap 3.8/bin/colmap";
+  rgbd.build.colmap.executable = "/opt/colmap \"3.8\"\\bin/colmap";
   rgbd.max_keyframes = 12;
   rgbd.stereo_method = StereoMethod::kDescriptor;
   const ConfigFieldWriter written = WriteSequenceMapOptions(rgbd);
@@ -100,7 +100,7 @@ TEST(MapBuildConfigTest, WrittenOptionsReadBackTheSame) {
   ASSERT_TRUE(ReadSequenceMapOptions(*config, &read).ok());
   EXPECT_EQ(WriteSequenceMapOptions(read).entries(), written.entries());
   EXPECT_DOUBLE_EQ(read.build.pose_prior_sigma_rotation_rad, 1.0e-9);
-  EXPECT_EQ(read.build.colmap.executable, "/opt/colmap 3.8/bin/colmap");
+  EXPECT_EQ(read.build.colmap.executable, "/opt/colmap \"3.8\"\\bin/colmap");
   EXPECT_EQ(read.build.global_descriptor.seed, 4000000000u);
   EXPECT_EQ(read.stereo_method, StereoMethod::kDescriptor);
 }

@@ -326,7 +326,12 @@ void ConfigFieldWriter::Field(const std::string& key, const bool* value) {
   entries_.emplace_back(key, *value ? "true" : "false");
 }
 void ConfigFieldWriter::Field(const std::string& key, const std::string* value) {
-  entries_.emplace_back(key, "\"" + *value + "\"");
+  std::string quoted = "\"";
+  for (const char c : *value) {
+    if (c == '"' || c == '\\') quoted += '\\';
+    quoted += c;
+  }
+  entries_.emplace_back(key, quoted + "\"");
 }
 
 std::string ConfigFieldWriter::Yaml(const std::string& header) const {
