@@ -2,10 +2,13 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <cmath>
 #include <csignal>
 #include <exception>
 #include <thread>
 
+#include "vloc/util/memory.h"
 #include "vloc/util/progress.h"
 
 namespace vloc::apps {
@@ -56,6 +59,7 @@ void LoopOutcome::Stop(const Status& error) {
 LoopOutcome RunFrameLoop(const FrameLoopOptions& options, const Sequence& sequence,
                          const ProcessFrame& process) {
   LoopOutcome outcome;
+  outcome.memory_every_frames = options.memory_every_frames;
   pipeline::FrameFeed feed(sequence, options.faults);
   RealtimeClock clock(options.realtime);
   const double period_s = FramePeriod(sequence);
@@ -70,13 +74,16 @@ LoopOutcome RunFrameLoop(const FrameLoopOptions& options, const Sequence& sequen
     }
     ++outcome.frames;
     progress.Update(static_cast<long long>(outcome.frames));
+    if (options.memory_every_frames > 0 && outcome.frames % options.memory_every_frames == 0) {
+      outcome.memory.push_back({outcome.frames, ResidentMemoryMb()});
+    }
     if (options.skip_when_behind && i + 1 < options.end &&
         clock.Behind(sequence.timestamp_s(i + 1))) {
       ++outcome.behind_skipped;
       continue;
     }
     for (const pipeline::Fault& fault : options.faults.faults) {
-      if (fault.kind == pipeline::FaultKind::kSlowAligner || fault.first != i) continue;
+      if (!fault.OnFrames() || fault.first != i) continue;
       spdlog::warn("{}: frame {}: injected {}{}", options.name, i, FaultKindName(fault.kind),
                    fault.last > fault.first ? " (to frame " + std::to_string(fault.last) + ")" : "");
     }
@@ -106,6 +113,9 @@ LoopOutcome RunFrameLoop(const FrameLoopOptions& options, const Sequence& sequen
     }
   }
   progress.Finish();
+  if (outcome.memory.empty() || outcome.memory.back().frames != outcome.frames) {
+    outcome.memory.push_back({outcome.frames, ResidentMemoryMb()});
+  }
   outcome.feed = feed.counts();
   return outcome;
 }
@@ -118,6 +128,21 @@ void AddRunEndJson(const LoopOutcome& outcome, nlohmann::ordered_json* stats) {
   j["out_of_order_frames"] = outcome.feed.out_of_order;
   j["dropped_frames"] = outcome.feed.dropped;
   if (!outcome.feed.injected.empty()) j["injected"] = outcome.feed.injected;
+  nlohmann::ordered_json memory;
+  memory["every_frames"] = outcome.memory_every_frames;
+  double max_mb = 0.0;
+  nlohmann::json samples = nlohmann::json::array();
+  for (const MemorySample& sample : outcome.memory) {
+    samples.push_back({sample.frames, std::round(sample.resident_mb * 10.0) / 10.0});
+    max_mb = std::max(max_mb, sample.resident_mb);
+  }
+  if (!outcome.memory.empty()) {
+    memory["first"] = outcome.memory.front().resident_mb;
+    memory["max"] = max_mb;
+    memory["last"] = outcome.memory.back().resident_mb;
+  }
+  memory["samples"] = std::move(samples);
+  j["resident_mb"] = std::move(memory);
 }
 
 std::string CsvField(std::string text) {

@@ -14,6 +14,7 @@
 #include <chrono>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -56,6 +57,13 @@ struct FrameLoopOptions {
   // (the learned-every-frame mode, which cannot keep up).
   bool skip_when_behind = false;
   pipeline::FaultPlan faults;  // --inject; each fault is logged at its first frame
+  // The process's resident memory is sampled every this many frames (and after the last).
+  size_t memory_every_frames = 100;
+};
+
+struct MemorySample {
+  size_t frames = 0;  // gone through when sampled
+  double resident_mb = 0.0;
 };
 
 struct LoopOutcome {
@@ -66,6 +74,8 @@ struct LoopOutcome {
   bool completed = true;
   std::string stop_reason;  // why the run ended early; empty when completed
   Status status;            // what the command returns once it has written its outputs
+  std::vector<MemorySample> memory;
+  size_t memory_every_frames = 0;
   // Ends the run early (when it has not ended yet): a fatal error after the loop, e.g. a
   // pipeline's Finish.
   void Stop(const Status& error);
@@ -80,8 +90,9 @@ LoopOutcome RunFrameLoop(const FrameLoopOptions& options, const Sequence& sequen
                          const ProcessFrame& process);
 
 // The run's end and its frame problems in the stats: "completed", "stop_reason",
-// "unreadable_frames", "out_of_order_frames", "dropped_frames", and with --inject "injected":
-// {fault: frames it touched}.
+// "unreadable_frames", "out_of_order_frames", "dropped_frames", with --inject "injected":
+// {fault: frames it touched}, and "resident_mb": {"every_frames", "first", "max", "last",
+// "samples": [[frames, MiB], ...]}.
 void AddRunEndJson(const LoopOutcome& outcome, nlohmann::ordered_json* stats);
 
 // `text` as one CSV field: commas and line breaks become ';'.

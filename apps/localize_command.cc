@@ -3,7 +3,7 @@
 //
 //   vloc localize --map MAP --sequence DIR --out traj.txt [--mode M] [--stats FILE] [--log FILE]
 //                 [--config FILE] [--realtime] [--initial-pose first-groundtruth|FILE]
-//                 [--inject FAULTS]
+//                 [--inject FAULTS] [--passes N] [--groundtruth-out FILE]
 //
 // Modes, all on the same parts:
 //   hierarchical (default)  ORB tracking every frame, local mapper with the prior-map term,
@@ -16,16 +16,24 @@
 // associations_rejected, tracking_ms and aligner_ms {median, p99, ...}, and more; completed,
 // stop_reason, unreadable_frames, out_of_order_frames as vloc odometry's (frame_loop.h).
 // --log: CSV, one row per frame ("frame") and per alignment ("alignment").
+// --passes N: the recording driven back and forth N times (Sequence::BackAndForth), a soak run;
+// --groundtruth-out writes the reference poses of the frames as played, for vloc eval.
+// With --inject losses the stats say how the run recovered after each ("fault_recovery",
+// pipeline::MeasureRecovery: right again = within 0.5 m and 5 degrees of the reference pose,
+// which is taken to be in the map's frame, as for a map built from the recording's poses).
+// The stats' "resident_mb" samples the process's memory every 100 frames.
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <memory>
+#include <map>
 #include <optional>
 #include <string>
 #include <thread>
 
 #include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
 
 #include "command_table.h"
 #include "frame_loop.h"
@@ -62,6 +70,8 @@ struct LocalizeFlags {
   double gate_chi2 = pipeline::AlignerOptions().gate_chi2;
   pipeline::FaultPlan faults;  // --inject, parsed
   std::string inject;
+  int passes = 1;
+  std::string groundtruth_out;
 };
 
 // slow-aligner: every extraction of the learned features lasts `factor` times as long.
@@ -108,7 +118,20 @@ struct Run {
   int dropped = 0;
   LoopOutcome loop;  // frames gone through, late and skipped ones, how the run ended
   std::string log;
+  std::vector<pipeline::RunFrame> gone_through;  // frames tracked or localized (not skipped)
 };
+
+// Every frame the run went through, with its pose in the run and its reference pose, for
+// MeasureRecovery.
+void AddPoses(const Sequence& sequence, Run* run) {
+  std::map<double, Rigid3d> poses;
+  for (const StampedPose& pose : run->trajectory) poses[pose.timestamp_s] = pose.world_from_cam;
+  for (pipeline::RunFrame& frame : run->gone_through) {
+    const auto it = poses.find(frame.timestamp_s);
+    if (it != poses.end()) frame.map_from_cam = it->second;
+    frame.reference = sequence.ReferencePoseAt(frame.index);
+  }
+}
 
 // The --log row of a frame the tracker saw, or of one skipped: kind "frame", the tracker's state
 // (or "out_of_order", "dropped"), and the reason it was unreadable or skipped.
@@ -159,6 +182,7 @@ Result<Run> RunTracked(const LocalizeFlags& flags, const Sequence& sequence, siz
         run.log += FrameRow(fed, pipeline::FeedStatusName(fed.status), ",,,,,,,,,,");
         return Status::Ok();
       }
+      run.gone_through.push_back({fed.frame.index, fed.frame.timestamp_s, {}, {}});
       tracking::FrameOutcome outcome;
       if (fed.status == pipeline::FeedStatus::kUnreadable) {
         outcome = pipe->ProcessUnreadable(fed.frame.index, fed.frame.timestamp_s);
@@ -212,6 +236,7 @@ Result<Run> RunTracked(const LocalizeFlags& flags, const Sequence& sequence, siz
       run.log += FrameRow(fed, pipeline::FeedStatusName(fed.status), ",,,,,,,,,,");
       return Status::Ok();
     }
+    run.gone_through.push_back({fed.frame.index, fed.frame.timestamp_s, {}, {}});
     pipeline::LocalizerFrame f;
     if (fed.status == pipeline::FeedStatus::kUnreadable) {
       f = pipe->ProcessUnreadable(fed.frame.index, fed.frame.timestamp_s);
@@ -255,6 +280,7 @@ Result<Run> RunLearned(const LocalizeFlags& flags, const Sequence& sequence, siz
   loop_options.faults = flags.faults;
   Stopwatch wall;
   run.loop = RunFrameLoop(loop_options, sequence, [&](const pipeline::FedFrame& fed, bool) -> Status {
+    if (!fed.skipped()) run.gone_through.push_back({fed.frame.index, fed.frame.timestamp_s, {}, {}});
     // One-image localization has no motion to carry a lost frame on: a frame without an image
     // is only logged.
     if (fed.status != pipeline::FeedStatus::kFrame) {
@@ -296,7 +322,21 @@ Status RunLocalize(LocalizeFlags flags) {
   VLOC_RETURN_IF_ERROR(CheckWritable(flags.out_path));
   if (!flags.stats_path.empty()) VLOC_RETURN_IF_ERROR(CheckWritable(flags.stats_path));
   if (!flags.log_path.empty()) VLOC_RETURN_IF_ERROR(CheckWritable(flags.log_path));
-  VLOC_ASSIGN_OR_RETURN(const Sequence sequence, OpenSequence(flags.sequence_dir));
+  if (!flags.groundtruth_out.empty()) VLOC_RETURN_IF_ERROR(CheckWritable(flags.groundtruth_out));
+  VLOC_ASSIGN_OR_RETURN(Sequence sequence, OpenSequence(flags.sequence_dir));
+  if (flags.passes != 1) {
+    Result<Sequence> played = sequence.BackAndForth(flags.passes);
+    if (!played.ok()) return played.status().WithContext("--passes");
+    sequence = std::move(played).value();
+  }
+  if (!flags.groundtruth_out.empty()) {
+    if (sequence.reference_poses().empty()) {
+      return InvalidArgument(flags.sequence_dir + ": --groundtruth-out, but the sequence has no "
+                             "ground-truth poses");
+    }
+    VLOC_RETURN_IF_ERROR(
+        WriteTrajectory(flags.groundtruth_out, sequence.reference_poses(), TrajectoryFormat::kTum));
+  }
   if (mode != "learned" && sequence.sensor() == SensorType::kMono) {
     return InvalidArgument(flags.sequence_dir + ": --mode " + mode +
                            " needs a stereo or RGB-D sequence (mono: --mode learned)");
@@ -319,6 +359,17 @@ Status RunLocalize(LocalizeFlags flags) {
     VLOC_ASSIGN_OR_RETURN(map, LoadMap(flags.map_path));
     if (map.points().empty() || map.keyframes().empty()) {
       return InvalidArgument(flags.map_path + ": the map is empty");
+    }
+    for (const pipeline::Fault& hole : flags.faults.MapHoles()) {
+      const size_t points = map.points().size();
+      Result<PriorMap> holed = WithoutKeyframes(map, hole.first, hole.last);
+      if (!holed.ok()) {
+        return holed.status().WithContext("--inject " + hole.ToString() + ": " + flags.map_path);
+      }
+      map = std::move(holed).value();
+      spdlog::warn("localize: injected {}: {} keyframes and {} of {} points deleted from the map",
+                   hole.ToString(), hole.last - hole.first + 1, points - map.points().size(),
+                   points);
     }
     const std::string& model = map.metadata().feature_model;
     if (mode == "handcrafted" && model != "orb") {
@@ -346,6 +397,9 @@ Status RunLocalize(LocalizeFlags flags) {
                                      extract, initial);
   if (!run.ok()) return run.status();
   VLOC_RETURN_IF_ERROR(WriteTrajectory(flags.out_path, run->trajectory, TrajectoryFormat::kTum));
+  AddPoses(sequence, &*run);
+  const std::vector<pipeline::FaultRecovery> recoveries =
+      pipeline::MeasureRecovery(flags.faults, run->gone_through);
 
   std::vector<double> aligner_ms;
   int aligned = 0, accepted = 0, failed = 0, global = 0;
@@ -384,6 +438,15 @@ Status RunLocalize(LocalizeFlags flags) {
     std::printf("%-22s %d late, %d skipped\n", "real time", run->loop.late_frames,
                 run->loop.behind_skipped);
   }
+  std::vector<double> recovery_s;
+  for (const pipeline::FaultRecovery& r : recoveries) {
+    if (r.recovered) recovery_s.push_back(r.recovery_s);
+  }
+  const LatencySummary recovery = Summarize(recovery_s);
+  if (!recoveries.empty()) {
+    std::printf("%-22s %zu of %zu losses, %.1f s median, %.1f s max\n", "recovered",
+                recovery_s.size(), recoveries.size(), recovery.median, recovery.max);
+  }
   if (!flags.log_path.empty()) VLOC_RETURN_IF_ERROR(WriteFileAtomically(flags.log_path, run->log));
   if (!flags.stats_path.empty()) {
     nlohmann::ordered_json j;
@@ -409,6 +472,27 @@ Status RunLocalize(LocalizeFlags flags) {
     j["late_frames"] = run->loop.late_frames;
     j["skipped_frames"] = run->loop.behind_skipped;
     AddRunEndJson(run->loop, &j);
+    if (!recoveries.empty()) {
+      nlohmann::ordered_json f;
+      f["losses"] = recoveries.size();
+      f["recovered"] = recovery_s.size();
+      f["rate"] = static_cast<double>(recovery_s.size()) / static_cast<double>(recoveries.size());
+      f["recovery_s"] = {{"median", recovery.median}, {"max", recovery.max}};
+      nlohmann::ordered_json items = nlohmann::ordered_json::array();
+      for (const pipeline::FaultRecovery& r : recoveries) {
+        nlohmann::ordered_json item;
+        item["fault"] = r.fault.ToString();
+        item["recovered"] = r.recovered;
+        if (r.recovered) {
+          item["frame"] = r.frame;
+          item["recovery_s"] = r.recovery_s;
+          if (r.error_m >= 0) item["error_m"] = r.error_m;
+        }
+        items.push_back(std::move(item));
+      }
+      f["items"] = std::move(items);
+      j["fault_recovery"] = std::move(f);
+    }
     j["tracking_ms"] = LatencyJson(run->tracking_ms);
     j["aligner_ms"] = LatencyJson(aligner_ms);
     VLOC_RETURN_IF_ERROR(WriteFileAtomically(flags.stats_path, j.dump(2) + "\n"));
@@ -459,8 +543,13 @@ void RegisterLocalizeCommand(CLI::App& root, CommandTable& table) {
                 "Aligner: chi-square bound of an association against odom_from_map (6 DOF)")
       ->capture_default_str();
   c->add_option("--inject", flags->inject,
-                "Test faults applied to frames as they are read (as vloc odometry --inject), and "
-                "slow-aligner[=F]: learned features F times slower (default 10)");
+                "Test faults applied to frames as they are read (as vloc odometry --inject), "
+                "slow-aligner[=F]: learned features F times slower (default 10), and "
+                "map-hole:A-B: the map's keyframes A-B and their points deleted");
+  c->add_option("--passes", flags->passes,
+                "Drive the recording back and forth this many times (a soak run; default 1)");
+  c->add_option("--groundtruth-out", flags->groundtruth_out,
+                "Write the reference poses of the frames as played (with --passes) here (TUM)");
   AddExtractorOptions(c, &flags->features,
                       "Learned features of the aligner (default: the map's; must equal it)");
 }

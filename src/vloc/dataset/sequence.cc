@@ -173,6 +173,42 @@ size_t Sequence::NumFramesWithReferencePose(double max_time_difference_s) const 
   return count;
 }
 
+Result<Sequence> Sequence::BackAndForth(int passes) const {
+  const std::string where = info_.directory.empty() ? info_.name : info_.directory;
+  if (passes < 1) {
+    return InvalidArgument(where + ": passes must be >= 1, got " + std::to_string(passes));
+  }
+  if (passes == 1) return *this;
+  if (frames_.size() < 2) {
+    return InvalidArgument(where + ": playing back and forth needs at least two frames");
+  }
+  const size_t n = frames_.size();
+  Sequence played = *this;
+  played.frames_.clear();
+  played.reference_poses_.clear();
+  played.frames_.reserve(n + static_cast<size_t>(passes - 1) * (n - 1));
+  double timestamp_s = frames_.front().timestamp_s;
+  size_t previous = 0;
+  const auto play = [&](size_t index) {
+    if (!played.frames_.empty()) {
+      timestamp_s += std::abs(frames_[index].timestamp_s - frames_[previous].timestamp_s);
+    }
+    FrameRecord record = frames_[index];
+    record.timestamp_s = timestamp_s;
+    played.frames_.push_back(std::move(record));
+    if (const std::optional<Rigid3d> pose = ReferencePoseAt(index)) {
+      played.reference_poses_.push_back({timestamp_s, *pose});
+    }
+    previous = index;
+  };
+  for (size_t i = 0; i < n; ++i) play(i);
+  for (int pass = 1; pass < passes; ++pass) {
+    const bool backward = pass % 2 == 1;
+    for (size_t k = 1; k < n; ++k) play(backward ? n - 1 - k : k);
+  }
+  return played;
+}
+
 Result<Frame> Sequence::LoadFrame(size_t index) const {
   const FrameRecord& record = frame_record(index);
   Frame frame;

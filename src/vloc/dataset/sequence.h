@@ -124,6 +124,15 @@ class Sequence {
   // Number of frames that have a reference pose within max_time_difference_s.
   size_t NumFramesWithReferencePose(double max_time_difference_s = 0.01) const;
 
+  // The recording played `passes` times, alternately forward and backward, as one longer
+  // recording without a seam (a soak test's repeated laps: the camera drives the path back and
+  // forth, every step between two frames one the recording has). The turning frame is not
+  // repeated, so there are size() + (passes - 1) * (size() - 1) frames; their timestamps go on
+  // increasing by the recording's own intervals. The reference poses are those of the frames
+  // (ReferencePoseAt within 0.01 s) at the new timestamps. passes = 1: a copy.
+  // InvalidArgument for passes < 1, or passes > 1 with fewer than two frames.
+  Result<Sequence> BackAndForth(int passes) const;
+
   // Decodes frame `index` (VLOC_CHECKs index < size()). NotFound for a missing image, DataLoss
   // for one that does not decode, InvalidArgument for a wrong size or type; messages name the file.
   Result<Frame> LoadFrame(size_t index) const;

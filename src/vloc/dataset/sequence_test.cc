@@ -84,6 +84,39 @@ TEST(Sequence, ReferencePoseAtPicksTheNearestWithinTolerance) {
   EXPECT_DOUBLE_EQ(sequence.median_fps(), 1.0 / 2.5);  // intervals 0.5 and 2.5: upper median
 }
 
+TEST(Sequence, BackAndForthPlaysTheRecordingWithoutASeam) {
+  const std::vector<FrameRecord> frames = {
+      {10.0, "a.png", "", ""}, {10.5, "b.png", "", ""}, {12.0, "c.png", "", ""}};
+  Trajectory poses;  // x = frame number, the third frame without a pose
+  for (int i = 0; i < 2; ++i) {
+    poses.push_back({frames[i].timestamp_s,
+                     Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(i, 0, 0))});
+  }
+  const Sequence sequence =
+      Sequence::Create(Info(SensorType::kMono), Calibration(), frames, poses).value();
+  const Sequence played = sequence.BackAndForth(3).value();
+  // a b c | b a | b c: the turning frames are not repeated, the intervals are the recording's.
+  const std::vector<std::string> files = {"a.png", "b.png", "c.png", "b.png",
+                                          "a.png", "b.png", "c.png"};
+  const std::vector<double> times = {10.0, 10.5, 12.0, 13.5, 14.0, 14.5, 16.0};
+  ASSERT_EQ(played.size(), files.size());
+  for (size_t i = 0; i < files.size(); ++i) {
+    EXPECT_EQ(played.frame_record(i).left_path, files[i]) << i;
+    EXPECT_DOUBLE_EQ(played.timestamp_s(i), times[i]) << i;
+  }
+  // The reference poses follow the frames: b at 13.5 and 14.5, a at 14.0; c has none.
+  ASSERT_EQ(played.reference_poses().size(), 5u);
+  EXPECT_DOUBLE_EQ(played.ReferencePoseAt(3)->translation.x(), 1.0);
+  EXPECT_DOUBLE_EQ(played.ReferencePoseAt(4)->translation.x(), 0.0);
+  EXPECT_FALSE(played.ReferencePoseAt(6).has_value());
+
+  EXPECT_EQ(sequence.BackAndForth(1).value().size(), 3u);
+  EXPECT_THAT(sequence.BackAndForth(0).status().message(), HasSubstr("passes must be >= 1"));
+  const Sequence one = Sequence::Create(Info(SensorType::kMono), Calibration(),
+                                        {{0.0, "a.png", "", ""}}, {}).value();
+  EXPECT_THAT(one.BackAndForth(2).status().message(), HasSubstr("at least two frames"));
+}
+
 TEST(Sequence, NamesRoundTrip) {
   for (const SensorType s : {SensorType::kMono, SensorType::kStereo, SensorType::kRgbd}) {
     EXPECT_EQ(ParseSensorTypeName(SensorTypeName(s)).value(), s);

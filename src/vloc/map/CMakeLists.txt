@@ -7,7 +7,7 @@ vloc_add_library(map
   PRIVATE_DEPS ZLIB::ZLIB)
 
 vloc_add_test(NAME vloc_map_test
-  SOURCES global_descriptor_test.cc map_io_test.cc map_index_test.cc
+  SOURCES global_descriptor_test.cc map_io_test.cc map_index_test.cc prior_map_test.cc
   DEPS vloc::map vloc::testing ZLIB::ZLIB)
 
 vloc_add_benchmark(NAME vloc_map_benchmark

@@ -1,6 +1,8 @@
 #include "vloc/map/prior_map.h"
 
+#include <algorithm>
 #include <cmath>
+#include <unordered_set>
 #include <utility>
 
 namespace vloc {
@@ -151,6 +153,31 @@ Status PriorMap::Validate() const {
     }
   }
   return Status::Ok();
+}
+
+Result<PriorMap> WithoutKeyframes(const PriorMap& map, size_t first, size_t last) {
+  const size_t n = map.keyframes().size();
+  if (first > last || last >= n) {
+    return InvalidArgument("keyframes " + std::to_string(first) + "-" + std::to_string(last) +
+                           " are outside the map's " + std::to_string(n));
+  }
+  std::unordered_set<MapKeyframeId> removed;
+  for (size_t i = first; i <= last; ++i) removed.insert(map.keyframes()[i].id);
+  PriorMap kept(map.metadata());
+  kept.Reserve(n - removed.size(), map.points().size());
+  for (const MapKeyframe& keyframe : map.keyframes()) {
+    if (removed.count(keyframe.id) == 0) VLOC_RETURN_IF_ERROR(kept.AddKeyframe(keyframe));
+  }
+  for (size_t i = 0; i < map.points().size(); ++i) {
+    const MapPoint& point = map.points()[i];
+    const bool seen_in_hole =
+        std::any_of(point.observations.begin(), point.observations.end(),
+                    [&](const MapObservation& o) { return removed.count(o.keyframe) != 0; });
+    if (!seen_in_hole) VLOC_RETURN_IF_ERROR(kept.AddPoint(point, map.descriptors().row(static_cast<int>(i))));
+  }
+  kept.SetGlobalDescriptorModel(map.global_descriptor_model());
+  VLOC_RETURN_IF_ERROR(kept.LinkObservations());
+  return kept;
 }
 
 }  // namespace vloc

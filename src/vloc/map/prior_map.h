@@ -116,4 +116,9 @@ class PriorMap {
   std::unordered_map<MapPointId, size_t> point_index_;
 };
 
+// `map` without the keyframes keyframes()[first..last] and every point one of them observes: a
+// map with a hole where that stretch was (the fault suite's deleted map region). Points kept
+// lose no observation. InvalidArgument when the range is outside the map's keyframes.
+Result<PriorMap> WithoutKeyframes(const PriorMap& map, size_t first, size_t last);
+
 }  // namespace vloc

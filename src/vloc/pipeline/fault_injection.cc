@@ -1,5 +1,10 @@
 #include "vloc/pipeline/fault_injection.h"
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
 #include "vloc/util/file.h"
 
 namespace vloc::pipeline {
@@ -9,7 +14,7 @@ constexpr FaultKind kKinds[] = {
     FaultKind::kBlack,      FaultKind::kOverexposed,  FaultKind::kFrozen,   FaultKind::kDrop,
     FaultKind::kUnreadable, FaultKind::kMissing,      FaultKind::kMissingRight,
     FaultKind::kTimeJump,   FaultKind::kTimeBack,     FaultKind::kInterrupt, FaultKind::kFatal,
-    FaultKind::kSlowAligner};
+    FaultKind::kSlowAligner, FaultKind::kMapHole};
 
 bool ParseIndex(const std::string& text, size_t* index) {
   long long value = 0;
@@ -42,7 +47,8 @@ Result<Fault> ParseFault(const std::string& item) {
   }
   if (!known) {
     return error("unknown fault (expected black, overexposed, frozen, drop, unreadable, missing, "
-                 "missing-right, time-jump, time-back, interrupt, fatal or slow-aligner)");
+                 "missing-right, time-jump, time-back, interrupt, fatal, slow-aligner or "
+                 "map-hole)");
   }
   if (fault.kind == FaultKind::kSlowAligner) {
     if (colon != std::string::npos) return error("slow-aligner takes no frames");
@@ -51,6 +57,7 @@ Result<Fault> ParseFault(const std::string& item) {
     return fault;
   }
   if (colon == std::string::npos) return error("no frames (KIND:N or KIND:A-B)");
+  // map-hole's indices are the map's keyframes; the checks below hold for them too.
   const std::string frames = rest.substr(colon + 1);
   const size_t dash = frames.find('-');
   if (!ParseIndex(frames.substr(0, dash), &fault.first) ||
@@ -97,6 +104,8 @@ const char* FaultKindName(FaultKind kind) {
       return "fatal";
     case FaultKind::kSlowAligner:
       return "slow-aligner";
+    case FaultKind::kMapHole:
+      return "map-hole";
   }
   return "unknown";
 }
@@ -112,7 +121,7 @@ Result<FaultPlan> FaultPlan::Parse(const std::string& text) {
 
 bool FaultPlan::Has(FaultKind kind, size_t index) const {
   for (const Fault& fault : faults) {
-    if (fault.kind == kind && fault.kind != FaultKind::kSlowAligner && fault.Covers(index)) {
+    if (fault.kind == kind && fault.OnFrames() && fault.Covers(index)) {
       return true;
     }
   }
@@ -134,6 +143,83 @@ double FaultPlan::AlignerSlowdown() const {
     if (fault.kind == FaultKind::kSlowAligner) factor = fault.value;
   }
   return factor;
+}
+
+std::vector<Fault> FaultPlan::MapHoles() const {
+  std::vector<Fault> holes;
+  for (const Fault& fault : faults) {
+    if (fault.kind == FaultKind::kMapHole) holes.push_back(fault);
+  }
+  return holes;
+}
+
+std::string Fault::ToString() const {
+  std::ostringstream text;
+  text << FaultKindName(kind);
+  if (kind != FaultKind::kSlowAligner) {
+    text << ':' << first;
+    if (last != first) text << '-' << last;
+  }
+  const bool valued = kind == FaultKind::kTimeJump || kind == FaultKind::kTimeBack ||
+                      kind == FaultKind::kSlowAligner;
+  if (valued) text << '=' << value;
+  return text.str();
+}
+
+bool Fault::OnFrames() const { return kind != FaultKind::kSlowAligner && kind != FaultKind::kMapHole; }
+
+bool Fault::IsLoss() const {
+  switch (kind) {
+    case FaultKind::kBlack:
+    case FaultKind::kOverexposed:
+    case FaultKind::kFrozen:
+    case FaultKind::kDrop:
+    case FaultKind::kUnreadable:
+    case FaultKind::kMissing:
+    case FaultKind::kMissingRight:
+    case FaultKind::kTimeJump:
+      return true;
+    default:
+      return false;
+  }
+}
+
+std::vector<FaultRecovery> MeasureRecovery(const FaultPlan& plan, const std::vector<RunFrame>& frames,
+                                           const RecoveryBounds& bounds) {
+  std::vector<Fault> losses;
+  for (const Fault& fault : plan.faults) {
+    if (fault.IsLoss()) losses.push_back(fault);
+  }
+  std::sort(losses.begin(), losses.end(),
+            [](const Fault& a, const Fault& b) { return a.first < b.first; });
+  std::vector<FaultRecovery> recoveries;
+  for (size_t k = 0; k < losses.size(); ++k) {
+    FaultRecovery recovery;
+    recovery.fault = losses[k];
+    // A time jump's loss is the gap before frame N: N is the first frame after it.
+    const size_t after = losses[k].kind == FaultKind::kTimeJump ? losses[k].first : losses[k].last + 1;
+    size_t until = std::numeric_limits<size_t>::max();
+    for (size_t l = k + 1; l < losses.size(); ++l) until = std::min(until, losses[l].first);
+    std::optional<double> first_after_s;
+    for (const RunFrame& frame : frames) {
+      if (frame.index < after || frame.index >= until) continue;
+      if (!first_after_s) first_after_s = frame.timestamp_s;
+      if (!frame.map_from_cam) continue;
+      if (frame.reference) {
+        const Rigid3d error = frame.reference->Inverse() * *frame.map_from_cam;
+        const double error_m = (frame.map_from_cam->translation - frame.reference->translation).norm();
+        const double error_deg = Eigen::AngleAxisd(error.rotation).angle() * 180.0 / M_PI;
+        if (error_m > bounds.max_error_m || error_deg > bounds.max_error_deg) continue;
+        recovery.error_m = error_m;
+      }
+      recovery.recovered = true;
+      recovery.frame = frame.index;
+      recovery.recovery_s = frame.timestamp_s - *first_after_s;
+      break;
+    }
+    recoveries.push_back(recovery);
+  }
+  return recoveries;
 }
 
 void MakeBlack(cv::Mat* image) { image->setTo(cv::Scalar::all(0)); }

@@ -52,6 +52,79 @@ TEST(FaultPlan, ErrorsNameTheItem) {
   }
 }
 
+TEST(FaultPlan, MapHolesAreKeyframeRangesAndNoFrameFault) {
+  const Result<FaultPlan> plan = FaultPlan::Parse("map-hole:20-35,black:3");
+  ASSERT_TRUE(plan.ok()) << plan.status().ToString();
+  ASSERT_EQ(plan->MapHoles().size(), 1U);
+  EXPECT_EQ(plan->MapHoles()[0].first, 20U);
+  EXPECT_EQ(plan->MapHoles()[0].last, 35U);
+  EXPECT_FALSE(plan->Has(FaultKind::kMapHole, 25)) << "map keyframes, not frames";
+  EXPECT_FALSE(plan->MapHoles()[0].OnFrames());
+  EXPECT_FALSE(plan->MapHoles()[0].IsLoss());
+  EXPECT_TRUE(plan->faults[1].IsLoss());
+  EXPECT_FALSE(FaultPlan::Parse("map-hole").ok());
+}
+
+TEST(FaultPlan, FaultsPrintAsWritten) {
+  for (const char* text : {"black:3", "frozen:4-9", "time-jump:50=2.5", "time-back:3-4=1",
+                           "slow-aligner=10", "map-hole:2-7"}) {
+    const Result<FaultPlan> plan = FaultPlan::Parse(text);
+    ASSERT_TRUE(plan.ok()) << text;
+    EXPECT_EQ(plan->faults[0].ToString(), text);
+  }
+}
+
+// Frames 0-29 at 10 Hz, each with a reference pose at x = index; `localized` says which the run
+// placed, `wrong` which of those 2 m off.
+std::vector<RunFrame> Frames(const std::vector<bool>& localized, const std::vector<bool>& wrong) {
+  std::vector<RunFrame> frames;
+  for (size_t i = 0; i < localized.size(); ++i) {
+    RunFrame frame;
+    frame.index = i;
+    frame.timestamp_s = 0.1 * static_cast<double>(i);
+    frame.reference = Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(double(i), 0, 0));
+    if (localized[i]) {
+      frame.map_from_cam = *frame.reference;
+      if (wrong[i]) frame.map_from_cam->translation.y() += 2.0;
+    }
+    frames.push_back(frame);
+  }
+  return frames;
+}
+
+TEST(MeasureRecovery, FirstRightFrameAfterEachLossBeforeTheNext) {
+  std::vector<bool> localized(30, true), wrong(30, false);
+  // Loss 1 (black 5-7): frames 8, 9 unlocalized, 10 wrong, 11 right: recovered 0.3 s after 8.
+  for (size_t i = 5; i <= 9; ++i) localized[i] = false;
+  wrong[10] = true;
+  // Loss 2 (drop 14-15): right at once. Loss 3 (frozen 20-21): unlocalized until loss 4
+  // (unreadable 25), which recovers at 27. interrupt is no loss.
+  for (size_t i = 20; i <= 26; ++i) localized[i] = false;
+  const Result<FaultPlan> plan =
+      FaultPlan::Parse("frozen:20-21,black:5-7,drop:14-15,unreadable:25,interrupt:12");
+  ASSERT_TRUE(plan.ok());
+  std::vector<RunFrame> frames = Frames(localized, wrong);
+  frames.erase(frames.begin() + 14, frames.begin() + 16);  // dropped: not gone through
+  const std::vector<FaultRecovery> recoveries = MeasureRecovery(*plan, frames);
+  ASSERT_EQ(recoveries.size(), 4U);
+  EXPECT_EQ(recoveries[0].fault.kind, FaultKind::kBlack);
+  EXPECT_TRUE(recoveries[0].recovered);
+  EXPECT_EQ(recoveries[0].frame, 11U);
+  EXPECT_NEAR(recoveries[0].recovery_s, 0.3, 1e-9);
+  EXPECT_NEAR(recoveries[0].error_m, 0.0, 1e-12);
+  EXPECT_TRUE(recoveries[1].recovered);
+  EXPECT_EQ(recoveries[1].frame, 16U);
+  EXPECT_NEAR(recoveries[1].recovery_s, 0.0, 1e-12);
+  EXPECT_FALSE(recoveries[2].recovered) << "not right again before the next loss";
+  EXPECT_TRUE(recoveries[3].recovered);
+  EXPECT_EQ(recoveries[3].frame, 27U);
+
+  // Without references, the first localized frame counts.
+  for (RunFrame& frame : frames) frame.reference.reset();
+  EXPECT_EQ(MeasureRecovery(*plan, frames)[0].frame, 10U);
+  EXPECT_DOUBLE_EQ(MeasureRecovery(*plan, frames)[0].error_m, -1.0);
+}
+
 TEST(FaultPlan, ImageFaultsBlackenAndSaturate) {
   cv::Mat image(4, 4, CV_8UC1, cv::Scalar(30));
   image.at<uchar>(0, 0) = 200;

@@ -12,7 +12,7 @@ elseif(EXISTS "${PROJECT_SOURCE_DIR}/../shared/models")
 endif()
 
 vloc_add_library(util
-  SOURCES check.cc status.cc file.cc resources.cc timer.cc progress.cc config.cc
+  SOURCES check.cc status.cc file.cc resources.cc timer.cc progress.cc config.cc memory.cc
   PUBLIC_DEPS spdlog::spdlog
   PRIVATE_DEPS yaml-cpp)
 target_compile_definitions(vloc_util PRIVATE
@@ -20,7 +20,7 @@ target_compile_definitions(vloc_util PRIVATE
   VLOC_DEFAULT_MODEL_DIR="${vloc_default_model_dir}")
 
 vloc_add_test(NAME vloc_util_test
-  SOURCES status_test.cc file_test.cc timer_test.cc config_test.cc
+  SOURCES status_test.cc file_test.cc timer_test.cc config_test.cc memory_test.cc
   DEPS vloc::util)
 
 # libFuzzer target for the --config YAML reader (scripts/fuzz.sh seeds it with configs/*.yaml).
