@@ -10,6 +10,11 @@ vloc_add_test(NAME vloc_map_test
   SOURCES global_descriptor_test.cc map_io_test.cc map_index_test.cc prior_map_test.cc
   DEPS vloc::map vloc::testing ZLIB::ZLIB)
 
+# Forks a map writer and SIGKILLs it mid-save (issue 16); its own binary, as it forks.
+vloc_add_test(NAME vloc_map_write_kill_test
+  SOURCES map_write_kill_test.cc
+  DEPS vloc::map vloc::testing)
+
 vloc_add_benchmark(NAME vloc_map_benchmark
   SOURCES map_benchmark.cc
   DEPS vloc::map)

@@ -1,13 +1,20 @@
 #include "vloc/util/file.h"
 
+#include <fcntl.h>
+#include <sys/types.h>
+#include <unistd.h>
+
 #include <cerrno>
+#include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <random>
 #include <sstream>
-
-#include <unistd.h>
+#include <thread>
 
 namespace vloc {
 
@@ -87,24 +94,87 @@ bool ParseInt64(const std::string& field, long long* value) {
   return true;
 }
 
-Status WriteFileAtomically(const std::string& path, const std::string& contents) {
-  const std::string temporary = path + ".tmp";
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) return NotFound(path + ": cannot write (" + std::strerror(errno) + ")");
-    out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
-    out.flush();
-    if (!out) {
-      std::remove(temporary.c_str());
-      return DataLoss(path + ": write failed (" + std::strerror(errno) + ")");
+namespace {
+
+// Creates "<folder>/.<name>.XXXXXX.tmp" for `target` with O_EXCL, so no two writers (threads or
+// processes) ever share a temporary; XXXXXX is drawn again when the name is taken. Mode 0666 less
+// the umask, as a plain open gives. Returns the descriptor, or -1 with errno set.
+int CreateTemporary(const std::filesystem::path& target, std::string* temporary) {
+  static constexpr char kAlphabet[] =
+      "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789";
+  // Uniqueness comes from O_EXCL; the seed only makes a clash, and so a retry, unlikely.
+  std::seed_seq seed{
+      static_cast<unsigned>(getpid()),
+      static_cast<unsigned>(std::hash<std::thread::id>()(std::this_thread::get_id())),
+      static_cast<unsigned>(std::chrono::steady_clock::now().time_since_epoch().count())};
+  std::mt19937 random(seed);
+  std::uniform_int_distribution<size_t> pick(0, sizeof(kAlphabet) - 2);
+  const std::string prefix = "." + target.filename().string() + ".";
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    std::string name = prefix;
+    for (int i = 0; i < 6; ++i) name += kAlphabet[pick(random)];
+    *temporary = (target.parent_path() / (name + ".tmp")).string();
+    const int fd = open(temporary->c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd >= 0 || errno != EEXIST) return fd;
+  }
+  errno = EEXIST;
+  return -1;
+}
+
+// Writes all of `contents` to `fd`, flushes it to the device and closes it (on every path).
+// Empty on success, else the step that failed and why.
+std::string WriteSyncClose(int fd, const std::string& contents) {
+  std::string failure;
+  const char* data = contents.data();
+  size_t left = contents.size();
+  while (left > 0 && failure.empty()) {
+    const ssize_t written = write(fd, data, left);
+    if (written < 0 && errno != EINTR)
+      failure = std::string("write failed (") + std::strerror(errno) + ")";
+    if (written > 0) {
+      data += written;
+      left -= static_cast<size_t>(written);
     }
   }
-  std::error_code error;
-  std::filesystem::rename(temporary, path, error);
-  if (error) {
-    std::remove(temporary.c_str());
-    return Internal(path + ": cannot rename temporary file (" + error.message() + ")");
+  // EINVAL: a file system that cannot sync this file; there is nothing more to wait for.
+  if (failure.empty() && fsync(fd) != 0 && errno != EINVAL) {
+    failure = std::string("cannot flush to disk (") + std::strerror(errno) + ")";
   }
+  if (close(fd) != 0 && failure.empty()) {
+    failure = std::string("write failed on close (") + std::strerror(errno) + ")";
+  }
+  return failure;
+}
+
+// Makes a rename inside `folder` durable. Best effort: some file systems refuse to sync a folder,
+// and the file itself is complete either way.
+void SyncFolder(const std::filesystem::path& folder) {
+  const std::string name = folder.empty() ? "." : folder.string();
+  const int fd = open(name.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) return;
+  (void)fsync(fd);
+  close(fd);
+}
+
+}  // namespace
+
+Status WriteFileAtomically(const std::string& path, const std::string& contents) {
+  const std::filesystem::path target(path);
+  std::string temporary;
+  const int fd = CreateTemporary(target, &temporary);
+  if (fd < 0) return NotFound(path + ": cannot write (" + std::strerror(errno) + ")");
+  const std::string failure = WriteSyncClose(fd, contents);
+  if (!failure.empty()) {
+    unlink(temporary.c_str());
+    return DataLoss(path + ": " + failure);
+  }
+  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
+    const int error = errno;
+    unlink(temporary.c_str());
+    return Internal(path + ": cannot replace it with the written file (" + std::strerror(error) +
+                    ")");
+  }
+  SyncFolder(target.parent_path());
   return Status::Ok();
 }
 
@@ -124,7 +194,8 @@ Status CheckWritable(const std::string& path) {
                            (exists ? " is a file, not a folder" : ": the folder does not exist"));
   }
   if (access(folder.c_str(), W_OK) != 0) {
-    return InvalidArgument(path + ": cannot be written, folder " + folder.string() + " is not writable");
+    return InvalidArgument(path + ": cannot be written, folder " + folder.string() +
+                           " is not writable");
   }
   return Status::Ok();
 }

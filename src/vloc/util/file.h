@@ -24,14 +24,20 @@ Result<std::vector<TextLine>> ReadTextLines(const std::string& path,
                                             const std::string& comment_chars = "#");
 
 // Splits on any of `delimiters`, dropping empty fields.
-std::vector<std::string> SplitFields(const std::string& text, const std::string& delimiters = " \t,");
+std::vector<std::string> SplitFields(const std::string& text,
+                                     const std::string& delimiters = " \t,");
 
 // Strict number parsing: the whole field must be a number. nullopt-style failure via bool.
 bool ParseDouble(const std::string& field, double* value);
 bool ParseInt64(const std::string& field, long long* value);
 
-// Writes `contents` to `path` through a temporary file renamed at the end, so a crash mid-write
-// never leaves a half-written file.
+// Writes `contents` to `path` so that readers of `path` see the old file or the complete new one,
+// never a part: the bytes go to a hidden temporary of a unique name in the same folder
+// (".<name>.XXXXXX.tmp", so concurrent writers of one path never share it), which is fsynced,
+// renamed over `path` and followed by an fsync of the folder (best effort). A crash, SIGKILL or
+// power cut at any point leaves the old file or the new one; only then may the hidden temporary
+// remain, and nothing reads it. Every failure removes the temporary and returns one line naming
+// `path`. A new file gets the permissions 0666 less the umask, as a plain open would give it.
 Status WriteFileAtomically(const std::string& path, const std::string& contents);
 
 // Whether `path` can be written, checked before long work starts: its folder exists and is

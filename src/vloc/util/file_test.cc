@@ -1,6 +1,14 @@
 #include "vloc/util/file.h"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <atomic>
+#include <filesystem>
+#include <string>
+#include <thread>
+#include <vector>
 
 #include "vloc/testing/test_data.h"
 
@@ -64,13 +72,102 @@ TEST(SplitFields, DropsEmptyFields) {
   EXPECT_EQ(fields[3], "d");
 }
 
+// Names of the entries of `dir`, sorted.
+std::vector<std::string> ListFolder(const std::string& dir) {
+  std::vector<std::string> names;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    names.push_back(entry.path().filename().string());
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
 TEST(WriteFileAtomically, WritesAndLeavesNoTemporary) {
   const std::string dir = testing::MakeTempDir("file_atomic");
   const std::string path = dir + "/out.bin";
   ASSERT_TRUE(WriteFileAtomically(path, "hello").ok());
   EXPECT_EQ(*ReadFile(path), "hello");
-  EXPECT_FALSE(FileExists(path + ".tmp"));
-  EXPECT_FALSE(WriteFileAtomically("/nonexistent/dir/out.bin", "x").ok());
+  ASSERT_TRUE(WriteFileAtomically(path, "replaced").ok());
+  EXPECT_EQ(*ReadFile(path), "replaced");
+  ASSERT_TRUE(WriteFileAtomically(path, "").ok());
+  EXPECT_EQ(*ReadFile(path), "");
+  EXPECT_EQ(ListFolder(dir), std::vector<std::string>{"out.bin"});
+}
+
+TEST(WriteFileAtomically, NewFileGetsTheUmaskPermissions) {
+  const std::string dir = testing::MakeTempDir("file_mode");
+  const mode_t previous = umask(022);
+  const Status written = WriteFileAtomically(dir + "/out.txt", "x");
+  umask(previous);
+  ASSERT_TRUE(written.ok()) << written.ToString();
+  const auto permissions = std::filesystem::status(dir + "/out.txt").permissions();
+  EXPECT_EQ(static_cast<int>(permissions & std::filesystem::perms::all), 0644);
+}
+
+TEST(WriteFileAtomically, FailuresNameThePathInOneLineAndRemoveTheTemporary) {
+  const std::string dir = testing::MakeTempDir("file_atomic_fail");
+  const Status missing = WriteFileAtomically(dir + "/none/out.bin", "x");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.message().find(dir + "/none/out.bin: cannot write"), std::string::npos)
+      << missing.ToString();
+  // Renaming over a folder that is not empty fails after the temporary was written.
+  const std::string folder = dir + "/sub";
+  std::filesystem::create_directory(folder);
+  testing::WriteTextFile(folder, "keep.txt", "k");
+  const Status over_folder = WriteFileAtomically(folder, "x");
+  ASSERT_FALSE(over_folder.ok());
+  EXPECT_EQ(over_folder.message().rfind(folder + ": ", 0), 0u) << over_folder.ToString();
+  EXPECT_EQ(over_folder.message().find('\n'), std::string::npos);
+  EXPECT_EQ(ListFolder(dir), std::vector<std::string>{"sub"});
+  EXPECT_EQ(ListFolder(folder), std::vector<std::string>{"keep.txt"});
+}
+
+TEST(WriteFileAtomically, AStaleTemporaryOfAKilledWriterChangesNothing) {
+  const std::string dir = testing::MakeTempDir("file_stale");
+  const std::string path = dir + "/out.bin";
+  // What a writer killed before its rename leaves: a hidden, partly written temporary.
+  const std::string stale = testing::WriteTextFile(dir, ".out.bin.AbC123.tmp", "half");
+  ASSERT_TRUE(WriteFileAtomically(path, "complete").ok());
+  EXPECT_EQ(*ReadFile(path), "complete");
+  EXPECT_EQ(*ReadFile(stale), "half");  // another writer's file: not ours to remove
+  EXPECT_EQ(ListFolder(dir), (std::vector<std::string>{".out.bin.AbC123.tmp", "out.bin"}));
+}
+
+TEST(WriteFileAtomically, ConcurrentWritersOfOnePathEachLeaveACompleteFile) {
+  const std::string dir = testing::MakeTempDir("file_concurrent");
+  const std::string path = dir + "/out.bin";
+  // Large enough that the writes overlap; each writer's bytes are distinct.
+  const std::string contents[2] = {std::string(1 << 20, 'a'), std::string(1 << 19, 'b')};
+  constexpr int kWrites = 20;
+  std::atomic<int> failures{0};
+  std::atomic<bool> done{false};
+  std::vector<std::thread> writers;
+  for (const std::string& mine : contents) {
+    writers.emplace_back([&path, &mine, &failures] {
+      for (int i = 0; i < kWrites; ++i) {
+        if (!WriteFileAtomically(path, mine).ok()) ++failures;
+      }
+    });
+  }
+  int reads = 0;
+  int torn_reads = 0;
+  std::thread reader([&] {
+    while (!done) {
+      const auto read = ReadFile(path);
+      if (!read.ok()) continue;  // before the first rename
+      ++reads;
+      if (*read != contents[0] && *read != contents[1]) ++torn_reads;
+    }
+  });
+  for (std::thread& writer : writers) writer.join();
+  done = true;
+  reader.join();
+  EXPECT_EQ(failures, 0);
+  EXPECT_EQ(torn_reads, 0) << "of " << reads << " reads";
+  const auto last = ReadFile(path);
+  ASSERT_TRUE(last.ok());
+  EXPECT_TRUE(*last == contents[0] || *last == contents[1]) << last->size() << " bytes";
+  EXPECT_EQ(ListFolder(dir), std::vector<std::string>{"out.bin"});
 }
 
 }  // namespace
