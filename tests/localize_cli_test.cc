@@ -241,6 +241,24 @@ TEST_F(LocalizeCliOdometry, InjectedBadFramesAreCountedAndTheRunCompletes) {
   EXPECT_NE(csv.find("frame,8,-0.200000,out_of_order,"), std::string::npos) << csv;
 }
 
+// Three frames dropped (their images never arrive): the odometry predicts over the gap in time
+// and tracks on. Measured ATE 0.012 m; predicted one frame ahead instead, every frame after the
+// gap was 1.4 m off (tracked, on the garage's repeated structure, one frame's motion behind).
+TEST_F(LocalizeCliOdometry, DroppedFramesArePredictedOverTheGap) {
+  const std::string out = dir_ + "/dropped.txt";
+  const std::string stats = dir_ + "/dropped.json";
+  const RunResult run = RunVloc("localize --mode odometry --initial-pose first-groundtruth "
+                                "--single-thread --inject drop:5-7 --sequence " + day_ +
+                                " --out " + out + " --stats " + stats);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(TumPoses(out), 9);
+  EXPECT_LT(AteNotAligned(day_ + "/groundtruth.txt", out), 0.05);
+  const nlohmann::json json = ReadJson(stats);
+  ASSERT_TRUE(json.contains("fault_recovery")) << json.dump();
+  EXPECT_EQ(json["fault_recovery"].value("losses", -1), 1);
+  EXPECT_EQ(json["fault_recovery"].value("recovered", -1), 1);
+}
+
 // `vloc localize --map MAP --sequence NIGHT ARGS` with --stats: exit 0, at least 80 % of the frames
 // localized, ATE without alignment below `max_ate_m`. Returns the stats.
 nlohmann::json ExpectLocalizedAtNight(const std::string& dir, const std::string& args,

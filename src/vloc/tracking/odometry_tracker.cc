@@ -3,9 +3,17 @@
 #include <opencv2/core.hpp>
 
 #include <algorithm>
+#include <optional>
 #include <utility>
 
 namespace vloc::tracking {
+namespace {
+
+// A frame interval this many times longer (or shorter) than that of the last velocity is odd:
+// frames were dropped before it.
+constexpr double kOddIntervalRatio = 1.5;
+
+}  // namespace
 
 const char* FrameStateName(FrameState state) {
   switch (state) {
@@ -207,9 +215,34 @@ FrameOutcome OdometryTracker::Track(TrackingFrame frame, const LocalMapSnapshot*
       // (the last frame's own estimated rate instead gave a worse ATE on fr1_rpy, 0.013 m).
       CompensateRollingShutter(camera_, LogSO3(velocity_.rotation) / velocity_dt_s_, &frame);
     }
+    // The constant-velocity model holds per second, not per frame: after dropped frames (or on
+    // the frame after them, whose velocity spans the gap) the motion over this frame's own
+    // interval is another multiple of velocity_. A clock that jumps while the images do not is
+    // the other explanation of an odd interval, so both predictions are tracked and the one
+    // with more inliers wins (a wrong one can still converge, onto a repeated structure).
+    const double dt_s = frame.timestamp_s - last_->timestamp_s;
+    const double steps = velocity_dt_s_ > 0.0 ? dt_s / velocity_dt_s_ : 1.0;
+    const bool odd_interval = velocity_known_ && dt_s > 0.0 &&
+                              (steps > kOddIntervalRatio || steps < 1.0 / kOddIntervalRatio);
+    std::optional<TrackingFrame> scaled_frame;
+    if (odd_interval) scaled_frame = frame;
     std::vector<TrackedPoint> points;
     outcome.track = tracker_.Track(&frame, *last_, last_points_, prediction, map, &points,
                                    velocity_known_);
+    if (odd_interval) {
+      const double clamped = std::min(steps, static_cast<double>(options_.max_extrapolated_frames));
+      const Rigid3d scaled_prediction =
+          Rigid3d::Exp(clamped * velocity_.Log()) * last_->cam_from_odom;
+      std::vector<TrackedPoint> scaled_points;
+      const TrackStats scaled = tracker_.Track(&*scaled_frame, *last_, last_points_,
+                                               scaled_prediction, map, &scaled_points, true);
+      if (scaled.success &&
+          (!outcome.track.success || scaled.num_inliers > outcome.track.num_inliers)) {
+        frame = std::move(*scaled_frame);
+        points = std::move(scaled_points);
+        outcome.track = scaled;
+      }
+    }
     if (outcome.track.success) {
       // The pose optimisation estimated the frame's own rate, which places them for the map.
       CompensateRollingShutter(camera_, frame.angular_velocity, &frame);
