@@ -10,3 +10,9 @@ vloc_add_test(NAME vloc_pipeline_test
           localizer_pipeline_test.cc frame_feed_test.cc
           fault_injection_test.cc
   DEPS vloc::pipeline vloc::tracking_testing vloc::map vloc::testing opencv_imgcodecs opencv_imgproc)
+
+# Single-threaded runs repeat bit for bit; threaded odometry stays near them (issue 16). Its own
+# binary: it builds a prior map of the test scene, so it links the mapping module.
+vloc_add_test(NAME vloc_pipeline_determinism_test
+  SOURCES determinism_test.cc
+  DEPS vloc::pipeline vloc::mapping vloc::features vloc::tracking_testing vloc::map)

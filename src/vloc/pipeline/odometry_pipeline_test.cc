@@ -9,42 +9,25 @@
 #include <cmath>
 #include <vector>
 
-#include "vloc/tracking/synthetic_scene.h"
+#include "vloc/pipeline/pipeline_test_util.h"
 
 namespace vloc::pipeline {
 namespace {
 
-struct PipelineRun {
-  OdometryResult result;
-  std::vector<Rigid3d> live;  // cam_from_odom as tracked
-};
+using testing::OdometryRun;
 
-PipelineRun RunPipeline(const tracking::testing::SyntheticScene& scene,
-                const std::vector<Rigid3d>& world_from_cam, bool threaded, int handoff_frames) {
-  OdometryOptions options = OdometryOptions::ForSensor(SensorType::kRgbd);
-  options.frame.orb.num_features = 800;
-  options.threaded = threaded;
-  options.handoff_frames = handoff_frames;
-  auto pipeline = OdometryPipeline::Create(options, scene.Calibration(SensorType::kRgbd),
-                                           SensorType::kRgbd);
-  EXPECT_TRUE(pipeline.ok()) << pipeline.status().ToString();
-  PipelineRun run;
-  for (size_t k = 0; k < world_from_cam.size(); ++k) {
-    const Frame frame =
-        scene.MakeFrame(k, 0.1 * static_cast<double>(k), world_from_cam[k], SensorType::kRgbd);
-    auto outcome = (*pipeline)->Process(frame);
-    EXPECT_TRUE(outcome.ok()) << outcome.status().ToString();
-    run.live.push_back(outcome->cam_from_odom);
-  }
-  run.result = (*pipeline)->Finish();
-  return run;
+OdometryRun RunPipeline(const tracking::testing::SyntheticScene& scene,
+                        const std::vector<Rigid3d>& world_from_cam, bool threaded,
+                        int handoff_frames) {
+  return testing::RunOdometry(scene, testing::RenderFrames(scene, world_from_cam),
+                              testing::SceneOdometryOptions(threaded, handoff_frames));
 }
 
 double TrajectoryRmse(const Trajectory& trajectory, const std::vector<Rigid3d>& world_from_cam) {
   double sum_sq = 0;
   for (size_t k = 0; k < trajectory.size(); ++k) {
-    sum_sq += (trajectory[k].world_from_cam.translation - world_from_cam[k].translation)
-                  .squaredNorm();
+    sum_sq +=
+        (trajectory[k].world_from_cam.translation - world_from_cam[k].translation).squaredNorm();
   }
   return std::sqrt(sum_sq / static_cast<double>(trajectory.size()));
 }
@@ -57,8 +40,8 @@ class OdometryPipelineTest : public ::testing::Test {
 };
 
 TEST_F(OdometryPipelineTest, DeterministicHandOffGivesTheInlineTrajectory) {
-  const PipelineRun inline_run = RunPipeline(scene_, poses_, /*threaded=*/false, 3);
-  const PipelineRun threaded = RunPipeline(scene_, poses_, /*threaded=*/true, 3);
+  const OdometryRun inline_run = RunPipeline(scene_, poses_, /*threaded=*/false, 3);
+  const OdometryRun threaded = RunPipeline(scene_, poses_, /*threaded=*/true, 3);
   ASSERT_EQ(inline_run.live.size(), threaded.live.size());
   EXPECT_EQ(inline_run.result.keyframes_inserted, threaded.result.keyframes_inserted);
   EXPECT_GE(threaded.result.keyframes_inserted, 2) << "the map must grow for the test to bite";
@@ -75,7 +58,7 @@ TEST_F(OdometryPipelineTest, DeterministicHandOffGivesTheInlineTrajectory) {
 }
 
 TEST_F(OdometryPipelineTest, ThreadedNewestSnapshotTracksAccurately) {
-  const PipelineRun run = RunPipeline(scene_, poses_, /*threaded=*/true, 0);
+  const OdometryRun run = RunPipeline(scene_, poses_, /*threaded=*/true, 0);
   EXPECT_EQ(run.result.losses, 0);
   EXPECT_TRUE(run.result.timings.handoff_wait_ms.empty());
   EXPECT_LT(TrajectoryRmse(run.result.trajectory, poses_), 0.01) << "ATE over a 0.65 m path";
@@ -85,11 +68,9 @@ TEST_F(OdometryPipelineTest, ThreadedNewestSnapshotTracksAccurately) {
 // carried on from the last motion, and tracking resumes at the next frame; the trajectory keeps
 // every frame.
 TEST_F(OdometryPipelineTest, AnUnreadableFrameIsALostFrameWithAPose) {
-  OdometryOptions options = OdometryOptions::ForSensor(SensorType::kRgbd);
-  options.frame.orb.num_features = 800;
-  options.threaded = false;
-  auto pipeline = OdometryPipeline::Create(options, scene_.Calibration(SensorType::kRgbd),
-                                           SensorType::kRgbd);
+  auto pipeline =
+      OdometryPipeline::Create(testing::SceneOdometryOptions(/*threaded=*/false),
+                               scene_.Calibration(SensorType::kRgbd), SensorType::kRgbd);
   ASSERT_TRUE(pipeline.ok()) << pipeline.status().ToString();
   constexpr size_t kUnreadable = 15;
   std::vector<tracking::FrameState> states;
