@@ -4,8 +4,9 @@
 #   scripts/sanitize.sh address   AddressSanitizer + UndefinedBehaviorSanitizer (UB is fatal),
 #                                 the whole ctest suite, in build-asan/
 #   scripts/sanitize.sh thread    ThreadSanitizer, the tests that run the tracking, local-mapping
-#                                 and aligner threads together (the pipeline tests and the
-#                                 threaded runs of the vloc binary), in build-tsan/
+#                                 and aligner threads together (the odometry and localizer
+#                                 pipeline tests, a held and a failing aligner among them, and
+#                                 the threaded determinism runs), in build-tsan/
 #
 # Optimised (-O1) with line tables, no benchmarks. $VLOC_SANITIZE_BUILD_DIR overrides the folder.
 # Needs what scripts/setup.sh installs (run it first).
@@ -38,9 +39,9 @@ if [[ $kind == address ]]; then
   echo "sanitize: address build took $((SECONDS - start)) s"
   ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)" --timeout 1500
 else
-  cmake --build "$build_dir" -j "$(nproc)" --target vloc vloc_pipeline_test vloc_localize_cli_test
+  cmake --build "$build_dir" -j "$(nproc)" --target vloc_pipeline_test vloc_pipeline_determinism_test
   echo "sanitize: thread build took $((SECONDS - start)) s"
   ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)" --timeout 1500 \
-    -R '^(OdometryPipelineTest|LocalizerPipelineTest|LocalizeCliOdometry)\.'
+    -R '^(OdometryPipelineTest|LocalizerPipelineTest|DeterminismTest)\.'
 fi
 echo "sanitize: $kind passed in $((SECONDS - start)) s"

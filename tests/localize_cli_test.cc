@@ -259,10 +259,10 @@ TEST_F(LocalizeCliOdometry, DroppedFramesArePredictedOverTheGap) {
   EXPECT_EQ(json["fault_recovery"].value("recovered", -1), 1);
 }
 
-// `vloc localize --map MAP --sequence NIGHT ARGS` with --stats: exit 0, at least 80 % of the frames
-// localized, ATE without alignment below `max_ate_m`. Returns the stats.
+// `vloc localize --map MAP --sequence NIGHT ARGS` with --stats: exit 0, at least `min_localized`
+// of the frames localized, ATE without alignment below `max_ate_m`. Returns the stats.
 nlohmann::json ExpectLocalizedAtNight(const std::string& dir, const std::string& args,
-                                      double max_ate_m) {
+                                      double max_ate_m, double min_localized = 0.8) {
   const std::string night = dir + "/synth/night";
   const std::string out = dir + "/traj.txt";
   const std::string stats = dir + "/stats.json";
@@ -275,7 +275,7 @@ nlohmann::json ExpectLocalizedAtNight(const std::string& dir, const std::string&
   if (!json.is_object()) return json;
   const int frames = json.value("frames", -1);
   EXPECT_EQ(frames, 40);
-  EXPECT_GE(json.value("localized_frames", 0), 0.8 * frames) << run.out;
+  EXPECT_GE(json.value("localized_frames", 0), min_localized * frames) << run.out;
   EXPECT_EQ(json.value("localized_frames", -1), TumPoses(out));
   EXPECT_LT(AteNotAligned(night + "/groundtruth.txt", out), max_ate_m) << run.out;
   return json;
@@ -314,6 +314,19 @@ TEST(LocalizeCliEndToEnd, NightInADayMapFromAColdStartHierarchicalAndLearned) {
     EXPECT_GE(first_localized_s, 0.0);
     EXPECT_LE(first_localized_s, 3.0);
     EXPECT_GE(stats.value("relocalizations", 0), 1);
+  }
+  {
+    SCOPED_TRACE("hierarchical through faults");
+    // The fault suite in CI: black frames, an unreadable one, two dropped and a hole in the map
+    // (a quarter of its keyframes, and their points, deleted). Measured: every loss recovered
+    // at once (within 0.5 m and 5 degrees), 32 of 40 frames localized, ATE 0.127 m.
+    const nlohmann::json stats = ExpectLocalizedAtNight(
+        dir, "--single-thread --inject black:8-10,unreadable:30,drop:34-35,map-hole:14-23" + model_dir,
+        /*max_ate_m=*/0.2, /*min_localized=*/0.75);
+    ASSERT_TRUE(stats.contains("fault_recovery")) << stats.dump();
+    EXPECT_EQ(stats["fault_recovery"].value("losses", -1), 3);
+    EXPECT_EQ(stats["fault_recovery"].value("recovered", -1), 3) << stats["fault_recovery"].dump();
+    EXPECT_EQ(stats.value("completed", false), true);
   }
   {
     SCOPED_TRACE("learned");

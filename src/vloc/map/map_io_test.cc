@@ -4,7 +4,10 @@
 #include <zlib.h>
 
 #include <cstring>
+#include <filesystem>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "vloc/map/synthetic_map.h"
 #include "vloc/testing/test_data.h"
@@ -60,7 +63,12 @@ TEST(MapIo, RoundTripFloat16ThroughAFile) {
   const std::string dir = testing::MakeTempDir("map_io");
   const std::string path = dir + "/map.vmap";
   ASSERT_TRUE(SaveMap(map, path).ok());
-  EXPECT_FALSE(FileExists(path + ".tmp"));
+  // The folder holds the map alone: no temporary of the atomic write is left behind.
+  std::vector<std::string> names;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    names.push_back(entry.path().filename().string());
+  }
+  EXPECT_EQ(names, std::vector<std::string>{"map.vmap"});
   const auto loaded = LoadMap(path);
   ASSERT_TRUE(loaded.ok()) << loaded.status().ToString();
   ExpectSameMap(map, *loaded, 1e-3);  // float16 keeps 11 significant bits

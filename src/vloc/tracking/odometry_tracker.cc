@@ -12,6 +12,9 @@ namespace {
 // A frame interval this many times longer (or shorter) than that of the last velocity is odd:
 // frames were dropped before it.
 constexpr double kOddIntervalRatio = 1.5;
+// A frame tracked with fewer than this fraction of the last frame's inliers was perhaps
+// predicted wrong.
+constexpr double kInlierCollapseRatio = 0.6;
 
 }  // namespace
 
@@ -215,33 +218,41 @@ FrameOutcome OdometryTracker::Track(TrackingFrame frame, const LocalMapSnapshot*
       // (the last frame's own estimated rate instead gave a worse ATE on fr1_rpy, 0.013 m).
       CompensateRollingShutter(camera_, LogSO3(velocity_.rotation) / velocity_dt_s_, &frame);
     }
+    std::vector<TrackedPoint> points;
+    const TrackingFrame untracked = frame;  // each try below starts from it
+    outcome.track = tracker_.Track(&frame, *last_, last_points_, prediction, map, &points,
+                                   velocity_known_);
+    // Another prediction, tracked too when the first may be wrong; the better-supported pose
+    // wins (a wrong prediction can still converge, onto the garage's repeated structure).
+    const auto try_also = [&](const Rigid3d& other_prediction, bool motion_known) {
+      TrackingFrame candidate = untracked;
+      std::vector<TrackedPoint> candidate_points;
+      const TrackStats stats = tracker_.Track(&candidate, *last_, last_points_, other_prediction,
+                                              map, &candidate_points, motion_known);
+      if (stats.success &&
+          (!outcome.track.success || stats.num_inliers > outcome.track.num_inliers)) {
+        frame = std::move(candidate);
+        points = std::move(candidate_points);
+        outcome.track = stats;
+      }
+    };
     // The constant-velocity model holds per second, not per frame: after dropped frames (or on
     // the frame after them, whose velocity spans the gap) the motion over this frame's own
     // interval is another multiple of velocity_. A clock that jumps while the images do not is
-    // the other explanation of an odd interval, so both predictions are tracked and the one
-    // with more inliers wins (a wrong one can still converge, onto a repeated structure).
+    // the other explanation of an odd interval, hence both.
     const double dt_s = frame.timestamp_s - last_->timestamp_s;
     const double steps = velocity_dt_s_ > 0.0 ? dt_s / velocity_dt_s_ : 1.0;
-    const bool odd_interval = velocity_known_ && dt_s > 0.0 &&
-                              (steps > kOddIntervalRatio || steps < 1.0 / kOddIntervalRatio);
-    std::optional<TrackingFrame> scaled_frame;
-    if (odd_interval) scaled_frame = frame;
-    std::vector<TrackedPoint> points;
-    outcome.track = tracker_.Track(&frame, *last_, last_points_, prediction, map, &points,
-                                   velocity_known_);
-    if (odd_interval) {
+    if (velocity_known_ && dt_s > 0.0 &&
+        (steps > kOddIntervalRatio || steps < 1.0 / kOddIntervalRatio)) {
       const double clamped = std::min(steps, static_cast<double>(options_.max_extrapolated_frames));
-      const Rigid3d scaled_prediction =
-          Rigid3d::Exp(clamped * velocity_.Log()) * last_->cam_from_odom;
-      std::vector<TrackedPoint> scaled_points;
-      const TrackStats scaled = tracker_.Track(&*scaled_frame, *last_, last_points_,
-                                               scaled_prediction, map, &scaled_points, true);
-      if (scaled.success &&
-          (!outcome.track.success || scaled.num_inliers > outcome.track.num_inliers)) {
-        frame = std::move(*scaled_frame);
-        points = std::move(scaled_points);
-        outcome.track = scaled;
-      }
+      try_also(Rigid3d::Exp(clamped * velocity_.Log()) * last_->cam_from_odom, true);
+    }
+    // The motion changed at once (a vehicle that stops or reverses, a camera knocked): the
+    // inliers collapse against the last frame's. From the last pose too, with the wide search
+    // that needs no motion.
+    if (velocity_known_ && last_inliers_ > 0 &&
+        outcome.track.num_inliers < kInlierCollapseRatio * last_inliers_) {
+      try_also(last_->cam_from_odom, false);
     }
     if (outcome.track.success) {
       // The pose optimisation estimated the frame's own rate, which places them for the map.
@@ -276,6 +287,7 @@ FrameOutcome OdometryTracker::Track(TrackingFrame frame, const LocalMapSnapshot*
     }
   }
 
+  last_inliers_ = tracked ? outcome.track.num_inliers : 0;
   if (tracked) {
     if (last_.has_value() && outcome.state == FrameState::kTracking) {
       velocity_ = frame.cam_from_odom * last_->cam_from_odom.Inverse();

@@ -111,6 +111,7 @@ class OdometryTracker {
   Rigid3d last_good_cam_from_odom_;
   Rigid3d velocity_;  // cam_k_from_cam_{k-1}
   double velocity_dt_s_ = 0.0;  // t_k - t_{k-1} of velocity_
+  int last_inliers_ = 0;  // of the last tracked frame's pose; 0 after a new map
   bool velocity_known_ = false;  // false right after a new map or a recovery
   uint64_t map_epoch_ = 0;
   int64_t next_keyframe_id_ = 0;
