@@ -125,6 +125,7 @@ void AddRunEndJson(const LoopOutcome& outcome, nlohmann::ordered_json* stats) {
   j["completed"] = outcome.completed;
   j["stop_reason"] = outcome.stop_reason;
   j["unreadable_frames"] = outcome.feed.unreadable;
+  j["repeated_frames"] = outcome.feed.repeated;
   j["out_of_order_frames"] = outcome.feed.out_of_order;
   j["dropped_frames"] = outcome.feed.dropped;
   if (!outcome.feed.injected.empty()) j["injected"] = outcome.feed.injected;

@@ -90,7 +90,8 @@ LoopOutcome RunFrameLoop(const FrameLoopOptions& options, const Sequence& sequen
                          const ProcessFrame& process);
 
 // The run's end and its frame problems in the stats: "completed", "stop_reason",
-// "unreadable_frames", "out_of_order_frames", "dropped_frames", with --inject "injected":
+// "unreadable_frames" ("repeated_frames" of them the same images as the frame before),
+// "out_of_order_frames", "dropped_frames", with --inject "injected":
 // {fault: frames it touched}, and "resident_mb": {"every_frames", "first", "max", "last",
 // "samples": [[frames, MiB], ...]}.
 void AddRunEndJson(const LoopOutcome& outcome, nlohmann::ordered_json* stats);

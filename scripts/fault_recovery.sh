@@ -48,7 +48,7 @@ plan_for() {
 }
 
 # The number after "KEY": in a stats file's fault_recovery object (first occurrence).
-json_number() { grep -o "\"$2\": [0-9.eE+-]*" "$1" | head -1 | awk '{print $2}'; }
+json_number() { grep -o "\"$2\": [0-9][0-9.eE+-]*" "$1" | head -1 | awk '{print $2}'; }
 
 total_losses=0
 total_recovered=0
@@ -66,9 +66,9 @@ for session in "${session_list[@]}"; do
     recovered=$(json_number "$name.json" recovered)
     total_losses=$((total_losses + losses))
     total_recovered=$((total_recovered + recovered))
-    grep -o '"recovery_s": [0-9.eE+-]*' "$name.json" | awk '{print $2}' >>"$out/recovery_s.txt"
+    grep -o '"recovery_s": [0-9][0-9.eE+-]*' "$name.json" | awk '{print $2}' >>"$out/recovery_s.txt"
     failed=$(grep -B1 '"recovered": false' "$name.json" | grep -o '"fault": "[^"]*"' |
-             sed 's/"fault": //; s/"//g' | paste -sd' ' -)
+             sed 's/"fault": //; s/"//g' | paste -sd' ' - || true)
     printf '%-8s run %d: %2d of %2d losses recovered%s\n' "$session" "$run" "$recovered" "$losses" \
       "${failed:+ (not: $failed)}"
   done

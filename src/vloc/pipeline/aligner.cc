@@ -91,6 +91,14 @@ void AlignmentGate::Seed(const Rigid3d& odom_from_map, double timestamp_s,
   failures_ = 0;
 }
 
+void AlignmentGate::OdometryRestarted() {
+  if (!estimate_) return;  // nothing to distrust yet
+  restarted_ = true;
+  candidate_.reset();
+  pending_.reset();
+  failures_ = 0;
+}
+
 AlignmentGate::Plan AlignmentGate::Next(double timestamp_s,
                                         const std::optional<Rigid3d>& odom_from_map,
                                         uint64_t generation) const {
@@ -102,7 +110,16 @@ AlignmentGate::Plan AlignmentGate::Next(double timestamp_s,
       failures_ >= options_.max_failures ||
       (last_accepted_ &&
        timestamp_s - last_accepted_->timestamp_s > options_.max_seconds_unassociated);
-  if (current && !stale) {
+  if (current && !stale && restarted_) {
+    // After a restart: the old estimate as the first prediction; once that failed, the
+    // restart's guess may be far off, so global localization (or its candidate) at once.
+    if (candidate_ || failures_ == 0) {
+      plan.odom_from_map = candidate_ ? candidate_->odom_from_map : *current;
+      plan.from_candidate = true;
+    } else {
+      plan.global = true;
+    }
+  } else if (current && !stale) {
     plan.odom_from_map = current;
   } else if (candidate_) {
     plan.odom_from_map = candidate_->odom_from_map;
@@ -121,6 +138,7 @@ void AlignmentGate::Reset(const Measurement& measurement, const char* why, Decis
   pending_.reset();
   last_accepted_ = measurement;
   failures_ = 0;
+  restarted_ = false;
   decision->status = AlignmentStatus::kReset;
   decision->reason = why;
   decision->reset_odom_from_map = measurement.odom_from_map;
@@ -162,8 +180,9 @@ AlignmentGate::Decision AlignmentGate::Decide(const Plan& plan, double timestamp
   if (plan.global || plan.from_candidate) {
     if (candidate_ && agrees_with(*candidate_)) {
       Reset(measurement,
-            estimate_ ? "relocalized: confirmed by a second keyframe"
-                      : "cold start: confirmed by a second keyframe",
+            !estimate_   ? "cold start: confirmed by a second keyframe"
+            : restarted_ ? "odometry restarted: confirmed by a second keyframe"
+                         : "relocalized: confirmed by a second keyframe",
             &out);
     } else {
       // The first sighting (or one that disagrees with the last): wait for the next keyframe.
@@ -240,6 +259,10 @@ Result<AlignmentOutcome> Aligner::Align(const AlignerInput& input,
   out.keypoints = static_cast<int>(features.size());
   VLOC_RETURN_IF_ERROR(localizer_.CheckInput(camera_, features));
 
+  if (input.odometry_restarts > odometry_restarts_) {
+    odometry_restarts_ = input.odometry_restarts;
+    gate_.OdometryRestarted();
+  }
   const AlignmentGate::Plan plan = gate_.Next(input.timestamp_s, odom_from_map, generation);
   Stopwatch localization;
   ImageLocalizationResult result;

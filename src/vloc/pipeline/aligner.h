@@ -24,6 +24,12 @@
 //
 // Frames tracked while ORB tracking is lost (keyframe invalid) are localized the same way for
 // the output only ("frame_pose"); their associations reach no BA.
+//
+// When the odometry restarts (a new local map after a tracking loss, begun at a guessed pose),
+// odom_from_map no longer holds for what follows: the next keyframe is localized from the
+// current estimate as a prediction, but only as a candidate, which the keyframe after must
+// confirm (then "reset", as a cold start); the gate would reject the honest correction. When
+// that localization fails, the restart's guess was far off: global localization at once.
 
 #include <functional>
 #include <optional>
@@ -69,6 +75,7 @@ struct AlignerInput {
   tracking::KeyframeId keyframe;  // invalid: a frame while ORB tracking is lost
   Rigid3d cam_from_odom;          // as tracked (lost: the tracker's extrapolation)
   cv::Mat image;                  // left / colour image of the tracking camera
+  int odometry_restarts = 0;      // new local maps after losses so far (none: 0)
 };
 
 enum class AlignmentStatus {
@@ -131,6 +138,9 @@ class AlignmentGate {
 
   // Starts localized at `odom_from_map` (see Aligner::Seed).
   void Seed(const Rigid3d& odom_from_map, double timestamp_s, const Rigid3d& cam_from_odom);
+  // The odometry restarted at a guessed pose: the estimate is only a prediction until two
+  // keyframes confirm a new one (header comment).
+  void OdometryRestarted();
 
   bool localized() const { return estimate_.has_value(); }
   int rejected() const { return rejected_; }
@@ -156,6 +166,7 @@ class AlignmentGate {
   std::optional<Measurement> candidate_;    // unconfirmed global localization
   std::optional<Measurement> pending_;      // last rejected measurement
   std::optional<Measurement> last_accepted_;
+  bool restarted_ = false;  // OdometryRestarted, not yet confirmed
   int failures_ = 0;
   int rejected_ = 0;
   int relocalizations_ = 0;
@@ -194,6 +205,7 @@ class Aligner {
   FeatureExtractor extract_;
   AlignerOptions options_;
   AlignmentGate gate_;
+  int odometry_restarts_ = 0;  // the last AlignerInput::odometry_restarts seen
 };
 
 }  // namespace vloc::pipeline

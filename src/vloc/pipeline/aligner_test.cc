@@ -112,6 +112,43 @@ TEST_F(AlignmentGateTest, TwoKeyframesDisagreeingAlikeRelocalize) {
               2.0, 1e-6);
 }
 
+// After the odometry restarts at a guessed pose, its odom_from_map is off; the next keyframes,
+// localized from the old estimate as a prediction, are candidates (not rejections, which would
+// count as failures and keep the map term away), and the second one that agrees resets it.
+TEST_F(AlignmentGateTest, AfterAnOdometryRestartTwoAgreeingKeyframesReset) {
+  AlignmentGate gate(AlignerOptions{});
+  Step(&gate, 0.0, Localized(0.0));
+  ASSERT_EQ(Step(&gate, 1.0, Localized(1.0)).status, AlignmentStatus::kReset);
+  gate.OdometryRestarted();
+  // The restart moved odom by 1.5 m: the old estimate is the prediction, but not a gate.
+  const AlignmentGate::Decision first = Step(&gate, 2.0, Localized(2.0, 1.5));
+  EXPECT_TRUE(last_plan_.from_candidate);
+  ASSERT_TRUE(last_plan_.odom_from_map.has_value());
+  EXPECT_EQ(first.status, AlignmentStatus::kCandidate);
+  EXPECT_EQ(gate.rejected(), 0);
+  const AlignmentGate::Decision second = Step(&gate, 3.0, Localized(3.0, 1.5));
+  EXPECT_EQ(second.status, AlignmentStatus::kReset);
+  EXPECT_EQ(second.reason, "odometry restarted: confirmed by a second keyframe");
+  // Then the gate holds again, around the new estimate.
+  EXPECT_FALSE(gate.Next(4.0, current_, generation_).from_candidate);
+  EXPECT_EQ(Step(&gate, 4.0, Localized(4.0, 1.5)).status, AlignmentStatus::kAccepted);
+  EXPECT_EQ(Step(&gate, 5.0, Localized(5.0, 4.0)).status, AlignmentStatus::kRejected);
+}
+
+// After a restart whose guess was far off, the prediction fails once; then global localization.
+TEST_F(AlignmentGateTest, AfterAnOdometryRestartAFailedPredictionGoesGlobal) {
+  AlignmentGate gate(AlignerOptions{});
+  Step(&gate, 0.0, Localized(0.0));
+  ASSERT_EQ(Step(&gate, 1.0, Localized(1.0)).status, AlignmentStatus::kReset);
+  gate.OdometryRestarted();
+  EXPECT_EQ(Step(&gate, 2.0, NotLocalized()).status, AlignmentStatus::kFailed);
+  EXPECT_FALSE(last_plan_.global);
+  EXPECT_EQ(Step(&gate, 3.0, Localized(3.0, 6.0)).status, AlignmentStatus::kCandidate);
+  EXPECT_TRUE(last_plan_.global);
+  EXPECT_EQ(Step(&gate, 4.0, Localized(4.0, 6.0)).status, AlignmentStatus::kReset);
+  EXPECT_TRUE(last_plan_.from_candidate);
+}
+
 TEST_F(AlignmentGateTest, DriftWithinTheAllowanceIsAccepted) {
   AlignerOptions options;
   options.max_seconds_unassociated = 100;  // the test's times are its metres

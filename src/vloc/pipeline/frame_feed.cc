@@ -1,6 +1,9 @@
 #include "vloc/pipeline/frame_feed.h"
 
 #include <cstdio>
+#include <cstring>
+
+#include <opencv2/core.hpp>
 
 namespace vloc::pipeline {
 
@@ -69,6 +72,30 @@ void FrameFeed::ApplyImageFaults(FedFrame* fed) {
   }
 }
 
+namespace {
+
+bool SameBytes(const cv::Mat& a, const cv::Mat& b) {
+  if (a.size() != b.size() || a.type() != b.type()) return false;
+  if (a.empty()) return true;
+  if (!a.isContinuous() || !b.isContinuous()) return cv::norm(a, b, cv::NORM_INF) == 0.0;
+  return std::memcmp(a.data, b.data, a.total() * a.elemSize()) == 0;
+}
+
+bool Uniform(const cv::Mat& image) {
+  double low = 0.0, high = 0.0;
+  cv::minMaxLoc(image.reshape(1), &low, &high);
+  return low == high;
+}
+
+}  // namespace
+
+bool FrameFeed::RepeatsTheLastImages(const Frame& frame) const {
+  // A uniform image (black, saturated) repeats without a stalled driver behind it.
+  return !previous_.left.empty() && SameBytes(frame.left, previous_.left) &&
+         SameBytes(frame.right, previous_.right) && SameBytes(frame.depth, previous_.depth) &&
+         !Uniform(frame.left);
+}
+
 FedFrame FrameFeed::Read(size_t index) {
   FedFrame fed;
   ReadInto(index, &fed);
@@ -110,6 +137,20 @@ void FrameFeed::ReadInto(size_t index, FedFrame* fed) {
       fed->frame = std::move(frame).value();
       fed->frame.timestamp_s = timestamp_s;
       ApplyImageFaults(fed);
+      if (RepeatsTheLastImages(fed->frame)) {
+        fed->status = FeedStatus::kUnreadable;
+        fed->problem = "frame " + std::to_string(index) +
+                       ": the same images as the frame before (a stalled camera)";
+        fed->frame.left.release();
+        fed->frame.right.release();
+        fed->frame.depth.release();
+        ++counts_.repeated;
+        ++counts_.unreadable;
+        return;
+      }
+      previous_.left = fed->frame.left.clone();
+      previous_.right = fed->frame.right.clone();
+      previous_.depth = fed->frame.depth.clone();
       return;
     }
     failure = frame.status().message();

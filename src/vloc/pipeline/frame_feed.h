@@ -5,8 +5,11 @@
 // on. FrameFeed::Read never fails; it says what the frame is:
 //   - kFrame: decoded, to be tracked;
 //   - kUnreadable: an image (left, right or depth) is missing, truncated, undecodable or of the
-//     wrong size (Sequence::LoadFrame's error). The run tracks it as a lost frame without an
-//     image (OdometryPipeline::ProcessUnreadable), so the odometry keeps a pose for it;
+//     wrong size (Sequence::LoadFrame's error), or the images are byte for byte those of the
+//     frame before (a stalled camera driver: a real sensor's noise never repeats; uniform images
+//     such as black ones excepted). The run tracks it as a lost frame without an image
+//     (OdometryPipeline::ProcessUnreadable), so the odometry carries its motion on instead of
+//     standing still;
 //   - kOutOfOrder: its timestamp is not after that of the last frame fed (a repeated or backwards
 //     timestamp). It is skipped: it is neither read nor tracked and has no pose, since a
 //     trajectory must stay ordered in time (its motion model and every evaluation need that);
@@ -43,6 +46,7 @@ struct FeedCounts {
   int unreadable = 0;
   int out_of_order = 0;
   int dropped = 0;
+  int repeated = 0;  // of the unreadable: the same images as the frame before
   std::map<std::string, int> injected;  // frames per fault (FaultKindName)
 };
 
@@ -61,6 +65,8 @@ class FrameFeed {
   void ReadInto(size_t index, FedFrame* fed);
   // The image faults of frame `fed` (black, overexposed, frozen) on its decoded images.
   void ApplyImageFaults(FedFrame* fed);
+  // Whether `frame`'s images are byte for byte the last delivered frame's (and not uniform).
+  bool RepeatsTheLastImages(const Frame& frame) const;
   // An injected read failure of frame `index` (missing, unreadable, missing-right), if any.
   std::optional<std::string> InjectedReadFailure(size_t index, FedFrame* fed) const;
 
@@ -68,6 +74,7 @@ class FrameFeed {
   FaultPlan faults_;
   std::optional<double> last_timestamp_s_;  // of the last frame fed (kFrame or kUnreadable)
   Frame last_images_;  // of the last frame delivered unfrozen (frozen: delivered again)
+  Frame previous_;     // the images of the last frame delivered
   FeedCounts counts_;
 };
 

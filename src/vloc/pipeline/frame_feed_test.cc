@@ -111,11 +111,15 @@ TEST(FrameFeed, InjectedFaultsAreAppliedAndCounted) {
     // Frame 3 repeats frame 2's time, but frame 2 was never delivered.
     const FedFrame third = feed.Read(3);
     ASSERT_EQ(third.status, FeedStatus::kFrame) << third.problem;
+    // Frozen: frame 3's images again, which the feed sees as a stalled camera: a lost frame at
+    // its own time, not a frame of a camera standing still.
     const FedFrame frozen = feed.Read(4);
-    ASSERT_EQ(frozen.status, FeedStatus::kFrame);
+    EXPECT_EQ(frozen.status, FeedStatus::kUnreadable);
+    EXPECT_EQ(frozen.problem, "frame 4: the same images as the frame before (a stalled camera)");
     EXPECT_TRUE(frozen.Injected(FaultKind::kFrozen));
     EXPECT_DOUBLE_EQ(frozen.frame.timestamp_s, 0.3) << "its own time";
-    EXPECT_EQ(cv::norm(frozen.frame.left, third.frame.left, cv::NORM_INF), 0.0);
+    EXPECT_EQ(feed.counts().repeated, 1);
+    EXPECT_EQ(feed.counts().unreadable, 1);
     EXPECT_EQ(feed.counts().dropped, 2);
     EXPECT_EQ(feed.counts().injected.at("drop"), 2);
     EXPECT_EQ(feed.counts().injected.at("frozen"), 1);

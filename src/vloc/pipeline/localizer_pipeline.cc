@@ -129,6 +129,10 @@ Result<LocalizerFrame> LocalizerPipeline::Process(const Frame& frame) {
   Stopwatch watch;
   VLOC_ASSIGN_OR_RETURN(const tracking::FrameOutcome outcome, odometry_->Process(frame));
   VLOC_ASSIGN_OR_RETURN(LocalizerFrame record, Record(outcome));
+  if (outcome.state == tracking::FrameState::kNewMap) {
+    if (started_map_) ++odometry_restarts_;  // a new map after a loss, not the first
+    started_map_ = true;
+  }
   record.tracking_ms = watch.ElapsedMs();
   if (Select(record, outcome)) {
     AlignerInput input;
@@ -137,6 +141,7 @@ Result<LocalizerFrame> LocalizerPipeline::Process(const Frame& frame) {
     if (outcome.is_keyframe) input.keyframe = outcome.reference_keyframe;
     input.cam_from_odom = outcome.cam_from_odom;
     input.image = frame.left;
+    input.odometry_restarts = odometry_restarts_;
     record.sent_to_aligner = true;
     ++sent_;
     last_sent_s_ = record.timestamp_s;

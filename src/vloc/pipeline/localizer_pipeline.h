@@ -133,6 +133,8 @@ class LocalizerPipeline {
   double last_sent_s_ = -1e18;
   Eigen::Vector3d last_sent_centre_ = Eigen::Vector3d::Zero();
   int sent_ = 0;
+  bool started_map_ = false;   // the odometry has begun its first local map
+  int odometry_restarts_ = 0;  // new local maps after that one (after losses)
 
   std::mutex mutex_;  // guards the fields below
   std::condition_variable wake_;
