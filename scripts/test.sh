@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Sets up and builds vloc (scripts/setup.sh), then runs the whole test suite with ctest and each
-# fuzzer briefly (scripts/fuzz.sh).
+# Sets up and builds vloc (scripts/setup.sh), then runs the whole test suite with ctest, each
+# fuzzer briefly (scripts/fuzz.sh), and the suite again under the sanitizers (scripts/sanitize.sh).
 # Tests that need ../shared/data or ../shared/models skip with a message when those are absent;
 # point VLOC_DATA_DIR and VLOC_MODEL_DIR elsewhere to use other copies.
 set -euo pipefail
@@ -13,4 +13,10 @@ ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)" --timeout 600
 # the run. VLOC_FUZZ_SECONDS changes the time per target, VLOC_SKIP_FUZZ=1 skips it.
 if [[ ${VLOC_SKIP_FUZZ:-0} != 1 ]]; then
   "$repo/scripts/fuzz.sh"
+fi
+# The whole suite under AddressSanitizer + UBSan (build-asan/), then the threaded pipeline tests
+# under ThreadSanitizer (build-tsan/); any report fails the run. VLOC_SKIP_SANITIZE=1 skips them.
+if [[ ${VLOC_SKIP_SANITIZE:-0} != 1 ]]; then
+  "$repo/scripts/sanitize.sh" address
+  "$repo/scripts/sanitize.sh" thread
 fi

@@ -232,8 +232,12 @@ TEST_F(OdometryCli, SigtermDuringARealtimeWaitWritesTheFramesSoFarAndExits143) {
   const std::string command = std::string(VLOC_BINARY) +
                               " odometry --single-thread --realtime --inject time-jump:5=60 "
                               "--sequence " + day_ + " --out " + out_dir + "/traj.txt --stats " +
-                              stats + " 2>" + out_dir + "/err & pid=$!; sleep 3; kill -TERM $pid; "
-                              "wait $pid; echo $? >" + out_dir + "/code";
+                              stats + " 2>" + out_dir + "/err & pid=$!; " +
+                              // SIGTERM once frame 5 waits for its timestamp (however slow the
+                              // build: the sanitizers' take seconds for the five frames before).
+                              "for i in $(seq 1200); do grep -q \"injected time-jump\" " +
+                              out_dir + "/err && break; sleep 0.1; done; sleep 0.5; " +
+                              "kill -TERM $pid; wait $pid; echo $? >" + out_dir + "/code";
   ASSERT_EQ(std::system(("sh -c '" + command + "'").c_str()), 0);
   EXPECT_EQ(Slurp(out_dir + "/code"), "143\n") << Slurp(out_dir + "/err");
   EXPECT_EQ(TumPoses(out_dir + "/traj.txt"), 6);
