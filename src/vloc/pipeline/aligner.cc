@@ -110,10 +110,13 @@ AlignmentGate::Plan AlignmentGate::Next(double timestamp_s,
       failures_ >= options_.max_failures ||
       (last_accepted_ &&
        timestamp_s - last_accepted_->timestamp_s > options_.max_seconds_unassociated);
-  if (current && !stale && restarted_) {
+  // A rejection and then a failure: the odometry may have jumped (tracking resumed off after a
+  // fault), so that the estimate no longer predicts; as after a restart, global localization.
+  const bool jumped = pending_.has_value() && failures_ >= 2;
+  if (current && !stale && (restarted_ || jumped)) {
     // After a restart: the old estimate as the first prediction; once that failed, the
     // restart's guess may be far off, so global localization (or its candidate) at once.
-    if (candidate_ || failures_ == 0) {
+    if (candidate_ || (restarted_ && failures_ == 0)) {
       plan.odom_from_map = candidate_ ? candidate_->odom_from_map : *current;
       plan.from_candidate = true;
     } else {

@@ -29,7 +29,9 @@
 // odom_from_map no longer holds for what follows: the next keyframe is localized from the
 // current estimate as a prediction, but only as a candidate, which the keyframe after must
 // confirm (then "reset", as a cold start); the gate would reject the honest correction. When
-// that localization fails, the restart's guess was far off: global localization at once.
+// that localization fails, the restart's guess was far off: global localization at once. The
+// same after a rejection followed by a failure (tracking resumed off after a fault, so that the
+// estimate no longer predicts).
 
 #include <functional>
 #include <optional>

@@ -135,6 +135,20 @@ TEST_F(AlignmentGateTest, AfterAnOdometryRestartTwoAgreeingKeyframesReset) {
   EXPECT_EQ(Step(&gate, 5.0, Localized(5.0, 4.0)).status, AlignmentStatus::kRejected);
 }
 
+// Tracking resumed 3 m off without a restart: the gate rejects, the next localization from the
+// old estimate fails; then global localization, and its confirmation resets.
+TEST_F(AlignmentGateTest, ARejectionThenAFailureGoesGlobal) {
+  AlignmentGate gate(AlignerOptions{});
+  Step(&gate, 0.0, Localized(0.0));
+  ASSERT_EQ(Step(&gate, 1.0, Localized(1.0)).status, AlignmentStatus::kReset);
+  EXPECT_EQ(Step(&gate, 2.0, Localized(2.0, 3.0)).status, AlignmentStatus::kRejected);
+  EXPECT_EQ(Step(&gate, 3.0, NotLocalized()).status, AlignmentStatus::kFailed);
+  EXPECT_FALSE(last_plan_.global);
+  EXPECT_EQ(Step(&gate, 4.0, Localized(4.0, 3.0)).status, AlignmentStatus::kCandidate);
+  EXPECT_TRUE(last_plan_.global);
+  EXPECT_EQ(Step(&gate, 5.0, Localized(5.0, 3.0)).status, AlignmentStatus::kReset);
+}
+
 // After a restart whose guess was far off, the prediction fails once; then global localization.
 TEST_F(AlignmentGateTest, AfterAnOdometryRestartAFailedPredictionGoesGlobal) {
   AlignmentGate gate(AlignerOptions{});
