@@ -2,9 +2,10 @@
 // holds the old map or a complete new one, never a broken file that loads.
 //
 // A forked child saves two different maps A and B alternately to one path through SaveMap; the
-// parent kills it after a pseudo-random delay spread over three write durations, then loads the
-// path with LoadMap. The child reports each completed save on a pipe, so the parent knows which
-// maps the path may hold.
+// parent kills it, then loads the path with LoadMap. Half the kills come after a pseudo-random
+// delay spread over three write durations; the other half as soon as the writer's temporary
+// appears, so that some kills land mid-write however fast or slow the machine is. The child
+// reports each completed save on a pipe, so the parent knows which maps the path may hold.
 
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -115,6 +116,17 @@ std::vector<std::string> Temporaries(const std::string& dir) {
   return found;
 }
 
+// Waits until a temporary appears in `dir` (true) or `timeout_s` passes (false).
+bool AwaitTemporary(const std::string& dir, double timeout_s) {
+  const Clock::time_point deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                        std::chrono::duration<double>(timeout_s));
+  while (Clock::now() < deadline) {
+    if (!Temporaries(dir).empty()) return true;
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+  return false;
+}
+
 TEST(MapWriteKill, SigkillMidWriteLeavesTheOldMapOrACompleteNewOne) {
   // Tens of thousands of points: a file of about 3 MB that takes tens of milliseconds to save.
   SyntheticMapOptions options_a;
@@ -162,6 +174,7 @@ TEST(MapWriteKill, SigkillMidWriteLeavesTheOldMapOrACompleteNewOne) {
   std::mt19937 random(16);
   std::uniform_real_distribution<double> kill_after(0.0, 3.0 * write_s);
   int mid_write = 0;
+  int targeted_mid_write = 0;
   int before_first_save = 0;
   int saves_total = 0;
   for (int round = 0; round < kRounds; ++round) {
@@ -175,11 +188,17 @@ TEST(MapWriteKill, SigkillMidWriteLeavesTheOldMapOrACompleteNewOne) {
       ASSERT_TRUE(SaveMap(maps[1], path, write_options).ok());
     }
 
+    // Rounds 0-1 of every 4 kill at a random time, rounds 2-3 when the temporary appears.
+    const bool targeted = round % 4 >= 2;
     const double delay_s = kill_after(random);
     int report_fd = -1;
     const pid_t child = StartWriter(maps, path, write_options, 0, &report_fd);
     ASSERT_GT(child, 0);
-    std::this_thread::sleep_for(std::chrono::duration<double>(delay_s));
+    if (targeted) {
+      EXPECT_TRUE(AwaitTemporary(dir, 50.0 * write_s + 5.0)) << "the writer wrote no temporary";
+    } else {
+      std::this_thread::sleep_for(std::chrono::duration<double>(delay_s));
+    }
     ASSERT_EQ(kill(child, SIGKILL), 0);
     int wait_status = 0;
     ASSERT_EQ(waitpid(child, &wait_status, 0), child);
@@ -220,21 +239,23 @@ TEST(MapWriteKill, SigkillMidWriteLeavesTheOldMapOrACompleteNewOne) {
         EXPECT_TRUE(found == expected[0] || found == expected[1]) << temporary;
       }
     }
-    if (!temporaries.empty()) ++mid_write;
+    if (!temporaries.empty()) ++(targeted ? targeted_mid_write : mid_write);
     std::filesystem::remove_all(dir);
   }
   const Clock::time_point serialize_start = Clock::now();
   const size_t bytes = SerializeMap(maps[0], write_options).size();
   const double serialize_s = std::chrono::duration<double>(Clock::now() - serialize_start).count();
   std::printf(
-      "[ measured ] one save %.1f ms (%.1f MB, %.1f ms of it serializing); %d kills over 0-%.0f "
-      "ms: "
-      "%d mid-write (a temporary left), %d before the first save completed, %d saves completed\n",
-      write_s * 1e3, static_cast<double>(bytes) / 1e6, serialize_s * 1e3, kRounds,
-      3 * write_s * 1e3, mid_write, before_first_save, saves_total);
-  // About a third of a save is spent with the temporary open (measured: 6 to 15 of 40 kills);
-  // a few at least must land there, or this test would not test what it claims to.
-  EXPECT_GE(mid_write, 3);
+      "[ measured ] one save %.1f ms (%.1f MB, %.1f ms of it serializing); %d kills at random "
+      "over 0-%.0f ms: %d mid-write (a temporary left); %d kills when the temporary appeared: %d "
+      "mid-write; %d before the first save completed, %d saves completed\n",
+      write_s * 1e3, static_cast<double>(bytes) / 1e6, serialize_s * 1e3, kRounds / 2,
+      3 * write_s * 1e3, mid_write, kRounds / 2, targeted_mid_write, before_first_save,
+      saves_total);
+  // A kill right after the temporary appeared lands mid-write unless the writer finished that
+  // save in the moment between (measured here: every one of them lands). At least half must, or
+  // this test would not test what it claims to.
+  EXPECT_GE(targeted_mid_write, kRounds / 4);
 }
 
 }  // namespace
