@@ -77,10 +77,13 @@ cv::Mat SyntheticTexture(cv::Size size) {
   std::uniform_int_distribution<int> ur(3, std::max(4, std::min(size.width, size.height) / 10));
   std::uniform_int_distribution<int> uc(0, 255);
   for (int i = 0; i < 400; ++i) {
-    const cv::Scalar color(uc(rng), uc(rng), uc(rng));
-    const cv::Point p(ux(rng), uy(rng));
+    // Braces evaluate the draws in order (a call's arguments have none): the same image from
+    // every compiler.
+    const cv::Vec3i bgr{uc(rng), uc(rng), uc(rng)};
+    const cv::Scalar color(bgr[0], bgr[1], bgr[2]);
+    const cv::Point p{ux(rng), uy(rng)};
     if (i % 2 == 0) {
-      cv::rectangle(image, p, p + cv::Point(ur(rng), ur(rng)), color, cv::FILLED);
+      cv::rectangle(image, p, p + cv::Point{ur(rng), ur(rng)}, color, cv::FILLED);
     } else {
       cv::circle(image, p, ur(rng), color, cv::FILLED, cv::LINE_AA);
     }

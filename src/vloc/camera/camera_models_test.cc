@@ -71,7 +71,8 @@ class CameraModelTest : public ::testing::Test {
     while (static_cast<int>(points.size()) < count) {
       // Directions up to ~70 degrees (pinhole/radtan) or ~85 degrees (fisheye) off the axis.
       const double spread = std::is_same_v<Model, KannalaBrandtModel> ? 11.0 : 2.8;
-      Eigen::Vector3d point(spread * unit(rng), spread * unit(rng), 1.0);
+      const double y = spread * unit(rng);  // y first, as gcc drew them (testing/random.h)
+      Eigen::Vector3d point(spread * unit(rng), y, 1.0);
       point *= depth(rng) / point.norm();
       Eigen::Vector2d pixel;
       if (!Model::Project(calibration_.params.data(), point, &pixel)) continue;
@@ -129,7 +130,8 @@ TYPED_TEST(CameraModelTest, ProjectOfUnprojectIsThePixel) {
   std::uniform_real_distribution<double> v(0.0, this->calibration_.height - 1.0);
   double max_error_px = 0;
   for (int i = 0; i < 2000; ++i) {
-    const typename TestFixture::Vec2 pixel(static_cast<T>(u(rng)), static_cast<T>(v(rng)));
+    const T v_drawn = static_cast<T>(v(rng));  // v first, as gcc drew them
+    const typename TestFixture::Vec2 pixel(static_cast<T>(u(rng)), v_drawn);
     typename TestFixture::Vec3 ray;
     Model::Unproject(this->params_.data(), pixel, &ray);
     // The fisheye image corners see rays beyond 90 degrees, which Project does not support.

@@ -10,6 +10,8 @@
 #include <limits>
 #include <random>
 
+#include "vloc/testing/random.h"
+
 namespace vloc {
 namespace {
 
@@ -124,7 +126,8 @@ TEST(CameraProjectTest, DispatchesToTheModelsWithJacobians) {
   std::uniform_real_distribution<double> unit(-0.3, 0.3);
   for (const Camera& camera : cameras) {
     for (int i = 0; i < 100; ++i) {
-      const Eigen::Vector3d point(unit(rng), unit(rng), 1.3 + unit(rng));
+      const Eigen::Vector3d draw = testing::DrawVector<3>(unit, rng);
+      const Eigen::Vector3d point(draw.x(), draw.y(), 1.3 + draw.z());
       Eigen::Vector2d pixel;
       Eigen::Vector2d expected_pixel = Eigen::Vector2d::Zero();
       Eigen::Matrix<double, 2, 3> jacobian;

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "vloc/geometry/rigid3d.h"
+#include "vloc/testing/random.h"
 #include "vloc/testing/test_data.h"
 
 namespace vloc {
@@ -82,7 +83,8 @@ TEST_P(StereoRectifierRigTest, SyntheticRigHasEqualRowsAndDisparityFromBaseline)
   std::uniform_real_distribution<double> depth(1.0, 10.0);
   int checked = 0;
   for (int i = 0; i < 500; ++i) {
-    const Eigen::Vector3d point_in_left(lateral(rng), lateral(rng), depth(rng));
+    const Eigen::Vector2d xy = testing::DrawVector<2>(lateral, rng);
+    const Eigen::Vector3d point_in_left(xy.x(), xy.y(), depth(rng));
     Eigen::Vector2d raw_left, raw_right;
     if (rig.left.Project(point_in_left, &raw_left) != ProjectionStatus::kSuccessful ||
         rig.right.Project(rig.right_from_left * point_in_left, &raw_right) !=

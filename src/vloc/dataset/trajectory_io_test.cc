@@ -6,6 +6,7 @@
 #include <cmath>
 #include <random>
 
+#include "vloc/testing/random.h"
 #include "vloc/testing/test_data.h"
 
 namespace vloc {
@@ -20,9 +21,8 @@ Trajectory RandomTrajectory(int count, unsigned seed) {
   double t = 1305031098.123456789;
   for (int i = 0; i < count; ++i) {
     t += 0.0333 + 0.001 * std::abs(uniform(rng));
-    const Eigen::Quaterniond q(uniform(rng), uniform(rng), uniform(rng), uniform(rng));
-    trajectory.push_back(
-        {t, Rigid3d(q.normalized(), Eigen::Vector3d(uniform(rng), uniform(rng), uniform(rng)))});
+    const Eigen::Quaterniond q = testing::DrawQuaternion(uniform, rng);
+    trajectory.push_back({t, Rigid3d(q.normalized(), testing::DrawVector<3>(uniform, rng))});
   }
   return trajectory;
 }

@@ -19,12 +19,14 @@ cv::Mat Texture(int width, int height, double mean, double contrast, uint64_t se
   cv::Mat image(height, width, CV_8UC1, cv::Scalar(mean));
   const int count = width * height / 150;
   for (int i = 0; i < count; ++i) {
-    const cv::Point p(rng.uniform(0, width), rng.uniform(0, height));
+    const int y = rng.uniform(0, height);  // y first, as gcc drew them (testing/random.h)
+    const cv::Point p(rng.uniform(0, width), y);
     const double value = mean + contrast * rng.uniform(-1.0, 1.0);
     if (rng.uniform(0, 2) == 0) {
       cv::circle(image, p, rng.uniform(2, 9), cv::Scalar(value), cv::FILLED);
     } else {
-      const cv::Point q = p + cv::Point(rng.uniform(-15, 16), rng.uniform(-15, 16));
+      const int dy = rng.uniform(-15, 16);
+      const cv::Point q = p + cv::Point(rng.uniform(-15, 16), dy);
       cv::line(image, p, q, cv::Scalar(value), rng.uniform(1, 4));
     }
   }

@@ -6,6 +6,8 @@
 #include <random>
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include "vloc/testing/random.h"
+
 namespace vloc {
 namespace {
 
@@ -13,8 +15,8 @@ constexpr double kPi = 3.14159265358979323846;
 
 Rigid3d RandomRigid(std::mt19937& rng) {
   std::normal_distribution<double> normal(0.0, 1.0);
-  const Eigen::Quaterniond q(normal(rng), normal(rng), normal(rng), normal(rng));
-  return {q.normalized(), Eigen::Vector3d(normal(rng), normal(rng), normal(rng)) * 3.0};
+  const Eigen::Quaterniond q = testing::DrawQuaternion(normal, rng);
+  return {q.normalized(), testing::DrawVector<3>(normal, rng) * 3.0};
 }
 
 TEST(Rigid3d, InverseComposesToIdentity) {
@@ -76,8 +78,7 @@ TEST(Rigid3d, ExpMatchesMatrixExponentialAtAllMagnitudes) {
   // ExpSO3, 1e-5 in the Jacobians).
   std::uniform_real_distribution<double> log10_angle(-12.0, std::log10(3.0));
   for (int i = 0; i < 1000; ++i) {
-    const Eigen::Vector3d axis =
-        Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+    const Eigen::Vector3d axis = testing::DrawVector<3>(normal, rng).normalized();
     double angle = std::pow(10.0, log10_angle(rng));
     if (i % 10 == 0) angle = 1e-5 * (1.0 + 0.2 * normal(rng));
     if (i % 10 == 1) angle = 1e-8 * (1.0 + 0.2 * normal(rng));
@@ -94,8 +95,7 @@ TEST(Rigid3d, JacobianTimesInverseIsIdentity) {
   std::normal_distribution<double> normal(0.0, 1.0);
   std::uniform_real_distribution<double> log10_angle(-10.0, std::log10(3.1));
   for (int i = 0; i < 500; ++i) {
-    const Eigen::Vector3d axis =
-        Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+    const Eigen::Vector3d axis = testing::DrawVector<3>(normal, rng).normalized();
     const Eigen::Vector3d phi = std::pow(10.0, log10_angle(rng)) * axis;
     const Eigen::Matrix3d product = LeftJacobianSO3(phi) * InverseLeftJacobianSO3(phi);
     EXPECT_LT((product - Eigen::Matrix3d::Identity()).norm(), 1e-13);
@@ -122,11 +122,10 @@ TEST(Rigid3d, LogNearPi) {
   std::mt19937 rng(23);
   std::normal_distribution<double> normal(0.0, 1.0);
   for (int i = 0; i < 500; ++i) {
-    const Eigen::Vector3d axis =
-        Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+    const Eigen::Vector3d axis = testing::DrawVector<3>(normal, rng).normalized();
     const double angle = kPi - ((i % 10 == 0) ? 0.0 : std::pow(10.0, -1.0 - 9.0 * (i % 10) / 10.0));
     const Rigid3d pose(Eigen::Quaterniond(Eigen::AngleAxisd(angle, axis)),
-                       Eigen::Vector3d(normal(rng), normal(rng), normal(rng)));
+                       testing::DrawVector<3>(normal, rng));
     const Vector6d tangent = pose.Log();
     EXPECT_NEAR(tangent.tail<3>().norm(), angle, 1e-9);
     EXPECT_NEAR(pose.RotationAngle(), angle, 1e-9);

@@ -6,6 +6,8 @@
 #include <random>
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include "vloc/testing/random.h"
+
 namespace vloc {
 namespace {
 
@@ -13,14 +15,13 @@ constexpr double kPi = 3.14159265358979323846;
 
 Eigen::Quaterniond RandomRotation(std::mt19937& rng) {
   std::normal_distribution<double> normal(0.0, 1.0);
-  return Eigen::Quaterniond(normal(rng), normal(rng), normal(rng), normal(rng)).normalized();
+  return testing::DrawQuaternion(normal, rng).normalized();
 }
 
 Sim3d RandomSim(std::mt19937& rng) {
   std::normal_distribution<double> normal(0.0, 1.0);
   std::uniform_real_distribution<double> log_scale(std::log(0.1), std::log(10.0));
-  return {std::exp(log_scale(rng)), RandomRotation(rng),
-          Eigen::Vector3d(normal(rng), normal(rng), normal(rng)) * 3.0};
+  return {std::exp(log_scale(rng)), RandomRotation(rng), testing::DrawVector<3>(normal, rng) * 3.0};
 }
 
 // Rotation angle between two quaternions, sign-agnostic.
@@ -54,7 +55,7 @@ TEST(Sim3d, PointAndCompositionMatchMatrices) {
   for (int i = 0; i < 500; ++i) {
     const Sim3d c_from_b = RandomSim(rng);
     const Sim3d b_from_a = RandomSim(rng);
-    const Eigen::Vector3d point_in_a(normal(rng), normal(rng), normal(rng));
+    const Eigen::Vector3d point_in_a = testing::DrawVector<3>(normal, rng);
     const Eigen::Vector4d expected_in_b = b_from_a.ToMatrix4() * point_in_a.homogeneous();
     EXPECT_LT((b_from_a * point_in_a - expected_in_b.head<3>()).norm(), 1e-11);
     const Eigen::Matrix4d expected = c_from_b.ToMatrix4() * b_from_a.ToMatrix4();
@@ -79,9 +80,11 @@ TEST(Sim3d, FromRigidActsLikeRigid) {
   std::mt19937 rng(29);
   std::normal_distribution<double> normal(0.0, 1.0);
   for (int i = 0; i < 200; ++i) {
-    const Rigid3d b_from_a(RandomRotation(rng), Eigen::Vector3d(normal(rng), normal(rng), 1.0));
+    const Eigen::Quaterniond rotation = RandomRotation(rng);
+    const Eigen::Vector2d shift = testing::DrawVector<2>(normal, rng);
+    const Rigid3d b_from_a(rotation, Eigen::Vector3d(shift.x(), shift.y(), 1.0));
     const Sim3d sim(b_from_a);
-    const Eigen::Vector3d point(normal(rng), normal(rng), normal(rng));
+    const Eigen::Vector3d point = testing::DrawVector<3>(normal, rng);
     EXPECT_EQ(sim.scale, 1.0);
     EXPECT_LT((sim * point - b_from_a * point).norm(), 1e-12);
     EXPECT_LT((sim.ToRigid3d().ToMatrix4() - b_from_a.ToMatrix4()).norm(), 1e-12);
@@ -107,9 +110,8 @@ TEST(Sim3d, LogExpRoundTripOnTangents) {
   std::uniform_real_distribution<double> log10_magnitude(-12.0, 0.0);
   for (int i = 0; i < 1000; ++i) {
     Vector7d tangent;
-    tangent.head<3>() = Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
-    const Eigen::Vector3d axis =
-        Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+    tangent.head<3>() = testing::DrawVector<3>(normal, rng);
+    const Eigen::Vector3d axis = testing::DrawVector<3>(normal, rng).normalized();
     const double theta = (i % 2 == 0) ? angle(rng) : std::pow(10.0, log10_magnitude(rng));
     tangent.segment<3>(3) = theta * axis;
     tangent(6) = (i % 3 == 0) ? std::pow(10.0, log10_magnitude(rng)) : 2.0 * normal(rng);
@@ -137,8 +139,7 @@ TEST(Sim3d, ExpIsContinuousAcrossSmallAngleBranch) {
   std::mt19937 rng(43);
   std::normal_distribution<double> normal(0.0, 1.0);
   for (int i = 0; i < 200; ++i) {
-    const Eigen::Vector3d axis =
-        Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+    const Eigen::Vector3d axis = testing::DrawVector<3>(normal, rng).normalized();
     const double sigma = (i % 2 == 0) ? normal(rng) : 1e-3 * normal(rng);
     for (double theta : {1e-4 * (1.0 - 1e-9), 1e-4 * (1.0 + 1e-9), 1e-10, 0.0}) {
       const Eigen::Matrix3d w = Sim3dTranslationJacobian(theta * axis, sigma);
@@ -172,11 +173,10 @@ TEST(Sim3d, LogNearPi) {
   std::mt19937 rng(53);
   std::normal_distribution<double> normal(0.0, 1.0);
   for (int i = 0; i < 300; ++i) {
-    const Eigen::Vector3d axis =
-        Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+    const Eigen::Vector3d axis = testing::DrawVector<3>(normal, rng).normalized();
     const double theta = kPi - std::pow(10.0, -1.0 - 8.0 * (i % 10) / 10.0);
     const Sim3d b_from_a(std::exp(normal(rng)), Eigen::Quaterniond(Eigen::AngleAxisd(theta, axis)),
-                         Eigen::Vector3d(normal(rng), normal(rng), normal(rng)));
+                         testing::DrawVector<3>(normal, rng));
     const Vector7d tangent = b_from_a.Log();
     EXPECT_NEAR(tangent.segment<3>(3).norm(), theta, 1e-9);
     const Sim3d back = Sim3d::Exp(tangent);
@@ -204,8 +204,7 @@ TEST(Sim3d, TransformPoseMovesCameraCentreAndKeepsRotationScaleFree) {
   std::normal_distribution<double> normal(0.0, 1.0);
   for (int i = 0; i < 300; ++i) {
     const Sim3d new_from_old = RandomSim(rng);
-    const Rigid3d old_from_cam(RandomRotation(rng),
-                               Eigen::Vector3d(normal(rng), normal(rng), normal(rng)));
+    const Rigid3d old_from_cam{RandomRotation(rng), testing::DrawVector<3>(normal, rng)};
     const Rigid3d new_from_cam = TransformPose(new_from_old, old_from_cam);
     EXPECT_LT((new_from_cam.translation - new_from_old * old_from_cam.translation).norm(), 1e-12);
     // A point one unit ahead of the camera, mapped through either path, lies in the same

@@ -7,6 +7,8 @@
 #include <limits>
 #include <random>
 
+#include "vloc/testing/random.h"
+
 namespace vloc {
 namespace {
 
@@ -236,7 +238,7 @@ TEST(Triangulation, NoisyErrorIsBoundedAndFlaggedByRayError) {
   for (int i = 0; i < 500; ++i) {
     Scene scene = RandomScene(rng, 2 + i % 5);
     for (Eigen::Vector2d& point : scene.points_normalized) {
-      point += Eigen::Vector2d(noise(rng), noise(rng));
+      point += testing::DrawVector<2>(noise, rng);
     }
     const TriangulationResult linear =
         TriangulateLinearNormalized(scene.cams_from_world, scene.points_normalized, options);

@@ -6,25 +6,27 @@
 #include <cmath>
 #include <random>
 
+#include "vloc/testing/random.h"
+
 namespace vloc {
 namespace {
 
 Eigen::Quaterniond RandomRotation(std::mt19937& rng) {
   std::normal_distribution<double> normal(0.0, 1.0);
-  return Eigen::Quaterniond(normal(rng), normal(rng), normal(rng), normal(rng)).normalized();
+  return testing::DrawQuaternion(normal, rng).normalized();
 }
 
 Sim3d RandomSim(std::mt19937& rng) {
   std::normal_distribution<double> normal(0.0, 1.0);
   std::uniform_real_distribution<double> log_scale(std::log(0.05), std::log(20.0));
   return {std::exp(log_scale(rng)), RandomRotation(rng),
-          Eigen::Vector3d(normal(rng), normal(rng), normal(rng)) * 10.0};
+          testing::DrawVector<3>(normal, rng) * 10.0};
 }
 
 std::vector<Eigen::Vector3d> RandomPoints(std::mt19937& rng, int count, double spread) {
   std::normal_distribution<double> normal(0.0, spread);
   std::vector<Eigen::Vector3d> points;
-  for (int i = 0; i < count; ++i) points.emplace_back(normal(rng), normal(rng), normal(rng));
+  for (int i = 0; i < count; ++i) points.push_back(testing::DrawVector<3>(normal, rng));
   return points;
 }
 
@@ -138,10 +140,11 @@ TEST(Umeyama, CoplanarPointsNeedTheSignFix) {
   std::normal_distribution<double> normal(0.0, 3.0);
   for (int i = 0; i < 500; ++i) {
     const Sim3d dst_from_src = RandomSim(rng);
-    const Sim3d plane_from_local(1.0, RandomRotation(rng), Eigen::Vector3d(normal(rng), 0, 0));
+    const Sim3d plane_from_local{1.0, RandomRotation(rng), Eigen::Vector3d(normal(rng), 0, 0)};
     std::vector<Eigen::Vector3d> src;
     for (int k = 0; k < 3 + i % 8; ++k) {
-      src.push_back(plane_from_local * Eigen::Vector3d(normal(rng), normal(rng), 0.0));
+      const Eigen::Vector2d in_plane = testing::DrawVector<2>(normal, rng);
+      src.push_back(plane_from_local * Eigen::Vector3d(in_plane.x(), in_plane.y(), 0.0));
     }
     const std::optional<Sim3d> estimate =
         EstimateSim3dUmeyama(src, Transform(dst_from_src, src), true);
@@ -176,7 +179,7 @@ TEST(Umeyama, MatchesIndependentClosedFormOnNoisyData) {
     const Sim3d dst_from_src = RandomSim(rng);
     const std::vector<Eigen::Vector3d> src = RandomPoints(rng, 5 + i % 30, 5.0);
     std::vector<Eigen::Vector3d> dst = Transform(dst_from_src, src);
-    for (Eigen::Vector3d& point : dst) point += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    for (Eigen::Vector3d& point : dst) point += testing::DrawVector<3>(noise, rng);
     for (bool estimate_scale : {true, false}) {
       const std::optional<Sim3d> estimate = EstimateSim3dUmeyama(src, dst, estimate_scale);
       ASSERT_TRUE(estimate.has_value());
@@ -192,8 +195,7 @@ TEST(Umeyama, NoisyEstimateIsALocalMinimumOfTheCost) {
     const Sim3d dst_from_src = RandomSim(rng);
     const std::vector<Eigen::Vector3d> src = RandomPoints(rng, 20, 5.0);
     std::vector<Eigen::Vector3d> dst = Transform(dst_from_src, src);
-    for (Eigen::Vector3d& point : dst)
-      point += 0.5 * Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
+    for (Eigen::Vector3d& point : dst) point += 0.5 * testing::DrawVector<3>(normal, rng);
     for (bool estimate_scale : {true, false}) {
       const std::optional<Sim3d> estimate = EstimateSim3dUmeyama(src, dst, estimate_scale);
       ASSERT_TRUE(estimate.has_value());
@@ -236,7 +238,7 @@ TEST(Umeyama, DegenerateInputGivesNullopt) {
     // Nearly collinear (1e-3 off the line) is still well-posed and accepted.
     std::vector<Eigen::Vector3d> nearly_collinear = collinear;
     for (Eigen::Vector3d& point : nearly_collinear) {
-      point += 1e-3 * Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
+      point += 1e-3 * testing::DrawVector<3>(normal, rng);
     }
     const std::optional<Sim3d> nearly = EstimateSim3dUmeyama(
         nearly_collinear, Transform(dst_from_src, nearly_collinear), estimate_scale);

@@ -4,6 +4,8 @@
 
 #include <random>
 
+#include "vloc/testing/random.h"
+
 namespace vloc {
 namespace {
 
@@ -27,15 +29,17 @@ Planted Plant(int count, double outlier_fraction, unsigned seed) {
   const Rigid3d world_from_cam = p.cam_from_world.Inverse();
   for (int i = 0; i < count; ++i) {
     const double depth = 4 + 3 * (unit(rng) + 1);
-    const Eigen::Vector3d in_cam(unit(rng) * 0.6 * depth, unit(rng) * 0.45 * depth, depth);
+    const double y = unit(rng) * 0.45 * depth;  // y first, as gcc drew them
+    const Eigen::Vector3d in_cam(unit(rng) * 0.6 * depth, y, depth);
     p.points.push_back(world_from_cam * in_cam);
     Eigen::Vector2d pixel(kIntrinsics.fx * in_cam.x() / in_cam.z() + kIntrinsics.cx,
                           kIntrinsics.fy * in_cam.y() / in_cam.z() + kIntrinsics.cy);
     const bool outlier = i < static_cast<int>(outlier_fraction * count);
     if (outlier) {
-      pixel = Eigen::Vector2d(320 + 320 * unit(rng), 240 + 240 * unit(rng));
+      const double v = 240 + 240 * unit(rng);  // v first, as gcc drew them
+      pixel = Eigen::Vector2d(320 + 320 * unit(rng), v);
     } else {
-      pixel += Eigen::Vector2d(noise(rng), noise(rng));
+      pixel += testing::DrawVector<2>(noise, rng);
     }
     p.pixels.push_back(pixel);
     p.outlier.push_back(outlier ? 1 : 0);

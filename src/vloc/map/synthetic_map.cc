@@ -59,7 +59,11 @@ PriorMap MakeSyntheticMap(const SyntheticMapOptions& options) {
     const Rigid3d world_from_cam = keyframes[static_cast<size_t>(k)].cam_from_map.Inverse();
     for (int p = 0; p < options.points_per_keyframe; ++p) {
       const double depth = 4 + 3 * (unit(rng) + 1);
-      const Eigen::Vector3d point_in_cam(unit(rng) * 0.5 * depth, unit(rng) * 0.4 * depth, depth);
+      // y before x, the order gcc evaluated the former one-call form in: a call's arguments
+      // have no fixed order, and the map must be the same whichever compiler built it.
+      const double y = unit(rng) * 0.4 * depth;
+      const double x = unit(rng) * 0.5 * depth;
+      const Eigen::Vector3d point_in_cam(x, y, depth);
       MapPoint point;
       point.id = MapPointId(next_point++);
       point.position_in_map = world_from_cam * point_in_cam;

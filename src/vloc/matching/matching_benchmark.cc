@@ -39,8 +39,12 @@ cv::Mat Frame640x480() {
   cv::Mat image(480, 640, CV_8UC1, cv::Scalar(128));
   cv::RNG rng(1);
   for (int i = 0; i < 2000; ++i) {
-    cv::circle(image, cv::Point(rng.uniform(0, 640), rng.uniform(0, 480)), rng.uniform(2, 9),
-               cv::Scalar(rng.uniform(0, 256)), cv::FILLED);
+    // Last to first, as gcc drew them: the same image from every compiler.
+    const int value = rng.uniform(0, 256);
+    const int radius = rng.uniform(2, 9);
+    const int y = rng.uniform(0, 480);
+    const int x = rng.uniform(0, 640);
+    cv::circle(image, cv::Point(x, y), radius, cv::Scalar(value), cv::FILLED);
   }
   return image;
 }

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "vloc/optim/optim_test_util.h"
+#include "vloc/testing/random.h"
 
 namespace vloc::optim {
 namespace {
@@ -79,7 +80,7 @@ TEST(SolveBundle, RecoversFreeKeyframesAndPoints) {
   }
   std::normal_distribution<double> n(0.0, 0.05);
   for (const Eigen::Vector3d& p : world.points_in_odom) {
-    problem.points.push_back({p + Eigen::Vector3d(n(rng), n(rng), n(rng)), false});
+    problem.points.push_back({p + testing::DrawVector<3>(n, rng), false});
   }
   ObserveAll(world, 0.5, Stereo::kEveryOtherPoint, /*in_image_only=*/true, rng, &problem);
   // A few gross outliers that the two-pass scheme must drop.

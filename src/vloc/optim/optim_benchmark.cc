@@ -72,7 +72,9 @@ void BM_LocalBundle(benchmark::State& state) {
       if (unit(rng) < 0.1) o.observation.pixel += Eigen::Vector2d(15, -10);
       problem.observations.push_back(o);
     }
-    problem.points[i].point_in_odom += Eigen::Vector3d(0.02 * unit(rng), 0.0, 0.05 * unit(rng));
+    const double dz = 0.05 * unit(rng);  // z first, as gcc drew them: the same problem from
+    const double dx = 0.02 * unit(rng);  // every compiler
+    problem.points[i].point_in_odom += Eigen::Vector3d(dx, 0.0, dz);
   }
   BundleOptions options;
   options.linear_solver =

@@ -36,7 +36,9 @@ inline std::vector<Eigen::Vector3d> PointsInFront(int count, std::mt19937& rng) 
   std::vector<Eigen::Vector3d> points;
   for (int i = 0; i < count; ++i) {
     const double z = depth(rng);
-    points.emplace_back(u(rng) * 0.6 * z, u(rng) * 0.45 * z, z);
+    const double y = u(rng) * 0.45 * z;  // y first, as gcc drew them (see testing/random.h)
+    const double x = u(rng) * 0.6 * z;
+    points.emplace_back(x, y, z);
   }
   return points;
 }
@@ -47,7 +49,9 @@ inline PixelObservation Observe(const PinholeIntrinsics& k, const Eigen::Vector3
   std::normal_distribution<double> n(0.0, noise_px);
   PixelObservation o;
   const double u = k.fx * p.x() / p.z() + k.cx;
-  o.pixel = Eigen::Vector2d(u + n(rng), k.fy * p.y() / p.z() + k.cy + n(rng));
+  const double noise_v = n(rng);  // v first, as gcc drew them (see testing/random.h)
+  const double noise_u = n(rng);
+  o.pixel = Eigen::Vector2d(u + noise_u, k.fy * p.y() / p.z() + k.cy + noise_v);
   if (stereo) o.right_u = u - k.fx * k.baseline_m / p.z() + n(rng);
   o.sigma_px = 1.0;
   return o;

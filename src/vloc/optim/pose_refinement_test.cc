@@ -27,7 +27,8 @@ Scene MakeScene(int seed, int num_points, double outlier_fraction, bool stereo) 
     c.observation = test::Observe(k, point_in_cam, 1.0, stereo, rng);
     const bool outlier = unit(rng) < outlier_fraction;
     if (outlier) {
-      c.observation.pixel = Eigen::Vector2d(640 * unit(rng), 480 * unit(rng));
+      const double v = 480 * unit(rng);  // v first, as gcc drew them (testing/random.h)
+      c.observation.pixel = Eigen::Vector2d(640 * unit(rng), v);
       if (stereo) c.observation.right_u = c.observation.pixel.x() - 20 * unit(rng);
     }
     scene.correspondences.push_back(c);

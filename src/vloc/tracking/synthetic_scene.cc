@@ -18,8 +18,13 @@ cv::Mat MakeTexture(int size, cv::RNG& rng) {
     cv::rectangle(texture, cv::Rect(x, y, w, h), cv::Scalar(rng.uniform(0, 256)), cv::FILLED);
   }
   for (int i = 0; i < 300; ++i) {
-    cv::circle(texture, cv::Point(rng.uniform(0, size), rng.uniform(0, size)),
-               rng.uniform(3, 15), cv::Scalar(rng.uniform(0, 256)), cv::FILLED);
+    // Drawn last to first, the order gcc evaluated the former one-call form in: a call's
+    // arguments have no fixed order, and every compiler must render the same scene.
+    const int value = rng.uniform(0, 256);
+    const int radius = rng.uniform(3, 15);
+    const int y = rng.uniform(0, size);
+    const int x = rng.uniform(0, size);
+    cv::circle(texture, cv::Point(x, y), radius, cv::Scalar(value), cv::FILLED);
   }
   cv::GaussianBlur(texture, texture, cv::Size(3, 3), 0.8);
   return texture;

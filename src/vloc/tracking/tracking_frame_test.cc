@@ -34,7 +34,8 @@ Recorded Record(const TrackingCamera& camera, const Eigen::Vector3d& w) {
   Recorded out;
   for (int i = 0; i < 200; ++i) {
     const double z = 2.0 + 1.5 * (unit(rng) + 1.0);
-    const Eigen::Vector3d pc(0.55 * z * unit(rng), 0.4 * z * unit(rng), z);
+    const double y = 0.4 * z * unit(rng);  // y first, as gcc drew them (vloc/testing/random.h)
+    const Eigen::Vector3d pc(0.55 * z * unit(rng), y, z);
     Eigen::Vector3d seen = pc;
     for (int step = 0; step < 6; ++step) {
       const double v = k.fy * seen.y() / seen.z() + k.cy;
