@@ -16,6 +16,8 @@ set(VLOC_SANITIZE "" CACHE STRING
   "Sanitizers for the whole build: address (AddressSanitizer + UBSan) or thread (ThreadSanitizer)")
 set_property(CACHE VLOC_SANITIZE PROPERTY STRINGS "" address thread)
 option(VLOC_ENABLE_ASAN "Same as VLOC_SANITIZE=address" OFF)
+set(VLOC_UBSAN_SKIP "" CACHE STRING
+  "UBSan checks to leave out of VLOC_SANITIZE=address (for -fno-sanitize=, comma-separated)")
 option(VLOC_WERROR "Treat warnings as errors" OFF)
 option(VLOC_MARCH_NATIVE "Optimise for the build machine's CPU" OFF)
 set(VLOC_ONNXRUNTIME_ROOT "${PROJECT_SOURCE_DIR}/third_party/onnxruntime"

@@ -12,13 +12,17 @@ function(vloc_set_warnings target)
 endfunction()
 
 # Sanitizers (scripts/sanitize.sh builds and tests with each): UB is an error, not a warning, so
-# that a test hitting it fails.
+# that a test hitting it fails. VLOC_UBSAN_SKIP lists UBSan checks left out (comma-separated,
+# as -fno-sanitize takes them); scripts/sanitize.sh sets it (see there).
 if(VLOC_ENABLE_ASAN AND NOT VLOC_SANITIZE)
   set(VLOC_SANITIZE address)
 endif()
 if(VLOC_SANITIZE STREQUAL "address")
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer)
+  if(VLOC_UBSAN_SKIP)
+    add_compile_options(-fno-sanitize=${VLOC_UBSAN_SKIP})
+  endif()
   add_link_options(-fsanitize=address,undefined)
 elseif(VLOC_SANITIZE STREQUAL "thread")
   add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
