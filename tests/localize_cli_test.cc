@@ -63,9 +63,9 @@ nlohmann::json ReadJson(const std::string& path) {
   return nlohmann::json::parse(Slurp(path), nullptr, /*allow_exceptions=*/false);
 }
 
-// A two-frame stereo sequence of uniform 64x48 images with ground truth: every input check of
-// the command comes before the first frame is tracked, so it needs no rendered world.
-Status WriteUniformStereoSequence(const std::string& dir) {
+// A two-frame stereo sequence of uniform 64x48 images, with ground truth or without: every input
+// check of the command comes before the first frame is tracked, so it needs no rendered world.
+Status WriteUniformStereoSequence(const std::string& dir, bool with_reference_poses = true) {
   VlocSequenceHeader header;
   header.name = "uniform";
   header.sensor = SensorType::kStereo;
@@ -79,7 +79,9 @@ Status WriteUniformStereoSequence(const std::string& dir) {
     frame.left = cv::Mat(48, 64, CV_8UC1, cv::Scalar(90));
     frame.right = frame.left.clone();
     VLOC_RETURN_IF_ERROR(writer.AddFrame(frame));
-    VLOC_RETURN_IF_ERROR(writer.AddReferencePose({frame.timestamp_s, Rigid3d()}));
+    if (with_reference_poses) {
+      VLOC_RETURN_IF_ERROR(writer.AddReferencePose({frame.timestamp_s, Rigid3d()}));
+    }
   }
   return writer.Finish();
 }
@@ -161,6 +163,30 @@ TEST_F(LocalizeCli, OutputsUnderARegularFileAreInvalidArgumentsNamingThePath) {
               file + "/stats.json: cannot be written");
   ExpectError(Localize(map + " --log " + file + "/log.csv"), 2,
               file + "/log.csv: cannot be written");
+}
+
+// The soak and fault-suite flags: a bad count, a map hole outside the map or backwards, and
+// reference poses asked of a sequence that has none are one-line errors before any frame runs,
+// and write nothing.
+TEST_F(LocalizeCli, BadPassesMapHolesAndGroundTruthOutAreInvalidArguments) {
+  const std::string map = "--map " + map_;
+  ExpectError(Localize(map + " --passes 0"), 2, "--passes: " + sequence_ + ": passes must be >= 1");
+  ExpectError(Localize(map + " --passes -3"), 2, "passes must be >= 1, got -3");
+  ExpectError(Localize(map + " --inject map-hole:500-900"), 2,
+              "--inject map-hole:500-900: " + map_ + ": keyframes 500-900 are outside the map's");
+  ExpectError(Localize(map + " --inject map-hole:9-3"), 2,
+              "'map-hole:9-3': the range ends before it starts");
+  ExpectError(Localize(map + " --inject map-hole:x-3"), 2, "map-hole:x-3");
+  EXPECT_FALSE(std::filesystem::exists(dir_ + "/traj.txt"));
+
+  const std::string no_truth = dir_ + "/no_ground_truth";
+  ASSERT_TRUE(WriteUniformStereoSequence(no_truth, /*with_reference_poses=*/false).ok());
+  const std::string played = dir_ + "/played_gt.txt";
+  ExpectError(RunVloc("localize --sequence " + no_truth + " " + map + " --out " + dir_ +
+                      "/traj.txt --groundtruth-out " + played),
+              2, no_truth + ": --groundtruth-out, but the sequence has no ground-truth poses");
+  EXPECT_FALSE(std::filesystem::exists(played));
+  EXPECT_FALSE(std::filesystem::exists(dir_ + "/traj.txt"));
 }
 
 // A rendered 12-frame stereo day sequence of the synthetic garage, made once for the suite.
