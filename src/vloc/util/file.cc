@@ -15,6 +15,7 @@
 #include <random>
 #include <sstream>
 #include <thread>
+#include <utility>
 
 namespace vloc {
 
@@ -121,23 +122,29 @@ int CreateTemporary(const std::filesystem::path& target, std::string* temporary)
   return -1;
 }
 
-// Writes all of `contents` to `fd`, flushes it to the device and closes it (on every path).
-// Empty on success, else the step that failed and why.
-std::string WriteSyncClose(int fd, const std::string& contents) {
-  std::string failure;
+// Writes all of `contents` to `fd`. Empty on success, else why it failed.
+std::string WriteAll(int fd, const std::string& contents) {
   const char* data = contents.data();
   size_t left = contents.size();
-  while (left > 0 && failure.empty()) {
+  while (left > 0) {
     const ssize_t written = write(fd, data, left);
-    if (written < 0 && errno != EINTR)
-      failure = std::string("write failed (") + std::strerror(errno) + ")";
+    if (written < 0 && errno != EINTR) {
+      return std::string("write failed (") + std::strerror(errno) + ")";
+    }
     if (written > 0) {
       data += written;
       left -= static_cast<size_t>(written);
     }
   }
+  return "";
+}
+
+// Flushes `fd` to the device and closes it (on every path). Empty on success, else the step
+// that failed and why.
+std::string SyncClose(int fd) {
+  std::string failure;
   // EINVAL: a file system that cannot sync this file; there is nothing more to wait for.
-  if (failure.empty() && fsync(fd) != 0 && errno != EINVAL) {
+  if (fsync(fd) != 0 && errno != EINVAL) {
     failure = std::string("cannot flush to disk (") + std::strerror(errno) + ")";
   }
   if (close(fd) != 0 && failure.empty()) {
@@ -159,22 +166,83 @@ void SyncFolder(const std::filesystem::path& folder) {
 }  // namespace
 
 Status WriteFileAtomically(const std::string& path, const std::string& contents) {
-  const std::filesystem::path target(path);
+  VLOC_ASSIGN_OR_RETURN(StreamedFile file, StreamedFile::Open(path));
+  VLOC_RETURN_IF_ERROR(file.Append(contents));
+  return file.Commit();
+}
+
+Result<StreamedFile> StreamedFile::Open(const std::string& path) {
   std::string temporary;
-  const int fd = CreateTemporary(target, &temporary);
+  const int fd = CreateTemporary(std::filesystem::path(path), &temporary);
   if (fd < 0) return NotFound(path + ": cannot write (" + std::strerror(errno) + ")");
-  const std::string failure = WriteSyncClose(fd, contents);
-  if (!failure.empty()) {
-    unlink(temporary.c_str());
-    return DataLoss(path + ": " + failure);
+  return StreamedFile(path, std::move(temporary), fd);
+}
+
+StreamedFile::StreamedFile(std::string path, std::string temporary, int fd)
+    : path_(std::move(path)), temporary_(std::move(temporary)), fd_(fd) {}
+
+StreamedFile::StreamedFile(StreamedFile&& other) noexcept
+    : path_(std::move(other.path_)),
+      temporary_(std::move(other.temporary_)),
+      fd_(std::exchange(other.fd_, -1)),
+      buffer_(std::move(other.buffer_)),
+      error_(std::move(other.error_)) {}
+
+StreamedFile& StreamedFile::operator=(StreamedFile&& other) noexcept {
+  if (this != &other) {
+    Discard();
+    path_ = std::move(other.path_);
+    temporary_ = std::move(other.temporary_);
+    fd_ = std::exchange(other.fd_, -1);
+    buffer_ = std::move(other.buffer_);
+    error_ = std::move(other.error_);
   }
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
+  return *this;
+}
+
+StreamedFile::~StreamedFile() { Discard(); }
+
+void StreamedFile::Discard() {
+  if (fd_ < 0) return;
+  close(fd_);
+  unlink(temporary_.c_str());
+  fd_ = -1;
+}
+
+Status StreamedFile::Append(const std::string& text) {
+  if (!error_.ok()) return error_;
+  if (fd_ < 0) return Internal(path_ + ": written after it was committed");
+  buffer_ += text;
+  constexpr size_t kFlushBytes = 1 << 16;
+  return buffer_.size() >= kFlushBytes ? Flush() : Status::Ok();
+}
+
+Status StreamedFile::Flush() {
+  const std::string failure = WriteAll(fd_, buffer_);
+  buffer_.clear();
+  if (!failure.empty()) error_ = DataLoss(path_ + ": " + failure);
+  return error_;
+}
+
+Status StreamedFile::Commit() {
+  if (fd_ < 0) return Internal(path_ + ": committed twice");
+  if (error_.ok()) error_ = Flush();
+  if (!error_.ok()) {
+    Discard();
+    return error_;
+  }
+  const std::string failure = SyncClose(std::exchange(fd_, -1));
+  if (!failure.empty()) {
+    unlink(temporary_.c_str());
+    return DataLoss(path_ + ": " + failure);
+  }
+  if (std::rename(temporary_.c_str(), path_.c_str()) != 0) {
     const int error = errno;
-    unlink(temporary.c_str());
-    return Internal(path + ": cannot replace it with the written file (" + std::strerror(error) +
+    unlink(temporary_.c_str());
+    return Internal(path_ + ": cannot replace it with the written file (" + std::strerror(error) +
                     ")");
   }
-  SyncFolder(target.parent_path());
+  SyncFolder(std::filesystem::path(path_).parent_path());
   return Status::Ok();
 }
 

@@ -40,6 +40,36 @@ bool ParseInt64(const std::string& field, long long* value);
 // `path`. A new file gets the permissions 0666 less the umask, as a plain open would give it.
 Status WriteFileAtomically(const std::string& path, const std::string& contents);
 
+// A file written as a long run goes and published whole at its end, as WriteFileAtomically
+// does: Append() buffers the text and writes it to the hidden temporary, Commit() fsyncs and
+// renames it over `path`. Until then `path` is untouched; a file destroyed (or moved from)
+// without Commit removes its temporary. For outputs that would otherwise grow in memory.
+class StreamedFile {
+ public:
+  static Result<StreamedFile> Open(const std::string& path);
+  StreamedFile(StreamedFile&& other) noexcept;
+  StreamedFile& operator=(StreamedFile&& other) noexcept;
+  StreamedFile(const StreamedFile&) = delete;
+  StreamedFile& operator=(const StreamedFile&) = delete;
+  ~StreamedFile();
+
+  // The first write error is kept and returned by every later Append and by Commit.
+  Status Append(const std::string& text);
+  Status Commit();
+  const std::string& path() const { return path_; }
+
+ private:
+  StreamedFile(std::string path, std::string temporary, int fd);
+  Status Flush();
+  void Discard();
+
+  std::string path_;
+  std::string temporary_;
+  int fd_ = -1;
+  std::string buffer_;
+  Status error_;
+};
+
 // Whether `path` can be written, checked before long work starts: its folder exists and is
 // writable, and the path is not a folder. InvalidArgument naming the path and the problem.
 Status CheckWritable(const std::string& path);

@@ -133,6 +133,42 @@ TEST(WriteFileAtomically, AStaleTemporaryOfAKilledWriterChangesNothing) {
   EXPECT_EQ(ListFolder(dir), (std::vector<std::string>{".out.bin.AbC123.tmp", "out.bin"}));
 }
 
+TEST(StreamedFile, PublishesTheWholeFileAtCommitAndLeavesTheOldOneUntilThen) {
+  const std::string dir = testing::MakeTempDir("file_streamed");
+  const std::string path = dir + "/traj.txt";
+  ASSERT_TRUE(WriteFileAtomically(path, "old").ok());
+  Result<StreamedFile> file = StreamedFile::Open(path);
+  ASSERT_TRUE(file.ok()) << file.status().ToString();
+  std::string expected;
+  for (int i = 0; i < 20000; ++i) {  // past the buffer, so that some of it is on disk
+    const std::string line = "line " + std::to_string(i) + "\n";
+    ASSERT_TRUE(file->Append(line).ok());
+    expected += line;
+  }
+  EXPECT_EQ(*ReadFile(path), "old");
+  ASSERT_EQ(ListFolder(dir).size(), 2u);  // the file and the hidden temporary
+  ASSERT_TRUE(file->Commit().ok());
+  EXPECT_EQ(*ReadFile(path), expected);
+  EXPECT_EQ(ListFolder(dir), std::vector<std::string>{"traj.txt"});
+  EXPECT_FALSE(file->Append("more").ok());
+  EXPECT_FALSE(file->Commit().ok());
+}
+
+TEST(StreamedFile, NotCommittedLeavesNothingBehind) {
+  const std::string dir = testing::MakeTempDir("file_streamed_discard");
+  {
+    Result<StreamedFile> file = StreamedFile::Open(dir + "/log.csv");
+    ASSERT_TRUE(file.ok());
+    ASSERT_TRUE(file->Append(std::string(1 << 17, 'x')).ok());
+    StreamedFile moved = std::move(file).value();  // the moved-from one owns nothing
+  }
+  EXPECT_TRUE(ListFolder(dir).empty());
+  const Result<StreamedFile> missing = StreamedFile::Open(dir + "/none/log.csv");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.status().message().find(dir + "/none/log.csv: cannot write"),
+            std::string::npos);
+}
+
 TEST(WriteFileAtomically, ConcurrentWritersOfOnePathEachLeaveACompleteFile) {
   const std::string dir = testing::MakeTempDir("file_concurrent");
   const std::string path = dir + "/out.bin";
