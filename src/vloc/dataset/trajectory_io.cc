@@ -184,9 +184,8 @@ std::string FormatPoses(const Trajectory& trajectory, std::string header, const 
 }  // namespace
 
 std::string FormatTum(const Trajectory& trajectory) {
-  return FormatPoses(trajectory, "# timestamp tx ty tz qx qy qz qw (world_from_cam)\n",
-                     "%.9f %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n", QuaternionOrder::kXyzw,
-                     [](double seconds) { return seconds; });
+  return FormatPoses(trajectory, TumHeader(), "%.9f %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n",
+                     QuaternionOrder::kXyzw, [](double seconds) { return seconds; });
 }
 
 std::string FormatEuroc(const Trajectory& trajectory) {
@@ -292,6 +291,12 @@ Status WriteTrajectory(const std::string& path, const Trajectory& trajectory,
       break;
   }
   return InvalidArgument(path + ": WriteTrajectory needs an explicit format, not auto");
+}
+
+std::string TumHeader() { return "# timestamp tx ty tz qx qy qz qw (world_from_cam)\n"; }
+
+std::string FormatTumLine(const StampedPose& pose) {
+  return FormatTum({pose}).substr(TumHeader().size());
 }
 
 Status WriteKittiTimes(const std::string& path, const Trajectory& trajectory) {

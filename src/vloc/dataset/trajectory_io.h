@@ -52,6 +52,11 @@ Result<Trajectory> ReadTrajectory(const std::string& path,
 Status WriteTrajectory(const std::string& path, const Trajectory& trajectory,
                        TrajectoryFormat format);
 
+// The TUM file of WriteTrajectory a pose at a time, for a trajectory written as a run goes
+// (StreamedFile): the header line, then a line per pose.
+std::string TumHeader();
+std::string FormatTumLine(const StampedPose& pose);
+
 // KITTI times file: one timestamp in seconds a line ("%.9f").
 Status WriteKittiTimes(const std::string& path, const Trajectory& trajectory);
 
