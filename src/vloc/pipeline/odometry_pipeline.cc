@@ -149,8 +149,10 @@ void OdometryPipeline::MapperLoop() {
         snapshot_ = std::move(snapshot);
       }
       --in_process_;
-      mapper_local_ba_ms_.push_back(stats.local_ba_ms);
-      mapper_total_ms_.push_back(stats.total_ms);
+      if (keep_records_) {
+        mapper_local_ba_ms_.push_back(stats.local_ba_ms);
+        mapper_total_ms_.push_back(stats.total_ms);
+      }
       local_ba_residuals_.Add(stats.bundle_residuals);
     }
     wake_.notify_all();
@@ -164,7 +166,7 @@ void OdometryPipeline::HandOff(size_t index) {
     const KeyframeId id = handoffs_.front().first;
     Stopwatch wait;
     wake_.wait(lock, [&] { return done_.count(id) > 0; });
-    handoff_wait_ms_.push_back(wait.ElapsedMs());
+    if (keep_records_) handoff_wait_ms_.push_back(wait.ElapsedMs());
     snapshot_ = done_[id];
     done_.erase(done_.begin(), done_.upper_bound(id));
     handoffs_.pop_front();
@@ -228,7 +230,7 @@ FrameOutcome OdometryPipeline::Track(tracking::TrackingFrame tracking_frame,
       wake_.notify_all();
     }
   }
-  if (frame_timings != nullptr) {
+  if (frame_timings != nullptr && keep_records_) {
     timings_.frame_ms.push_back(frame_watch.ElapsedMs());
     timings_.extraction_ms.push_back(frame_timings->extraction_ms);
     timings_.stereo_ms.push_back(frame_timings->stereo_ms);
@@ -240,8 +242,10 @@ FrameOutcome OdometryPipeline::Track(tracking::TrackingFrame tracking_frame,
     const KeyframeId id = request->id;
     TakeAlignments();
     const tracking::MapperStats stats = mapper_.Process(std::move(*request));
-    mapper_local_ba_ms_.push_back(stats.local_ba_ms);
-    mapper_total_ms_.push_back(stats.total_ms);
+    if (keep_records_) {
+      mapper_local_ba_ms_.push_back(stats.local_ba_ms);
+      mapper_total_ms_.push_back(stats.total_ms);
+    }
     local_ba_residuals_.Add(stats.bundle_residuals);
     if (options_.handoff_frames > 0) {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -250,8 +254,15 @@ FrameOutcome OdometryPipeline::Track(tracking::TrackingFrame tracking_frame,
       Publish(mapper_.Snapshot());
     }
   }
-  outcomes_.push_back(outcome);
+  if (keep_records_) outcomes_.push_back(outcome);
   return outcome;
+}
+
+void OdometryPipeline::KeepRecords(bool keep) {
+  // The mapper reads its flag after taking a keyframe from the queue, under mutex_.
+  std::lock_guard<std::mutex> lock(mutex_);
+  keep_records_ = keep;
+  mapper_.KeepRetiredPoses(keep);
 }
 
 OdometryResult OdometryPipeline::Finish() {
@@ -274,7 +285,8 @@ OdometryResult OdometryPipeline::Finish() {
   result.timings.handoff_wait_ms = handoff_wait_ms_;
   result.local_ba_residuals = local_ba_residuals_;
   std::map<KeyframeId, Rigid3d> keyframe_poses;
-  for (const tracking::KeyframePose& kf : mapper_.AllKeyframePoses()) {
+  for (const tracking::KeyframePose& kf :
+       keep_records_ ? mapper_.AllKeyframePoses() : std::vector<tracking::KeyframePose>()) {
     keyframe_poses[kf.id] = kf.cam_from_odom;
     if (!kf.culled) result.keyframes.push_back({kf.timestamp_s, kf.cam_from_odom.Inverse()});
   }

@@ -108,6 +108,11 @@ class OdometryPipeline {
   // The local mapper's map: after Finish, or between frames when not threaded.
   const tracking::LocalMap& local_map() const { return mapper_.map(); }
 
+  // false: no per-frame or per-keyframe records are kept (the result's outcomes, trajectory,
+  // keyframes and latency samples stay empty; its counts are kept), so that a long run's memory
+  // stays bounded; the caller takes each frame's outcome from Process. Before the first frame.
+  void KeepRecords(bool keep);
+
   // Waits for the mapper to finish its queue, stops it and assembles the result. Call once.
   OdometryResult Finish();
 
@@ -130,6 +135,7 @@ class OdometryPipeline {
   tracking::LocalMapper mapper_;  // touched only by the mapper thread (or inline)
   std::vector<tracking::FrameOutcome> outcomes_;
   OdometryTimings timings_;
+  bool keep_records_ = true;
   int keyframes_inserted_ = 0;
   Stopwatch wall_;
 

@@ -81,7 +81,7 @@ std::vector<KeyframePose> LocalMapper::AllKeyframePoses() const {
 void LocalMapper::Retire(KeyframeId id, bool culled) {
   const MapKeyframe* kf = map_.keyframe(id);
   if (kf == nullptr) return;
-  retired_[id] = KeyframePose{id, kf->timestamp_s, kf->cam_from_odom, culled};
+  if (keep_retired_) retired_[id] = KeyframePose{id, kf->timestamp_s, kf->cam_from_odom, culled};
   map_.RemoveKeyframe(id);
   prior_map_observations_.erase(id);
 }

@@ -141,6 +141,9 @@ class LocalMapper {
   // Poses of every keyframe ever inserted: the last estimate of those that left the map, the
   // current one of those in it. Ordered by id.
   std::vector<KeyframePose> AllKeyframePoses() const;
+  // false: keyframes that leave the map are forgotten, so that a long run's memory stays
+  // bounded; AllKeyframePoses then holds only those in the map. Before the first keyframe.
+  void KeepRetiredPoses(bool keep) { keep_retired_ = keep; }
 
  private:
   int CreatePoints(const MapKeyframe& keyframe);
@@ -161,6 +164,7 @@ class LocalMapper {
   std::vector<PointId> recent_points_;
   std::map<PointId, KeyframeId> recent_created_at_;
   std::map<KeyframeId, KeyframePose> retired_;
+  bool keep_retired_ = true;
   std::map<PointId, PointId> replaced_;  // merged points: dropped id -> kept id
   int64_t keyframes_processed_ = 0;
   std::optional<Rigid3d> odom_from_map_;
