@@ -43,24 +43,27 @@ bool Tracked(FrameState state) {
 Result<std::unique_ptr<LocalizerPipeline>> LocalizerPipeline::Create(
     const LocalizerOptions& options, const SequenceCalibration& calibration, SensorType sensor,
     const PriorMap& map, const MapIndex& index, FeatureExtractor extract,
-    std::optional<Trajectory> initial_poses) {
+    std::optional<Trajectory> initial_poses, LocalizerSinks sinks) {
   VLOC_RETURN_IF_ERROR(options.Validate());
   VLOC_ASSIGN_OR_RETURN(std::unique_ptr<OdometryPipeline> odometry,
                         OdometryPipeline::Create(options.odometry, calibration, sensor));
   auto aligner = std::make_unique<Aligner>(map, index, PinholeCamera(odometry->camera()),
                                            std::move(extract), options.aligner);
-  return std::unique_ptr<LocalizerPipeline>(new LocalizerPipeline(
-      options, std::move(odometry), std::move(aligner), std::move(initial_poses)));
+  return std::unique_ptr<LocalizerPipeline>(
+      new LocalizerPipeline(options, std::move(odometry), std::move(aligner),
+                            std::move(initial_poses), std::move(sinks)));
 }
 
 LocalizerPipeline::LocalizerPipeline(const LocalizerOptions& options,
                                      std::unique_ptr<OdometryPipeline> odometry,
                                      std::unique_ptr<Aligner> aligner,
-                                     std::optional<Trajectory> initial)
+                                     std::optional<Trajectory> initial, LocalizerSinks sinks)
     : options_(options),
       odometry_(std::move(odometry)),
       aligner_(std::move(aligner)),
-      initial_poses_(std::move(initial)) {
+      initial_poses_(std::move(initial)),
+      sinks_(std::move(sinks)) {
+  if (sinks_.frame) odometry_->KeepRecords(false);
   if (options_.threaded) thread_ = std::thread([this] { AlignerLoop(); });
 }
 
@@ -78,6 +81,7 @@ LocalizerPipeline::~LocalizerPipeline() {
 
 Status LocalizerPipeline::AlignOne(AlignerInput input) {
   if (options_.aligner_hook) options_.aligner_hook();
+  const size_t frame_index = input.frame_index;
   const auto [odom_from_map, generation] = odometry_->LatestOdomFromMap();
   VLOC_ASSIGN_OR_RETURN(AlignmentOutcome outcome,
                         aligner_->Align(input, odom_from_map, generation));
@@ -85,6 +89,9 @@ Status LocalizerPipeline::AlignOne(AlignerInput input) {
   outcome.alignment.reset();  // the observations are the mapper's now
   std::lock_guard<std::mutex> lock(mutex_);
   localized_ = aligner_->localized();
+  ++alignments_done_;
+  aligner_done_[frame_index] =
+      outcome.status == AlignmentStatus::kFramePose ? outcome.cam_from_map : std::nullopt;
   alignments_.push_back(std::move(outcome));
   return Status::Ok();
 }
@@ -143,6 +150,7 @@ Result<LocalizerFrame> LocalizerPipeline::Process(const Frame& frame) {
     input.image = frame.left;
     input.odometry_restarts = odometry_restarts_;
     record.sent_to_aligner = true;
+    if (!(Tracked(record.state) && record.odom_from_map)) waiting_.insert(record.index);
     ++sent_;
     last_sent_s_ = record.timestamp_s;
     last_sent_centre_ = record.cam_from_odom.Inverse().translation;
@@ -151,6 +159,7 @@ Result<LocalizerFrame> LocalizerPipeline::Process(const Frame& frame) {
         std::lock_guard<std::mutex> lock(mutex_);
         queue_.push_back(std::move(input));
         while (queue_.size() > options_.aligner_queue) {
+          aligner_done_[queue_.front().frame_index] = std::nullopt;
           queue_.pop_front();
           ++dropped_;
         }
@@ -160,7 +169,8 @@ Result<LocalizerFrame> LocalizerPipeline::Process(const Frame& frame) {
       VLOC_RETURN_IF_ERROR(AlignOne(std::move(input)));
     }
   }
-  frames_.push_back(record);
+  undelivered_.push_back(record);
+  Deliver(false);
   return record;
 }
 
@@ -170,8 +180,45 @@ LocalizerFrame LocalizerPipeline::ProcessUnreadable(size_t index, double timesta
   // Not tracked, so Record neither seeds nor fails.
   LocalizerFrame record = Record(outcome).value();
   record.tracking_ms = watch.ElapsedMs();
-  frames_.push_back(record);
+  undelivered_.push_back(record);
+  Deliver(false);
   return record;
+}
+
+void LocalizerPipeline::Deliver(bool all) {
+  std::vector<AlignmentOutcome> alignments;
+  std::map<size_t, std::optional<Rigid3d>> done;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (sinks_.alignment) alignments.swap(alignments_);
+    done.swap(aligner_done_);
+  }
+  for (const AlignmentOutcome& a : alignments) sinks_.alignment(a);
+  for (auto& [index, cam_from_map] : done) {
+    if (waiting_.count(index) > 0) results_[index] = cam_from_map;  // else: not needed
+  }
+  while (!undelivered_.empty()) {
+    const LocalizerFrame& f = undelivered_.front();
+    std::optional<Rigid3d> map_from_cam;
+    if (Tracked(f.state) && f.odom_from_map) {
+      map_from_cam = f.odom_from_map->Inverse() * f.cam_from_odom.Inverse();
+    } else if (waiting_.count(f.index) > 0) {
+      const auto it = results_.find(f.index);
+      if (it == results_.end() && !all) break;  // the aligner still has it
+      if (it != results_.end()) {
+        if (it->second) map_from_cam = it->second->Inverse();
+        results_.erase(it);
+      }
+      waiting_.erase(f.index);
+    }
+    if (sinks_.frame) {
+      sinks_.frame(f, map_from_cam);
+    } else {
+      frames_.push_back(f);
+      if (map_from_cam) trajectory_.push_back({f.timestamp_s, *map_from_cam});
+    }
+    undelivered_.pop_front();
+  }
 }
 
 Result<LocalizerFrame> LocalizerPipeline::Record(const tracking::FrameOutcome& outcome) {
@@ -204,7 +251,7 @@ Result<LocalizerFrame> LocalizerPipeline::Record(const tracking::FrameOutcome& o
 
 int LocalizerPipeline::alignments_done() {
   std::lock_guard<std::mutex> lock(mutex_);
-  return static_cast<int>(alignments_.size());
+  return alignments_done_;
 }
 
 LocalizerResult LocalizerPipeline::Finish() {
@@ -224,21 +271,8 @@ LocalizerResult LocalizerPipeline::Finish() {
   result.dropped = dropped_;
   result.relocalizations = aligner_->relocalizations();
   result.rejected = aligner_->rejected();
-  std::map<size_t, Rigid3d> frame_poses;  // lost frames the aligner placed (cam_from_map)
-  for (const AlignmentOutcome& a : alignments_) {
-    if (a.status == AlignmentStatus::kFramePose && a.cam_from_map) {
-      frame_poses[a.frame_index] = *a.cam_from_map;
-    }
-  }
-  for (const LocalizerFrame& f : frames_) {
-    if (Tracked(f.state) && f.odom_from_map) {
-      result.trajectory.push_back(
-          {f.timestamp_s, f.odom_from_map->Inverse() * f.cam_from_odom.Inverse()});
-      continue;
-    }
-    auto it = frame_poses.find(f.index);
-    if (it != frame_poses.end()) result.trajectory.push_back({f.timestamp_s, it->second.Inverse()});
-  }
+  Deliver(true);
+  result.trajectory = std::move(trajectory_);
   result.frames = std::move(frames_);
   result.alignments = std::move(alignments_);
   return result;

@@ -27,6 +27,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <thread>
 #include <vector>
 
@@ -70,6 +71,20 @@ struct LocalizerFrame {
   double tracking_ms = 0.0;
 };
 
+// A long run's outputs as they become final, instead of gathered in the result, so that memory
+// does not grow with the run (`vloc localize`). Called on the caller's thread, from Process,
+// ProcessUnreadable and Finish.
+struct LocalizerSinks {
+  // Every frame once, in order, with its map_from_cam when localized. A frame waits only while
+  // the aligner still has it (a lost frame it may place; a keyframe before the first
+  // localization). Set: the result's trajectory and frames stay empty, and the odometry keeps
+  // no per-frame records (OdometryPipeline::KeepRecords).
+  std::function<void(const LocalizerFrame& frame, const std::optional<Rigid3d>& map_from_cam)>
+      frame;
+  // Every alignment as the aligner finished it. Set: the result's alignments stay empty.
+  std::function<void(const AlignmentOutcome& alignment)> alignment;
+};
+
 struct LocalizerResult {
   Trajectory trajectory;  // map_from_cam of the localized frames
   std::vector<LocalizerFrame> frames;
@@ -91,7 +106,7 @@ class LocalizerPipeline {
   static Result<std::unique_ptr<LocalizerPipeline>> Create(
       const LocalizerOptions& options, const SequenceCalibration& calibration, SensorType sensor,
       const PriorMap& map, const MapIndex& index, FeatureExtractor extract,
-      std::optional<Trajectory> initial_poses = std::nullopt);
+      std::optional<Trajectory> initial_poses = std::nullopt, LocalizerSinks sinks = {});
   ~LocalizerPipeline();
   LocalizerPipeline(const LocalizerPipeline&) = delete;
   LocalizerPipeline& operator=(const LocalizerPipeline&) = delete;
@@ -115,7 +130,8 @@ class LocalizerPipeline {
 
  private:
   LocalizerPipeline(const LocalizerOptions& options, std::unique_ptr<OdometryPipeline> odometry,
-                    std::unique_ptr<Aligner> aligner, std::optional<Trajectory> initial);
+                    std::unique_ptr<Aligner> aligner, std::optional<Trajectory> initial,
+                    LocalizerSinks sinks);
   void AlignerLoop();
   // Aligns one item and hands the associations to the mapper (either thread).
   Status AlignOne(AlignerInput input);
@@ -123,12 +139,20 @@ class LocalizerPipeline {
   // The frame's record from its odometry outcome and the seed of --initial-pose (at the first
   // tracked frame).
   Result<LocalizerFrame> Record(const tracking::FrameOutcome& outcome);
+  // Hands on the alignments finished so far and the frames whose poses are final, in order
+  // (`all`: every frame left, at the end); to the sinks, or to the result's fields.
+  void Deliver(bool all);
 
   LocalizerOptions options_;
   std::unique_ptr<OdometryPipeline> odometry_;
   std::unique_ptr<Aligner> aligner_;  // touched only by the aligner thread (or inline)
   std::optional<Trajectory> initial_poses_;
   std::optional<Rigid3d> seeded_odom_from_map_;  // until the mapper's snapshots carry it
+  LocalizerSinks sinks_;
+  std::deque<LocalizerFrame> undelivered_;  // in order; the first waits for the aligner
+  std::set<size_t> waiting_;                // frames whose output waits for the aligner's result
+  std::map<size_t, std::optional<Rigid3d>> results_;  // those results (cam_from_map), taken over
+  Trajectory trajectory_;                             // without a frame sink: the result's
   std::vector<LocalizerFrame> frames_;
   double last_sent_s_ = -1e18;
   Eigen::Vector3d last_sent_centre_ = Eigen::Vector3d::Zero();
@@ -142,7 +166,11 @@ class LocalizerPipeline {
   bool stop_ = false;
   bool localized_ = false;  // the aligner holds an estimate
   int dropped_ = 0;
-  std::vector<AlignmentOutcome> alignments_;
+  int alignments_done_ = 0;
+  std::vector<AlignmentOutcome> alignments_;  // finished, not yet delivered
+  // Frames the aligner has finished with (aligned or dropped), and the pose it gave a lost one
+  // (cam_from_map), until delivered.
+  std::map<size_t, std::optional<Rigid3d>> aligner_done_;
   Status aligner_status_;
   std::thread thread_;
 };

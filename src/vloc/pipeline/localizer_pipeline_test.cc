@@ -64,10 +64,11 @@ class LocalizerPipelineTest : public ::testing::Test {
   }
 
   std::unique_ptr<LocalizerPipeline> Create(const LocalizerOptions& options,
-                                            FeatureExtractor extract) const {
-    auto pipeline = LocalizerPipeline::Create(options, scene_.Calibration(SensorType::kRgbd),
-                                              SensorType::kRgbd, map_, index_,
-                                              std::move(extract), Truth());
+                                            FeatureExtractor extract,
+                                            LocalizerSinks sinks = {}) const {
+    auto pipeline =
+        LocalizerPipeline::Create(options, scene_.Calibration(SensorType::kRgbd), SensorType::kRgbd,
+                                  map_, index_, std::move(extract), Truth(), std::move(sinks));
     EXPECT_TRUE(pipeline.ok()) << pipeline.status().ToString();
     return pipeline.ok() ? std::move(*pipeline) : nullptr;
   }
@@ -88,6 +89,36 @@ class LocalizerPipelineTest : public ::testing::Test {
       }
       ASSERT_TRUE(pipeline->Process(frame).ok()) << "frame " << k;
     }
+  }
+
+  // Feeds frames 0 to last_black, those from first_black on black (lost once tracked: the
+  // aligner gets them). No frame after them: the restart that follows a loss would send the
+  // aligner to global localization, which the synthetic map (no vocabulary) cannot do.
+  void FeedWithBlackRun(LocalizerPipeline* pipeline, size_t first_black, size_t last_black) const {
+    for (size_t k = 0; k <= last_black; ++k) {
+      Frame frame = scene_.MakeFrame(k, 0.1 * static_cast<double>(k), poses_[k], SensorType::kRgbd);
+      if (k >= first_black && k <= last_black) {
+        frame.left.setTo(0);
+        frame.depth.setTo(0);
+      }
+      const Result<LocalizerFrame> record = pipeline->Process(frame);
+      ASSERT_TRUE(record.ok()) << "frame " << k << ": " << record.status().ToString();
+    }
+  }
+
+  struct Delivered {
+    std::vector<LocalizerFrame> frames;
+    Trajectory trajectory;
+    int alignments = 0;
+  };
+  LocalizerSinks SinksInto(Delivered* out) const {
+    LocalizerSinks sinks;
+    sinks.frame = [out](const LocalizerFrame& f, const std::optional<Rigid3d>& map_from_cam) {
+      out->frames.push_back(f);
+      if (map_from_cam) out->trajectory.push_back({f.timestamp_s, *map_from_cam});
+    };
+    sinks.alignment = [out](const AlignmentOutcome&) { ++out->alignments; };
+    return sinks;
   }
 
   tracking::testing::SyntheticScene scene_;
@@ -214,6 +245,82 @@ TEST_F(LocalizerPipelineTest, AnUnreadableFrameIsLostAndTrackingGoesOn) {
   for (const StampedPose& pose : result.trajectory) {
     EXPECT_GT(std::abs(pose.timestamp_s - 0.1 * kUnreadable), 1e-9) << "not localized";
   }
+}
+
+// With sinks the outputs leave the pipeline as they become final: the same frames and poses as
+// the result would hold (aligner and mapper inline, so both runs are the same run), and nothing
+// kept.
+TEST_F(LocalizerPipelineTest, SinksGetWhatTheResultWouldHold) {
+  const auto no_features = [](const cv::Mat&) -> Result<FeatureSet> { return NoFeatures(); };
+  LocalizerOptions options = Options(/*threaded=*/false);
+  options.odometry.threaded = false;
+  const std::unique_ptr<LocalizerPipeline> batch = Create(options, no_features);
+  ASSERT_NE(batch, nullptr);
+  FeedWithBlackRun(batch.get(), 12, 14);
+  const LocalizerResult expected = batch->Finish();
+
+  Delivered delivered;
+  const std::unique_ptr<LocalizerPipeline> streamed =
+      Create(options, no_features, SinksInto(&delivered));
+  ASSERT_NE(streamed, nullptr);
+  FeedWithBlackRun(streamed.get(), 12, 14);
+  const LocalizerResult result = streamed->Finish();
+  EXPECT_TRUE(result.frames.empty());
+  EXPECT_TRUE(result.trajectory.empty());
+  EXPECT_TRUE(result.alignments.empty());
+  EXPECT_TRUE(result.odometry.outcomes.empty()) << "the odometry keeps no per-frame records";
+  EXPECT_TRUE(result.odometry.trajectory.empty());
+
+  ASSERT_EQ(delivered.frames.size(), expected.frames.size());
+  for (size_t k = 0; k < expected.frames.size(); ++k) {
+    EXPECT_EQ(delivered.frames[k].index, expected.frames[k].index);
+    EXPECT_EQ(delivered.frames[k].state, expected.frames[k].state);
+    EXPECT_EQ(delivered.frames[k].sent_to_aligner, expected.frames[k].sent_to_aligner);
+  }
+  ASSERT_EQ(delivered.frames.size(), 15u);
+  EXPECT_EQ(delivered.frames[13].state, tracking::FrameState::kLost);
+  EXPECT_TRUE(delivered.frames[13].sent_to_aligner) << "a lost frame waits for the aligner";
+  ASSERT_EQ(delivered.trajectory.size(), expected.trajectory.size());
+  for (size_t k = 0; k < expected.trajectory.size(); ++k) {
+    EXPECT_EQ(delivered.trajectory[k].timestamp_s, expected.trajectory[k].timestamp_s);
+    EXPECT_TRUE(delivered.trajectory[k].world_from_cam.translation ==
+                expected.trajectory[k].world_from_cam.translation);
+  }
+  EXPECT_EQ(delivered.alignments, static_cast<int>(expected.alignments.size()));
+  EXPECT_EQ(delivered.alignments, streamed->alignments_done());
+}
+
+// Threaded, with the aligner held while lost frames wait for it: once it lets go, every frame
+// comes out once and in order, and every alignment.
+TEST_F(LocalizerPipelineTest, SinksGetEveryFrameOnceInOrderWhileTheAlignerLags) {
+  std::mutex mutex;
+  std::condition_variable released_cv;
+  bool released = false;
+  LocalizerOptions options = Options(/*threaded=*/true);
+  options.aligner_hook = [&] {
+    std::unique_lock<std::mutex> lock(mutex);
+    released_cv.wait(lock, [&] { return released; });
+  };
+  Delivered delivered;
+  const std::unique_ptr<LocalizerPipeline> pipeline = Create(
+      options, [](const cv::Mat&) -> Result<FeatureSet> { return NoFeatures(); },
+      SinksInto(&delivered));
+  ASSERT_NE(pipeline, nullptr);
+  FeedWithBlackRun(pipeline.get(), 12, 14);
+  EXPECT_EQ(delivered.alignments, 0) << "the aligner is held";
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    released = true;
+  }
+  released_cv.notify_all();
+  const LocalizerResult result = pipeline->Finish();
+  ASSERT_TRUE(result.aligner_status.ok()) << result.aligner_status.ToString();
+  ASSERT_EQ(delivered.frames.size(), 15u);
+  for (size_t k = 0; k < delivered.frames.size(); ++k) EXPECT_EQ(delivered.frames[k].index, k);
+  EXPECT_EQ(delivered.alignments, pipeline->alignments_done());
+  EXPECT_EQ(delivered.alignments + result.dropped, result.sent_to_aligner);
+  // Every alignment fails: the tracked frames are placed by the initial pose, the lost ones not.
+  EXPECT_EQ(delivered.trajectory.size(), 12u);
 }
 
 }  // namespace
