@@ -106,26 +106,98 @@ Result<std::optional<Trajectory>> InitialPoses(const LocalizeFlags& flags,
   return std::optional<Trajectory>(std::move(trajectory));
 }
 
+// The alignments of a run, counted as they finish.
+struct AlignmentTally {
+  int count = 0;
+  int keyframes = 0;
+  int accepted = 0;
+  int failed = 0;
+  int global = 0;
+  std::vector<double> ms;  // extraction and localization of each
+
+  void Add(const pipeline::AlignmentOutcome& a) {
+    ++count;
+    ms.push_back(a.extraction_ms + a.localization_ms);
+    if (a.keyframe.valid()) ++keyframes;
+    if (a.status == pipeline::AlignmentStatus::kAccepted ||
+        a.status == pipeline::AlignmentStatus::kReset) {
+      ++accepted;
+    }
+    if (a.status == pipeline::AlignmentStatus::kFailed) ++failed;
+    if (a.global) ++global;
+  }
+};
+
+// What a run writes, as it goes: the localized poses (--out) and the log rows (--log) go to
+// their files, published whole when the run has ended (StreamedFile), so that a long run's
+// memory does not grow with it. A write error is kept and returned by Commit.
+class RunWriter {
+ public:
+  static Result<RunWriter> Open(const std::string& out_path, const std::string& log_path) {
+    VLOC_ASSIGN_OR_RETURN(StreamedFile trajectory, StreamedFile::Open(out_path));
+    std::optional<StreamedFile> log;
+    if (!log_path.empty()) {
+      VLOC_ASSIGN_OR_RETURN(log, StreamedFile::Open(log_path));
+      (void)log->Append(kLogHeader);
+    }
+    (void)trajectory.Append(TumHeader());
+    return RunWriter(std::move(trajectory), std::move(log));
+  }
+
+  void Pose(const StampedPose& map_from_cam) {
+    (void)trajectory_.Append(FormatTumLine(map_from_cam));
+    if (localized_ == 0) first_localized_s_ = map_from_cam.timestamp_s;
+    ++localized_;
+  }
+  void Row(const std::string& row) {
+    if (log_) (void)log_->Append(row);
+  }
+  Status Commit() {
+    VLOC_RETURN_IF_ERROR(trajectory_.Commit());
+    return log_ ? log_->Commit() : Status::Ok();
+  }
+  size_t localized() const { return localized_; }
+  double first_localized_s() const { return first_localized_s_; }
+
+  static constexpr const char* kLogHeader =
+      "kind,index,timestamp_s,state,tracking_inliers,sent_to_aligner,global,keypoints,"
+      "map_inliers,visible_points,chi2,correction_m,correction_deg,time_ms,reason\n";
+
+ private:
+  RunWriter(StreamedFile trajectory, std::optional<StreamedFile> log)
+      : trajectory_(std::move(trajectory)), log_(std::move(log)) {}
+
+  StreamedFile trajectory_;
+  std::optional<StreamedFile> log_;
+  size_t localized_ = 0;
+  double first_localized_s_ = 0.0;
+};
+
 struct Run {
-  Trajectory trajectory;
   int frames = 0;
   double wall_s = 0.0;
   std::vector<double> tracking_ms;
-  std::vector<pipeline::AlignmentOutcome> alignments;
+  AlignmentTally alignments;
   int relocalizations = 0;
   int rejected = 0;
   int sent = 0;
   int dropped = 0;
   LoopOutcome loop;  // frames gone through, late and skipped ones, how the run ended
-  std::string log;
-  std::vector<pipeline::RunFrame> gone_through;  // frames tracked or localized (not skipped)
+  // With injected losses (for MeasureRecovery): every frame the run went through (not
+  // skipped), with its pose in the run and its reference pose.
+  bool measure_recovery = false;
+  std::vector<pipeline::RunFrame> gone_through;
 };
 
-// Every frame the run went through, with its pose in the run and its reference pose, for
-// MeasureRecovery.
-void AddPoses(const Sequence& sequence, Run* run) {
+bool HasLosses(const pipeline::FaultPlan& plan) {
+  return std::any_of(plan.faults.begin(), plan.faults.end(),
+                     [](const pipeline::Fault& f) { return f.IsLoss(); });
+}
+
+// The poses of `trajectory` and the reference poses of the run's frames, for MeasureRecovery.
+void AddPoses(const Sequence& sequence, const Trajectory& trajectory, Run* run) {
   std::map<double, Rigid3d> poses;
-  for (const StampedPose& pose : run->trajectory) poses[pose.timestamp_s] = pose.world_from_cam;
+  for (const StampedPose& pose : trajectory) poses[pose.timestamp_s] = pose.world_from_cam;
   for (pipeline::RunFrame& frame : run->gone_through) {
     const auto it = poses.find(frame.timestamp_s);
     if (it != poses.end()) frame.map_from_cam = it->second;
@@ -142,10 +214,6 @@ std::string FrameRow(const pipeline::FedFrame& fed, const char* state, const std
   return line + columns + CsvField(fed.problem) + "\n";
 }
 
-constexpr const char* kLogHeader =
-    "kind,index,timestamp_s,state,tracking_inliers,sent_to_aligner,global,keypoints,map_inliers,"
-    "visible_points,chi2,correction_m,correction_deg,time_ms,reason\n";
-
 std::string AlignmentRow(const pipeline::AlignmentOutcome& a) {
   char line[512];
   const std::string reason = CsvField(a.reason);
@@ -157,16 +225,17 @@ std::string AlignmentRow(const pipeline::AlignmentOutcome& a) {
   return line;
 }
 
-Result<Run> RunTracked(const LocalizeFlags& flags, const Sequence& sequence, size_t first, size_t end,
-                       const PriorMap* map, const MapIndex* index, ExtractorFunction extract,
-                       const std::optional<Trajectory>& initial) {
+Result<Run> RunTracked(const LocalizeFlags& flags, const Sequence& sequence, size_t first,
+                       size_t end, const PriorMap* map, const MapIndex* index,
+                       ExtractorFunction extract, const std::optional<Trajectory>& initial,
+                       RunWriter* writer) {
   pipeline::OdometryOptions odometry = pipeline::OdometryOptions::ForSensor(sequence.sensor());
   if (!flags.config_path.empty()) {
     VLOC_RETURN_IF_ERROR(pipeline::LoadOdometryConfig(flags.config_path, &odometry));
   }
   if (flags.single_thread) odometry.threaded = false;
   Run run;
-  run.log = kLogHeader;
+  run.measure_recovery = HasLosses(flags.faults);
   FrameLoopOptions loop_options;
   loop_options.name = flags.mode == "odometry" ? "odometry" : "localize";
   loop_options.first = first;
@@ -179,18 +248,20 @@ Result<Run> RunTracked(const LocalizeFlags& flags, const Sequence& sequence, siz
         pipeline::OdometryPipeline::Create(odometry, sequence.calibration(), sequence.sensor()));
     run.loop = RunFrameLoop(loop_options, sequence, [&](const pipeline::FedFrame& fed, bool) -> Status {
       if (fed.skipped()) {
-        run.log += FrameRow(fed, pipeline::FeedStatusName(fed.status), ",,,,,,,,,,");
+        writer->Row(FrameRow(fed, pipeline::FeedStatusName(fed.status), ",,,,,,,,,,"));
         return Status::Ok();
       }
-      run.gone_through.push_back({fed.frame.index, fed.frame.timestamp_s, {}, {}});
+      if (run.measure_recovery) {
+        run.gone_through.push_back({fed.frame.index, fed.frame.timestamp_s, {}, {}});
+      }
       tracking::FrameOutcome outcome;
       if (fed.status == pipeline::FeedStatus::kUnreadable) {
         outcome = pipe->ProcessUnreadable(fed.frame.index, fed.frame.timestamp_s);
       } else {
         VLOC_ASSIGN_OR_RETURN(outcome, pipe->Process(fed.frame));
       }
-      run.log += FrameRow(fed, tracking::FrameStateName(outcome.state),
-                          std::to_string(outcome.track.num_inliers) + ",0,,,,,,,,,");
+      writer->Row(FrameRow(fed, tracking::FrameStateName(outcome.state),
+                           std::to_string(outcome.track.num_inliers) + ",0,,,,,,,,,"));
       return Status::Ok();
     });
     const pipeline::OdometryResult result = pipe->Finish();
@@ -210,10 +281,13 @@ Result<Run> RunTracked(const LocalizeFlags& flags, const Sequence& sequence, siz
                                "frame (t = " + std::to_string(first_tracked.timestamp_s) + " s)");
       }
       const Rigid3d map_from_odom = *map_from_cam * result.trajectory[start].world_from_cam.Inverse();
+      Trajectory trajectory;
       for (size_t i = start; i < result.trajectory.size(); ++i) {
         const StampedPose& p = result.trajectory[i];
-        run.trajectory.push_back({p.timestamp_s, map_from_odom * p.world_from_cam});
+        trajectory.push_back({p.timestamp_s, map_from_odom * p.world_from_cam});
+        writer->Pose(trajectory.back());
       }
+      if (run.measure_recovery) AddPoses(sequence, trajectory, &run);
     }
     run.tracking_ms = result.timings.frame_ms;
     run.wall_s = result.wall_s;
@@ -227,36 +301,46 @@ Result<Run> RunTracked(const LocalizeFlags& flags, const Sequence& sequence, siz
   options.aligner.gate_chi2 = flags.gate_chi2;
   options.selection = flags.selection;
   options.threaded = !flags.single_thread;
-  VLOC_ASSIGN_OR_RETURN(std::unique_ptr<pipeline::LocalizerPipeline> pipe,
-                        pipeline::LocalizerPipeline::Create(options, sequence.calibration(),
-                                                            sequence.sensor(), *map, *index,
-                                                            std::move(extract), initial));
+  // The outputs leave the pipeline as they become final (nothing of them kept in memory): each
+  // localized pose to --out, each alignment to the tally and the log.
+  pipeline::LocalizerSinks sinks;
+  sinks.frame = [&](const pipeline::LocalizerFrame& f, const std::optional<Rigid3d>& map_from_cam) {
+    if (map_from_cam) writer->Pose({f.timestamp_s, *map_from_cam});
+    if (run.measure_recovery) {
+      run.gone_through.push_back(
+          {f.index, f.timestamp_s, map_from_cam, sequence.ReferencePoseAt(f.index)});
+    }
+  };
+  sinks.alignment = [&](const pipeline::AlignmentOutcome& a) {
+    run.alignments.Add(a);
+    writer->Row(AlignmentRow(a));
+  };
+  VLOC_ASSIGN_OR_RETURN(
+      std::unique_ptr<pipeline::LocalizerPipeline> pipe,
+      pipeline::LocalizerPipeline::Create(options, sequence.calibration(), sequence.sensor(), *map,
+                                          *index, std::move(extract), initial, std::move(sinks)));
   run.loop = RunFrameLoop(loop_options, sequence, [&](const pipeline::FedFrame& fed, bool) -> Status {
     if (fed.skipped()) {
-      run.log += FrameRow(fed, pipeline::FeedStatusName(fed.status), ",,,,,,,,,,");
+      writer->Row(FrameRow(fed, pipeline::FeedStatusName(fed.status), ",,,,,,,,,,"));
       return Status::Ok();
     }
-    run.gone_through.push_back({fed.frame.index, fed.frame.timestamp_s, {}, {}});
     pipeline::LocalizerFrame f;
     if (fed.status == pipeline::FeedStatus::kUnreadable) {
       f = pipe->ProcessUnreadable(fed.frame.index, fed.frame.timestamp_s);
     } else {
       VLOC_ASSIGN_OR_RETURN(f, pipe->Process(fed.frame));
+      run.tracking_ms.push_back(f.tracking_ms);
     }
     char columns[64];
     std::snprintf(columns, sizeof(columns), ",%d,,,,,,,,%.2f,", f.sent_to_aligner ? 1 : 0,
                   f.tracking_ms);
-    run.log += FrameRow(fed, tracking::FrameStateName(f.state), columns);
+    writer->Row(FrameRow(fed, tracking::FrameStateName(f.state), columns));
     return Status::Ok();
   });
   pipeline::LocalizerResult result = pipe->Finish();
   run.loop.Stop(result.aligner_status.WithContext("aligner"));
-  for (const pipeline::AlignmentOutcome& a : result.alignments) run.log += AlignmentRow(a);
-  run.trajectory = std::move(result.trajectory);
   run.frames = static_cast<int>(run.loop.frames);
   run.wall_s = result.wall_s;
-  run.tracking_ms = result.odometry.timings.frame_ms;
-  run.alignments = std::move(result.alignments);
   run.relocalizations = result.relocalizations;
   run.rejected = result.rejected;
   run.sent = result.sent_to_aligner;
@@ -264,13 +348,14 @@ Result<Run> RunTracked(const LocalizeFlags& flags, const Sequence& sequence, siz
   return run;
 }
 
-Result<Run> RunLearned(const LocalizeFlags& flags, const Sequence& sequence, size_t first, size_t end,
-                       const PriorMap& map, const MapIndex& index, ExtractorFunction extract) {
+Result<Run> RunLearned(const LocalizeFlags& flags, const Sequence& sequence, size_t first,
+                       size_t end, const PriorMap& map, const MapIndex& index,
+                       ExtractorFunction extract, RunWriter* writer) {
   const SequenceCalibration& calibration = sequence.calibration();
   pipeline::LearnedLocalizer localizer(map, index, calibration.camera, std::move(extract),
                                        flags.localization);
   Run run;
-  run.log = kLogHeader;
+  run.measure_recovery = HasLosses(flags.faults);
   FrameLoopOptions loop_options;
   loop_options.name = "learned";
   loop_options.first = first;
@@ -279,28 +364,37 @@ Result<Run> RunLearned(const LocalizeFlags& flags, const Sequence& sequence, siz
   loop_options.skip_when_behind = true;
   loop_options.faults = flags.faults;
   Stopwatch wall;
-  run.loop = RunFrameLoop(loop_options, sequence, [&](const pipeline::FedFrame& fed, bool) -> Status {
-    if (!fed.skipped()) run.gone_through.push_back({fed.frame.index, fed.frame.timestamp_s, {}, {}});
-    // One-image localization has no motion to carry a lost frame on: a frame without an image
-    // is only logged.
-    if (fed.status != pipeline::FeedStatus::kFrame) {
-      run.log += FrameRow(fed,
-                          fed.status == pipeline::FeedStatus::kUnreadable
-                              ? "lost"
-                              : pipeline::FeedStatusName(fed.status),
-                          ",,,,,,,,,,");
-      return Status::Ok();
-    }
-    pipeline::AlignmentOutcome outcome;
-    Stopwatch watch;
-    VLOC_ASSIGN_OR_RETURN(const std::optional<Rigid3d> map_from_cam,
-                          localizer.Process(fed.frame, &outcome));
-    run.tracking_ms.push_back(watch.ElapsedMs());
-    if (map_from_cam) run.trajectory.push_back({fed.frame.timestamp_s, *map_from_cam});
-    run.log += AlignmentRow(outcome);
-    run.alignments.push_back(outcome);
-    return Status::Ok();
-  });
+  run.loop =
+      RunFrameLoop(loop_options, sequence, [&](const pipeline::FedFrame& fed, bool) -> Status {
+        std::optional<Rigid3d> reference;
+        if (run.measure_recovery) reference = sequence.ReferencePoseAt(fed.frame.index);
+        // One-image localization has no motion to carry a lost frame on: a frame without an image
+        // is only logged.
+        if (fed.status != pipeline::FeedStatus::kFrame) {
+          if (!fed.skipped() && run.measure_recovery) {
+            run.gone_through.push_back({fed.frame.index, fed.frame.timestamp_s, {}, reference});
+          }
+          writer->Row(FrameRow(fed,
+                               fed.status == pipeline::FeedStatus::kUnreadable
+                                   ? "lost"
+                                   : pipeline::FeedStatusName(fed.status),
+                               ",,,,,,,,,,"));
+          return Status::Ok();
+        }
+        pipeline::AlignmentOutcome outcome;
+        Stopwatch watch;
+        VLOC_ASSIGN_OR_RETURN(const std::optional<Rigid3d> map_from_cam,
+                              localizer.Process(fed.frame, &outcome));
+        run.tracking_ms.push_back(watch.ElapsedMs());
+        if (map_from_cam) writer->Pose({fed.frame.timestamp_s, *map_from_cam});
+        if (run.measure_recovery) {
+          run.gone_through.push_back(
+              {fed.frame.index, fed.frame.timestamp_s, map_from_cam, reference});
+        }
+        writer->Row(AlignmentRow(outcome));
+        run.alignments.Add(outcome);
+        return Status::Ok();
+      });
   run.frames = static_cast<int>(run.loop.frames);
   run.wall_s = wall.ElapsedMs() / 1000.0;
   return run;
@@ -391,44 +485,35 @@ Status RunLocalize(LocalizeFlags flags) {
   }
 
   InstallStopSignalHandlers();
+  VLOC_ASSIGN_OR_RETURN(RunWriter writer, RunWriter::Open(flags.out_path, flags.log_path));
   Result<Run> run = mode == "learned"
-                        ? RunLearned(flags, sequence, first, end, map, *index, extract)
-                        : RunTracked(flags, sequence, first, end, index ? &map : nullptr, index.get(),
-                                     extract, initial);
-  if (!run.ok()) return run.status();
-  VLOC_RETURN_IF_ERROR(WriteTrajectory(flags.out_path, run->trajectory, TrajectoryFormat::kTum));
-  AddPoses(sequence, &*run);
+                        ? RunLearned(flags, sequence, first, end, map, *index, extract, &writer)
+                        : RunTracked(flags, sequence, first, end, index ? &map : nullptr,
+                                     index.get(), extract, initial, &writer);
+  if (!run.ok()) return run.status();  // nothing written: the writer removes its temporaries
+  VLOC_RETURN_IF_ERROR(writer.Commit());
   const std::vector<pipeline::FaultRecovery> recoveries =
       pipeline::MeasureRecovery(flags.faults, run->gone_through);
 
-  std::vector<double> aligner_ms;
-  int aligned = 0, accepted = 0, failed = 0, global = 0;
-  for (const pipeline::AlignmentOutcome& a : run->alignments) {
-    aligner_ms.push_back(a.extraction_ms + a.localization_ms);
-    if (a.keyframe.valid()) ++aligned;
-    if (a.status == pipeline::AlignmentStatus::kAccepted ||
-        a.status == pipeline::AlignmentStatus::kReset) {
-      ++accepted;
-    }
-    if (a.status == pipeline::AlignmentStatus::kFailed) ++failed;
-    if (a.global) ++global;
-  }
+  const AlignmentTally& alignments = run->alignments;
+  const int aligned = alignments.keyframes, accepted = alignments.accepted;
+  const int failed = alignments.failed, global = alignments.global;
   const LatencySummary tracking = Summarize(run->tracking_ms);
-  const LatencySummary aligner = Summarize(aligner_ms);
+  const LatencySummary aligner = Summarize(alignments.ms);
   const double fps = run->wall_s > 0 ? run->frames / run->wall_s : 0.0;
   const double first_localized_s =
-      run->trajectory.empty() ? -1.0
-                              : run->trajectory.front().timestamp_s - sequence.frame_record(first).timestamp_s;
+      writer.localized() == 0
+          ? -1.0
+          : writer.first_localized_s() - sequence.frame_record(first).timestamp_s;
   std::printf("%-22s %s\n", "mode", mode.c_str());
-  std::printf("%-22s %zu of %d (first after %.1f s)\n", "localized frames", run->trajectory.size(),
+  std::printf("%-22s %zu of %d (first after %.1f s)\n", "localized frames", writer.localized(),
               run->frames, first_localized_s);
   std::printf("%-22s %.1f\n", "frames per second", fps);
   std::printf("%-22s %.1f median, %.1f p99\n",
               mode == "learned" ? "frame ms" : "tracking ms", tracking.median, tracking.p99);
   if (mode != "odometry") {
-    std::printf("%-22s %zu (%d keyframes, %d global), %d accepted, %d rejected, %d failed\n",
-                "alignments", run->alignments.size(), aligned, global, accepted, run->rejected,
-                failed);
+    std::printf("%-22s %d (%d keyframes, %d global), %d accepted, %d rejected, %d failed\n",
+                "alignments", alignments.count, aligned, global, accepted, run->rejected, failed);
     std::printf("%-22s %.1f median, %.1f p99\n", "aligner ms", aligner.median, aligner.p99);
   }
   if (mode == "hierarchical" || mode == "handcrafted") {
@@ -447,7 +532,6 @@ Status RunLocalize(LocalizeFlags flags) {
     std::printf("%-22s %zu of %zu losses, %.1f s median, %.1f s max\n", "recovered",
                 recovery_s.size(), recoveries.size(), recovery.median, recovery.max);
   }
-  if (!flags.log_path.empty()) VLOC_RETURN_IF_ERROR(WriteFileAtomically(flags.log_path, run->log));
   if (!flags.stats_path.empty()) {
     nlohmann::ordered_json j;
     j["mode"] = mode;
@@ -455,19 +539,19 @@ Status RunLocalize(LocalizeFlags flags) {
     j["map"] = flags.map_path;
     j["features"] = flags.features.name;
     j["frames"] = run->frames;
-    j["localized_frames"] = run->trajectory.size();
+    j["localized_frames"] = writer.localized();
     j["first_localized_s"] = first_localized_s;
     j["fps"] = fps;
     j["relocalizations"] = run->relocalizations;
     j["keyframes_aligned"] = aligned;
-    j["alignments"] = run->alignments.size();
+    j["alignments"] = alignments.count;
     j["alignments_accepted"] = accepted;
     j["alignments_failed"] = failed;
     j["alignments_global"] = global;
     j["associations_rejected"] = run->rejected;
     j["aligner_items_sent"] = run->sent;
     j["aligner_items_dropped"] = run->dropped;
-    j["aligner_rate_hz"] = run->wall_s > 0 ? run->alignments.size() / run->wall_s : 0.0;
+    j["aligner_rate_hz"] = run->wall_s > 0 ? alignments.count / run->wall_s : 0.0;
     j["realtime"] = flags.realtime;
     j["late_frames"] = run->loop.late_frames;
     j["skipped_frames"] = run->loop.behind_skipped;
@@ -494,7 +578,7 @@ Status RunLocalize(LocalizeFlags flags) {
       j["fault_recovery"] = std::move(f);
     }
     j["tracking_ms"] = LatencyJson(run->tracking_ms);
-    j["aligner_ms"] = LatencyJson(aligner_ms);
+    j["aligner_ms"] = LatencyJson(alignments.ms);
     VLOC_RETURN_IF_ERROR(WriteFileAtomically(flags.stats_path, j.dump(2) + "\n"));
   }
   return run->loop.status;
