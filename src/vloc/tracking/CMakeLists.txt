@@ -19,6 +19,7 @@ endif()
 
 vloc_add_test(NAME vloc_tracking_test
   SOURCES stereo_matcher_test.cc tracking_frame_test.cc local_map_test.cc keyframe_decision_test.cc
+          merged_points_test.cc
           odometry_test.cc
   DEPS vloc::tracking vloc::tracking_testing vloc::testing opencv_imgproc)
 

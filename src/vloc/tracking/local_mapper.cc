@@ -103,6 +103,8 @@ MapperStats LocalMapper::Process(KeyframeRequest request,
     return stats;  // a keyframe of a map that has been replaced
   }
   ++keyframes_processed_;
+  constexpr int64_t kMergeMemoryKeyframes = 50;
+  merged_.ForgetBefore(keyframes_processed_ - kMergeMemoryKeyframes);
   TrackingFrame& frame = request.frame;
   MapKeyframe kf;
   kf.id = request.id;
@@ -131,9 +133,7 @@ MapperStats LocalMapper::Process(KeyframeRequest request,
   for (size_t i = 0; i < frame.point_ids.size(); ++i) {
     PointId pid = frame.point_ids[i];
     if (!pid.valid()) continue;
-    for (auto it = replaced_.find(pid); it != replaced_.end(); it = replaced_.find(pid)) {
-      pid = it->second;  // merged into another point since tracking saw it
-    }
+    pid = merged_.Resolve(pid);  // merged into another point since tracking saw it
     if (is_new[i] && inserted.depth_m[i] > 0.0F && map_.point(pid) == nullptr) {
       map_.AddPointWithId(pid, odom_from_cam * PointInCamera(inserted, static_cast<int>(i)), id,
                           static_cast<int>(i));
@@ -184,14 +184,31 @@ int LocalMapper::CreatePoints(const MapKeyframe& keyframe) {
   return created;
 }
 
+void MergedPoints::Add(PointId dropped, PointId kept, int64_t keyframe) {
+  into_[dropped] = kept;
+  order_.emplace_back(keyframe, dropped);
+}
+
+PointId MergedPoints::Resolve(PointId id) const {
+  for (auto it = into_.find(id); it != into_.end(); it = into_.find(id)) id = it->second;
+  return id;
+}
+
+void MergedPoints::ForgetBefore(int64_t keyframe) {
+  while (!order_.empty() && order_.front().first < keyframe) {
+    into_.erase(order_.front().second);
+    order_.pop_front();
+  }
+}
+
 namespace {
 
 // Projects `points` into keyframe `target` and adds an observation at the free keypoint of least
 // descriptor distance near the projection. Returns the number added.
 int AssociateInto(LocalMap* map, const std::vector<PointId>& points, KeyframeId target,
                   const TrackingCamera& camera, const std::vector<float>& level_scales,
-                  float radius_px, int max_bits, bool fuse,
-                  std::map<PointId, PointId>* replaced) {
+                  float radius_px, int max_bits, bool fuse, int64_t keyframe,
+                  MergedPoints* merged) {
   const MapKeyframe* kf = map->keyframe(target);
   if (kf == nullptr) return 0;
   const Eigen::Vector3d centre = kf->CentreInOdom();
@@ -275,7 +292,7 @@ int AssociateInto(LocalMap* map, const std::vector<PointId>& points, KeyframeId 
     const PointId keep = keep_a ? a : b;
     const PointId drop = keep_a ? b : a;
     map->MergePoint(drop, keep);
-    if (replaced != nullptr) (*replaced)[drop] = keep;
+    if (merged != nullptr) merged->Add(drop, keep, keyframe);
     map->UpdatePointStats(keep, level_scales);
     ++added;
   }
@@ -302,14 +319,14 @@ int LocalMapper::AssociateWithNeighbours(KeyframeId id) {
   for (const KeyframeId nb : neighbours) {
     added += AssociateInto(&map_, own, nb, camera_, level_scales_, options_.search_radius_px,
                            options_.max_descriptor_bits, options_.fuse_duplicates,
-                           &replaced_);
+                           keyframes_processed_, &merged_);
   }
   for (const KeyframeId nb : neighbours) {
     const MapKeyframe* other = map_.keyframe(nb);
     if (other == nullptr) continue;
     added += AssociateInto(&map_, PointsOf(*other), id, camera_, level_scales_,
-                           options_.search_radius_px, options_.max_descriptor_bits, options_.fuse_duplicates,
-                           &replaced_);
+                           options_.search_radius_px, options_.max_descriptor_bits,
+                           options_.fuse_duplicates, keyframes_processed_, &merged_);
   }
   return added;
 }

@@ -28,6 +28,7 @@
 //      keyframes beyond the window size (oldest first).
 
 #include <atomic>
+#include <deque>
 #include <functional>
 #include <map>
 #include <memory>
@@ -115,6 +116,25 @@ struct KeyframePose {
   bool culled = false;  // removed as redundant (not a keyframe of the output)
 };
 
+// Points merged into others (ORB-SLAM's Fuse), so that a keyframe whose tracking saw a point
+// before it was merged finds the point it became. Only recent merges are remembered: a keyframe
+// reaches the mapper a few keyframes after the snapshot it was tracked against, and over a long
+// run the merges (about 3,500 per 1,000 frames on the test world) were the mapper's one record
+// that grew without bound.
+class MergedPoints {
+ public:
+  void Add(PointId dropped, PointId kept, int64_t keyframe);
+  // The point `id` became (itself when it was not merged, or merged too long ago).
+  PointId Resolve(PointId id) const;
+  // Forgets the merges made before `keyframe`.
+  void ForgetBefore(int64_t keyframe);
+  size_t size() const { return into_.size(); }
+
+ private:
+  std::map<PointId, PointId> into_;
+  std::deque<std::pair<int64_t, PointId>> order_;  // (keyframe, dropped), oldest first
+};
+
 class LocalMapper {
  public:
   LocalMapper(const LocalMapperOptions& options, const TrackingCamera& camera,
@@ -165,7 +185,7 @@ class LocalMapper {
   std::map<PointId, KeyframeId> recent_created_at_;
   std::map<KeyframeId, KeyframePose> retired_;
   bool keep_retired_ = true;
-  std::map<PointId, PointId> replaced_;  // merged points: dropped id -> kept id
+  MergedPoints merged_;
   int64_t keyframes_processed_ = 0;
   std::optional<Rigid3d> odom_from_map_;
   uint64_t odom_from_map_generation_ = 0;
