@@ -11,12 +11,24 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include "command_line.h"
 #include "command_table.h"
 #include "stop_signal.h"
 
 int main(int argc, char** argv) {
+#if defined(__GLIBC__)
+  // Blocks of 1 MiB and more come from the system and go back to it when freed. glibc's own
+  // threshold rises to the largest block freed so far (up to 32 MiB), after which such blocks
+  // come from the heap and their pages stay with the process: a localizer's first global
+  // localizations (a distance matrix of tens of MiB) then raised its resident memory in steps of
+  // about 28 MiB that never came back (a 10,000-frame soak: 231 -> 293 MiB; with this the steps
+  // are gone, 224 -> 231 MiB).
+  mallopt(M_MMAP_THRESHOLD, 1 << 20);
+#endif
   CLI::App root;
   vloc::apps::CommandTable table;
   vloc::apps::GlobalFlags flags;
