@@ -6,12 +6,18 @@
 #   scripts/fault_recovery.sh WORLD_DIR MAP OUT_DIR [SESSIONS]
 #
 # WORLD_DIR: a `vloc synth` world; MAP: a map of its day session (`vloc map build`); SESSIONS:
-# comma-separated (default night,dusk,season,fog). Each session runs twice, with the losses
-# shifted by half their spacing: runs of $VLOC_FAULT_LENGTH frames (default 5) of black,
-# frozen, drop, unreadable, missing-right, overexposed and missing images and a 2 s time jump,
-# one every $VLOC_FAULT_SPACING frames (default 25) from frame 20. Then two runs that are not
+# comma-separated (default night,dusk,season,fog). Each session runs $VLOC_FAULT_RUNS times
+# (default 2), the losses shifted by a part of their spacing each time: runs of
+# $VLOC_FAULT_LENGTH frames (default 5) of black, frozen, drop, unreadable, missing-right,
+# overexposed and missing images and a 2 s time jump, one every $VLOC_FAULT_SPACING frames
+# (default 25) from frame 20. Every loss has the frames up to the next one (or as many before
+# the end) to recover in: a loss closer to the end is not planned. Then two runs that are not
 # losses: the aligner slowed tenfold (slow-aligner) and a hole in the map (map-hole: a fifth of
 # the map's keyframes from the middle), reported with their localized frames and ATE.
+# The runs play the frames at their timestamps (--realtime), as a camera delivers them, so that
+# the aligner keeps the rate it would have on a robot (played as fast as the tracker goes, a
+# 10 Hz recording runs about four times faster, and the aligner drops most keyframes after a
+# slow global localization); VLOC_FAULT_REALTIME=0 plays them as fast as possible.
 # Writes OUT_DIR/<session>_<run>.{txt,json,csv} and prints a line per run and the totals.
 # The build is $VLOC_BUILD_DIR (default build/).
 set -euo pipefail
@@ -27,15 +33,18 @@ out=$3
 sessions=${4:-night,dusk,season,fog}
 length=${VLOC_FAULT_LENGTH:-5}
 spacing=${VLOC_FAULT_SPACING:-25}
+runs=${VLOC_FAULT_RUNS:-2}
 [[ -x "$vloc" ]] || { echo "$vloc: not built (cmake --build build)" >&2; exit 1; }
 [[ -f "$map" ]] || { echo "$map: no such map" >&2; exit 1; }
 mkdir -p "$out"
+pace=(--realtime)
+[[ ${VLOC_FAULT_REALTIME:-1} == 0 ]] && pace=()
 kinds=(black frozen drop unreadable missing-right overexposed missing time-jump)
 
 # The plan of losses for a session of FRAMES frames, starting at frame FIRST.
 plan_for() {
   local frames=$1 first=$2 plan="" k=0 at
-  for ((at = first; at + length < frames; at += spacing)); do
+  for ((at = first; at + spacing <= frames; at += spacing)); do
     local kind=${kinds[$((k % ${#kinds[@]}))]}
     if [[ $kind == time-jump ]]; then
       plan+="${plan:+,}time-jump:$at=2"
@@ -57,11 +66,11 @@ IFS=, read -ra session_list <<<"$sessions"
 for session in "${session_list[@]}"; do
   sequence="$world/$session"
   frames=$("$vloc" dataset info --sequence "$sequence" | awk '/^frames:/ {print $2}')
-  for run in 0 1; do
-    plan=$(plan_for "$frames" $((20 + run * spacing / 2)))
+  for ((run = 0; run < runs; ++run)); do
+    plan=$(plan_for "$frames" $((20 + run * spacing / runs)))
     name="$out/${session}_$run"
     "$vloc" -q localize --map "$map" --sequence "$sequence" --out "$name.txt" --stats "$name.json" \
-      --log "$name.csv" --inject "$plan" >"$name.out" 2>"$name.err"
+      --log "$name.csv" --inject "$plan" "${pace[@]}" >"$name.out" 2>"$name.err"
     losses=$(json_number "$name.json" losses)
     recovered=$(json_number "$name.json" recovered)
     total_losses=$((total_losses + losses))
@@ -90,7 +99,7 @@ session=${session_list[0]}
 for fault in slow-aligner "map-hole:$hole_first-$hole_last"; do
   name="$out/${session}_${fault%%:*}"
   "$vloc" -q localize --map "$map" --sequence "$world/$session" --out "$name.txt" \
-    --stats "$name.json" --inject "$fault" >"$name.out" 2>"$name.err"
+    --stats "$name.json" --inject "$fault" "${pace[@]}" >"$name.out" 2>"$name.err"
   ate=$("$vloc" eval ate --gt "$world/$session/groundtruth.txt" --est "$name.txt" --align none |
         awk '/ATE translation RMSE/ {print $4}')
   printf '%-8s %-22s localized %s of %s frames, ATE %s m (no alignment)\n' "$session" "$fault" \
