@@ -212,14 +212,24 @@ void StreamedFile::Discard() {
 Status StreamedFile::Append(const std::string& text) {
   if (!error_.ok()) return error_;
   if (fd_ < 0) return Internal(path_ + ": written after it was committed");
-  buffer_ += text;
   constexpr size_t kFlushBytes = 1 << 16;
-  return buffer_.size() >= kFlushBytes ? Flush() : Status::Ok();
+  if (buffer_.size() + text.size() < kFlushBytes) {
+    buffer_ += text;
+    return Status::Ok();
+  }
+  // A large text (a whole file from WriteFileAtomically) goes out as it is, not copied first.
+  VLOC_RETURN_IF_ERROR(Flush());
+  return Write(text);
 }
 
 Status StreamedFile::Flush() {
-  const std::string failure = WriteAll(fd_, buffer_);
+  const Status written = Write(buffer_);
   buffer_.clear();
+  return written;
+}
+
+Status StreamedFile::Write(const std::string& text) {
+  const std::string failure = WriteAll(fd_, text);
   if (!failure.empty()) error_ = DataLoss(path_ + ": " + failure);
   return error_;
 }

@@ -60,7 +60,8 @@ class StreamedFile {
 
  private:
   StreamedFile(std::string path, std::string temporary, int fd);
-  Status Flush();
+  Status Flush();                         // the buffer
+  Status Write(const std::string& text);  // past the buffer
   void Discard();
 
   std::string path_;
