@@ -183,9 +183,11 @@ std::string FormatPoses(const Trajectory& trajectory, std::string header, const 
 
 }  // namespace
 
+constexpr char kTumPose[] = "%.9f %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n";
+double Seconds(double seconds) { return seconds; }
+
 std::string FormatTum(const Trajectory& trajectory) {
-  return FormatPoses(trajectory, TumHeader(), "%.9f %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n",
-                     QuaternionOrder::kXyzw, [](double seconds) { return seconds; });
+  return FormatPoses(trajectory, TumHeader(), kTumPose, QuaternionOrder::kXyzw, Seconds);
 }
 
 std::string FormatEuroc(const Trajectory& trajectory) {
@@ -296,7 +298,7 @@ Status WriteTrajectory(const std::string& path, const Trajectory& trajectory,
 std::string TumHeader() { return "# timestamp tx ty tz qx qy qz qw (world_from_cam)\n"; }
 
 std::string FormatTumLine(const StampedPose& pose) {
-  return FormatTum({pose}).substr(TumHeader().size());
+  return FormatPoses({pose}, "", kTumPose, QuaternionOrder::kXyzw, Seconds);
 }
 
 Status WriteKittiTimes(const std::string& path, const Trajectory& trajectory) {
