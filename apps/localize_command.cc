@@ -189,11 +189,6 @@ struct Run {
   std::vector<pipeline::RunFrame> gone_through;
 };
 
-bool HasLosses(const pipeline::FaultPlan& plan) {
-  return std::any_of(plan.faults.begin(), plan.faults.end(),
-                     [](const pipeline::Fault& f) { return f.IsLoss(); });
-}
-
 // The poses of `trajectory` and the reference poses of the run's frames, for MeasureRecovery.
 void AddPoses(const Sequence& sequence, const Trajectory& trajectory, Run* run) {
   std::map<double, Rigid3d> poses;
@@ -235,7 +230,7 @@ Result<Run> RunTracked(const LocalizeFlags& flags, const Sequence& sequence, siz
   }
   if (flags.single_thread) odometry.threaded = false;
   Run run;
-  run.measure_recovery = HasLosses(flags.faults);
+  run.measure_recovery = !flags.faults.Losses().empty();
   FrameLoopOptions loop_options;
   loop_options.name = flags.mode == "odometry" ? "odometry" : "localize";
   loop_options.first = first;
@@ -355,7 +350,7 @@ Result<Run> RunLearned(const LocalizeFlags& flags, const Sequence& sequence, siz
   pipeline::LearnedLocalizer localizer(map, index, calibration.camera, std::move(extract),
                                        flags.localization);
   Run run;
-  run.measure_recovery = HasLosses(flags.faults);
+  run.measure_recovery = !flags.faults.Losses().empty();
   FrameLoopOptions loop_options;
   loop_options.name = "learned";
   loop_options.first = first;

@@ -153,6 +153,14 @@ std::vector<Fault> FaultPlan::MapHoles() const {
   return holes;
 }
 
+std::vector<Fault> FaultPlan::Losses() const {
+  std::vector<Fault> losses;
+  for (const Fault& fault : faults) {
+    if (fault.IsLoss()) losses.push_back(fault);
+  }
+  return losses;
+}
+
 std::string Fault::ToString() const {
   std::ostringstream text;
   text << FaultKindName(kind);
@@ -186,10 +194,7 @@ bool Fault::IsLoss() const {
 
 std::vector<FaultRecovery> MeasureRecovery(const FaultPlan& plan, const std::vector<RunFrame>& frames,
                                            const RecoveryBounds& bounds) {
-  std::vector<Fault> losses;
-  for (const Fault& fault : plan.faults) {
-    if (fault.IsLoss()) losses.push_back(fault);
-  }
+  std::vector<Fault> losses = plan.Losses();
   std::sort(losses.begin(), losses.end(),
             [](const Fault& a, const Fault& b) { return a.first < b.first; });
   std::vector<FaultRecovery> recoveries;

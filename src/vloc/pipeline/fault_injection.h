@@ -82,6 +82,8 @@ struct FaultPlan {
   double AlignerSlowdown() const;
   // The map-hole faults.
   std::vector<Fault> MapHoles() const;
+  // The faults that are losses (Fault::IsLoss), in the plan's order.
+  std::vector<Fault> Losses() const;
 };
 
 // How a run came back after each injected loss (Fault::IsLoss), the measure of the fault suite:
